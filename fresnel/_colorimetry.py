@@ -1,0 +1,201 @@
+"""All colorimetry of shadefit: spectra to linear RGB, and colour differences.
+
+Everything goes through colour-science (Mansencal et al., *Colour 0.4*,
+doi:10.5281/zenodo.3757045); this is the one module that imports it, lazily.
+
+A reflectance spectrum ``R(λ)`` under illuminant ``S(λ)`` with colour-matching functions
+``x̄, ȳ, z̄`` has tristimulus values (CIE 15:2018, eq. 7.1–7.3, normalised to Y = 1 for
+the perfect reflector)
+
+    X = Σ R S x̄ Δλ / Σ S ȳ Δλ   (likewise Y, Z)
+
+which are adapted from the illuminant's white to the working space's white (CAT02) and
+mapped to the space's linear RGB. Because the tabulated space white and the 5 nm spectral
+white differ in the fourth decimal, each RGB row is finally scaled so that the perfect
+reflector is exactly (1, 1, 1) (DESIGN.md, "Conventions"). The whole chain is one
+3 × Nλ matrix, :func:`rgb_weights`. Values outside [0, 1] are kept, never clipped
+(gold's red in sRGB is > 1 at grazing angles of some datasets; blue < 0 happens too).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cache
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._errors import unknown_name
+from ._optical_constants import WavelengthGrid
+
+__all__ = [
+    "COLOUR_SPACES",
+    "ColourSettings",
+    "delta_e_2000",
+    "out_of_gamut",
+    "rgb_to_lab",
+    "rgb_weights",
+    "spectrum_to_rgb",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: Working spaces by their shadefit name → colour-science's name (all linear: no CCTF).
+COLOUR_SPACES: dict[str, str] = {
+    "srgb": "sRGB",  # linear sRGB / Rec.709 primaries, D65 white
+    "acescg": "ACEScg",  # AP1 primaries, ACES white (≈ D60)
+    "display-p3": "Display P3",  # P3 primaries, D65 white
+}
+
+#: Observers by shadefit name → colour-science's name.
+OBSERVERS: dict[str, str] = {
+    "cie1931-2": "CIE 1931 2 Degree Standard Observer",
+    "cie1964-10": "CIE 1964 10 Degree Standard Observer",
+}
+
+#: Tolerance for calling an RGB value out of gamut (below 0 or above 1).
+GAMUT_TOLERANCE = 1e-9
+
+#: Chromatic adaptation used between the illuminant white and the working-space white.
+CHROMATIC_ADAPTATION = "CAT02"
+
+
+@dataclass(frozen=True)
+class ColourSettings:
+    """Colorimetric choices of a run; recorded in every output's provenance.
+
+    Parameters
+    ----------
+    space
+        Working space, one of :data:`COLOUR_SPACES` (default ``"srgb"``).
+    illuminant
+        A CIE illuminant name known to colour-science (default ``"D65"``).
+    observer
+        One of :data:`OBSERVERS` (default ``"cie1931-2"``).
+    grid
+        Wavelength grid of the spectral integration (default 380–780 nm, 5 nm).
+    """
+
+    space: str = "srgb"
+    illuminant: str = "D65"
+    observer: str = "cie1931-2"
+    grid: WavelengthGrid = field(default_factory=WavelengthGrid)
+
+    def __post_init__(self) -> None:
+        if self.space not in COLOUR_SPACES:
+            raise unknown_name("colour space", self.space, COLOUR_SPACES)
+        if self.observer not in OBSERVERS:
+            raise unknown_name("observer", self.observer, OBSERVERS)
+
+    def describe(self) -> dict[str, Any]:
+        return {
+            "space": self.space,
+            "space_name": COLOUR_SPACES[self.space] + " (linear)",
+            "illuminant": self.illuminant,
+            "observer": OBSERVERS[self.observer],
+            "chromatic_adaptation": CHROMATIC_ADAPTATION,
+            "wavelengths_nm": str(self.grid),
+            "normalisation": "perfect reflector = (1, 1, 1)",
+        }
+
+
+def _colour() -> Any:
+    import colour
+
+    return colour
+
+
+@cache
+def _spectral_tables(settings: ColourSettings) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(CMFs Nλ×3, illuminant Nλ, illuminant white XYZ) on the settings' grid."""
+    colour = _colour()
+    grid = settings.grid
+    illuminants = colour.SDS_ILLUMINANTS
+    if settings.illuminant not in illuminants:
+        raise unknown_name("illuminant", settings.illuminant, illuminants)
+    cmfs = colour.MSDS_CMFS[OBSERVERS[settings.observer]]
+    illuminant = illuminants[settings.illuminant]
+    for what, domain in (("observer", cmfs.domain), ("illuminant", illuminant.domain)):
+        if grid.start_nm < domain[0] or grid.end_nm > domain[-1]:
+            raise ValueError(
+                f"`grid` {grid} lies outside the {what}'s tabulation "
+                f"{domain[0]:g}-{domain[-1]:g} nm"
+            )
+    wl = grid.wavelengths_nm
+    cmf = np.asarray(cmfs[wl], dtype=np.float64)
+    spd = np.asarray(illuminant[wl], dtype=np.float64)
+    xyz_weights = (spd[:, None] * cmf) / np.sum(spd * cmf[:, 1])
+    return cmf, spd, xyz_weights.sum(axis=0)
+
+
+@cache
+def _xyz_to_rgb_matrix(settings: ColourSettings) -> FloatArray:
+    """Matrix from XYZ (illuminant white) to the working space's linear RGB."""
+    colour = _colour()
+    _, _, white_xyz = _spectral_tables(settings)
+    white_xy = colour.XYZ_to_xy(white_xyz)
+    columns = colour.XYZ_to_RGB(
+        np.eye(3),
+        COLOUR_SPACES[settings.space],
+        illuminant=white_xy,
+        chromatic_adaptation_transform=CHROMATIC_ADAPTATION,
+        apply_cctf_encoding=False,
+    )
+    return np.asarray(columns, dtype=np.float64).T
+
+
+@cache
+def _unnormalised_weights(settings: ColourSettings) -> FloatArray:
+    cmf, spd, _ = _spectral_tables(settings)
+    xyz_weights = (spd[:, None] * cmf / np.sum(spd * cmf[:, 1])).T  # 3 × Nλ
+    return _xyz_to_rgb_matrix(settings) @ xyz_weights
+
+
+@cache
+def _white_scale(settings: ColourSettings) -> FloatArray:
+    """RGB of the perfect reflector before normalisation (≈ 1 to 1e-4)."""
+    return _unnormalised_weights(settings).sum(axis=1)
+
+
+@cache
+def _weights(settings: ColourSettings) -> FloatArray:
+    return _unnormalised_weights(settings) / _white_scale(settings)[:, None]
+
+
+def rgb_weights(settings: ColourSettings | None = None) -> FloatArray:
+    """The 3 × Nλ matrix ``W`` with ``rgb = W @ R(λ)``; each row sums to exactly 1."""
+    weights = _weights(settings or ColourSettings())
+    view = weights.view()
+    view.flags.writeable = False
+    return view
+
+
+def spectrum_to_rgb(reflectance: ArrayLike, settings: ColourSettings | None = None) -> FloatArray:
+    """Linear RGB of reflectance spectra sampled on ``settings.grid`` (last axis: λ)."""
+    return np.asarray(reflectance, dtype=np.float64) @ rgb_weights(settings).T
+
+
+def out_of_gamut(rgb: ArrayLike) -> bool:
+    """Whether any RGB value lies outside [0, 1] (beyond :data:`GAMUT_TOLERANCE`)."""
+    values = np.asarray(rgb)
+    return bool(np.any(values < -GAMUT_TOLERANCE) or np.any(values > 1 + GAMUT_TOLERANCE))
+
+
+def rgb_to_lab(rgb: ArrayLike, settings: ColourSettings | None = None) -> FloatArray:
+    """CIE L*a*b* of linear RGB (of the settings' space), white = the perfect reflector."""
+    settings = settings or ColourSettings()
+    colour = _colour()
+    # Undo the white normalisation and the space matrix: back to illuminant-relative XYZ.
+    _, _, white_xyz = _spectral_tables(settings)
+    to_xyz = np.linalg.inv(_xyz_to_rgb_matrix(settings))
+    xyz = (np.asarray(rgb, dtype=np.float64) * _white_scale(settings)) @ to_xyz.T
+    return np.asarray(colour.XYZ_to_Lab(xyz, colour.XYZ_to_xy(white_xyz)), dtype=np.float64)
+
+
+def delta_e_2000(rgb_a: ArrayLike, rgb_b: ArrayLike, settings: ColourSettings | None = None) -> FloatArray:
+    """CIEDE2000 difference (Sharma, Wu, Dalal 2005, doi:10.1002/col.20070) of two RGB arrays."""
+    colour = _colour()
+    lab_a = rgb_to_lab(rgb_a, settings)
+    lab_b = rgb_to_lab(rgb_b, settings)
+    return np.asarray(colour.delta_E(lab_a, lab_b, method="CIE 2000"), dtype=np.float64)

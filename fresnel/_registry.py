@@ -1,0 +1,112 @@
+"""The metal registry (``data/metals.toml``): a default dataset and citation per metal.
+
+A metal is named by its registry key (``"Au"``), optionally with a dataset of the same
+metal from refractiveindex.info's main shelf (``"Au@Johnson"``).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from functools import cache
+
+import data
+
+from ._database import database_datasets
+from ._errors import DataError, unknown_name
+from ._optical_constants import OpticalConstants
+
+__all__ = ["Metal", "RegistryEntry", "load_metal", "metal_datasets", "registry"]
+
+REGISTRY_FILE = "metals.toml"
+_KEY = re.compile(r"^[A-Z][a-z]?$")
+_REQUIRED = ("name", "dataset", "citation", "doi")
+
+
+@dataclass(frozen=True)
+class RegistryEntry:
+    """One metal of the registry."""
+
+    key: str
+    name: str
+    dataset: str
+    citation: str
+    doi: str
+
+
+@dataclass(frozen=True, eq=False)
+class Metal:
+    """A metal with the dataset in use: ``key@dataset``, its constants and citation."""
+
+    key: str
+    dataset: str
+    constants: OpticalConstants
+    is_default: bool
+
+    @property
+    def label(self) -> str:
+        return f"{self.key}@{self.dataset}"
+
+
+@cache
+def registry() -> dict[str, RegistryEntry]:
+    """The registry, validated: key → entry, in file order."""
+    where = f"data/{REGISTRY_FILE}"
+    raw = data.read_toml(REGISTRY_FILE)
+    entries: dict[str, RegistryEntry] = {}
+    for key, table in raw.items():
+        if not _KEY.match(key):
+            raise DataError(f"{where}: key {key!r} must be an element symbol such as 'Au'")
+        if not isinstance(table, dict):
+            raise DataError(f"{where}: [{key}] must be a table")
+        for field in _REQUIRED:
+            if not isinstance(table.get(field), str) or not table[field]:
+                raise DataError(f"{where}: [{key}] needs a non-empty text field `{field}`")
+        unknown = set(table) - set(_REQUIRED)
+        if unknown:
+            raise DataError(f"{where}: [{key}] has unknown field(s) {', '.join(sorted(unknown))}")
+        entries[key] = RegistryEntry(key, table["name"], table["dataset"], table["citation"], table["doi"])
+    return entries
+
+
+def _entry(key: str) -> RegistryEntry:
+    entries = registry()
+    if key in entries:
+        return entries[key]
+    folded = {k.lower(): k for k in entries}
+    if key.lower() in folded:
+        return entries[folded[key.lower()]]
+    by_name = {e.name: k for k, e in entries.items()}
+    if key.lower() in by_name:
+        return entries[by_name[key.lower()]]
+    raise unknown_name("metal", key, entries)
+
+
+def metal_datasets(key: str) -> dict[str, OpticalConstants]:
+    """Every dataset of the registered metal ``key``, by dataset name."""
+    entry = _entry(key)
+    return database_datasets(tuple(registry()), entry.key)
+
+
+def load_metal(spec: str) -> Metal:
+    """The metal ``"Au"`` (registry default dataset) or ``"Au@Johnson"`` (a chosen one).
+
+    Raises :class:`~fresnel.UnknownNameError` for an unknown metal or dataset, with the
+    close matches.
+    """
+    key, _, dataset = spec.partition("@")
+    entry = _entry(key.strip())
+    datasets = metal_datasets(entry.key)
+    chosen = dataset.strip() or entry.dataset
+    if chosen not in datasets:
+        folded = {d.lower(): d for d in datasets}
+        if chosen.lower() not in folded:
+            raise unknown_name(f"dataset of {entry.key}", chosen, datasets)
+        chosen = folded[chosen.lower()]
+    constants = datasets[chosen]
+    if chosen == entry.dataset:
+        constants = OpticalConstants(
+            constants.name, constants.n, constants.k, entry.citation + f", doi:{entry.doi}",
+            constants.source, constants.comments,
+        )
+    return Metal(entry.key, chosen, constants, chosen == entry.dataset)
