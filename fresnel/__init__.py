@@ -3,6 +3,7 @@
 Thesis result I (DESIGN.md, "I. Fresnel for metals"). Conventions: docs/conventions.md.
 """
 
+from ._atomic import write_atomically as write_atomically
 from ._colorimetry import COLOUR_SPACES as COLOUR_SPACES
 from ._colorimetry import ColourSettings as ColourSettings
 from ._colorimetry import delta_e_2000 as delta_e_2000
@@ -37,4 +38,3 @@ from ._spectral import three_wavelength_reflectance as three_wavelength_reflecta
 from ._user_files import load_optical_constants as load_optical_constants
 from ._user_files import parse_csv as parse_csv
 from ._user_files import parse_refractiveindex_yaml as parse_refractiveindex_yaml
-from ._atomic import write_atomically as write_atomically

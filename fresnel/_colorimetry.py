@@ -193,7 +193,9 @@ def rgb_to_lab(rgb: ArrayLike, settings: ColourSettings | None = None) -> FloatA
     return np.asarray(colour.XYZ_to_Lab(xyz, colour.XYZ_to_xy(white_xyz)), dtype=np.float64)
 
 
-def delta_e_2000(rgb_a: ArrayLike, rgb_b: ArrayLike, settings: ColourSettings | None = None) -> FloatArray:
+def delta_e_2000(
+    rgb_a: ArrayLike, rgb_b: ArrayLike, settings: ColourSettings | None = None
+) -> FloatArray:
     """CIEDE2000 difference (Sharma, Wu, Dalal 2005, doi:10.1002/col.20070) of two RGB arrays."""
     colour = _colour()
     lab_a = rgb_to_lab(rgb_a, settings)

@@ -41,6 +41,4 @@ def unknown_name(kind: str, name: str, valid: Iterable[str]) -> UnknownNameError
     valid = sorted(valid)
     matches = close_matches(name, valid)
     hint = f"; did you mean {', '.join(repr(m) for m in matches)}?" if matches else ""
-    return UnknownNameError(
-        f"unknown {kind} {name!r}{hint} (valid: {', '.join(valid)})"
-    )
+    return UnknownNameError(f"unknown {kind} {name!r}{hint} (valid: {', '.join(valid)})")

@@ -98,7 +98,9 @@ FORMULAS: dict[int, Callable[[FloatArray, FloatArray], FloatArray]] = {
 }
 
 
-def evaluate_formula(number: int, coefficients: FloatArray, wavelength_um: FloatArray) -> FloatArray:
+def evaluate_formula(
+    number: int, coefficients: FloatArray, wavelength_um: FloatArray
+) -> FloatArray:
     """Real index n of refractiveindex.info formula ``number`` at ``wavelength_um`` (µm)."""
     try:
         formula = FORMULAS[number]
@@ -106,4 +108,6 @@ def evaluate_formula(number: int, coefficients: FloatArray, wavelength_um: Float
         raise ValueError(f"`number` must be one of {sorted(FORMULAS)}; got {number}") from None
     lam = np.asarray(wavelength_um, dtype=np.float64)
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.asarray(formula(lam, np.asarray(coefficients, dtype=np.float64)), dtype=np.float64)
+        return np.asarray(
+            formula(lam, np.asarray(coefficients, dtype=np.float64)), dtype=np.float64
+        )

@@ -65,7 +65,9 @@ def registry() -> dict[str, RegistryEntry]:
         unknown = set(table) - set(_REQUIRED)
         if unknown:
             raise DataError(f"{where}: [{key}] has unknown field(s) {', '.join(sorted(unknown))}")
-        entries[key] = RegistryEntry(key, table["name"], table["dataset"], table["citation"], table["doi"])
+        entries[key] = RegistryEntry(
+            key, table["name"], table["dataset"], table["citation"], table["doi"]
+        )
     return entries
 
 
@@ -106,7 +108,11 @@ def load_metal(spec: str) -> Metal:
     constants = datasets[chosen]
     if chosen == entry.dataset:
         constants = OpticalConstants(
-            constants.name, constants.n, constants.k, entry.citation + f", doi:{entry.doi}",
-            constants.source, constants.comments,
+            constants.name,
+            constants.n,
+            constants.k,
+            entry.citation + f", doi:{entry.doi}",
+            constants.source,
+            constants.comments,
         )
     return Metal(entry.key, chosen, constants, chosen == entry.dataset)

@@ -64,12 +64,15 @@ def rgb_reflectance(
 ) -> FloatArray:
     """Exact spectral reflectance projected to linear RGB: shape ``cos_theta.shape + (3,)``."""
     settings = settings or ColourSettings()
-    sampled = constants.resample(settings.grid) if isinstance(constants, OpticalConstants) else constants
+    sampled = (
+        constants.resample(settings.grid) if isinstance(constants, OpticalConstants) else constants
+    )
     if sampled.wavelength_nm.shape != settings.grid.wavelengths_nm.shape or not np.allclose(
         sampled.wavelength_nm, settings.grid.wavelengths_nm
     ):
         raise ValueError(
-            f"`constants` {sampled.name!r} are sampled on another grid than `settings.grid` ({settings.grid})"
+            f"`constants` {sampled.name!r} are sampled on another grid than "
+            f"`settings.grid` ({settings.grid})"
         )
     with float64():
         out = _rgb(

@@ -181,6 +181,27 @@ def _tabulated_block(
     return [Tabulated(grid, np.asarray(v)) for v in values]
 
 
+_PLAIN_TAGS = frozenset(
+    f"tag:yaml.org,2002:{name}" for name in ("str", "int", "float", "bool", "null", "map", "seq")
+)
+
+
+def _check_tags(node: yaml.Node | None, path: str) -> None:
+    """Reject any explicit tag beyond plain YAML types (``!!python/...`` and the like)."""
+    stack = [node] if node is not None else []
+    while stack:
+        current = stack.pop()
+        if current.tag not in _PLAIN_TAGS:
+            raise DataError(
+                f"{path}, line {current.start_mark.line + 1}: unsupported YAML tag "
+                f"{current.tag!r}; only plain text, numbers, lists and mappings are read"
+            )
+        if isinstance(current, yaml.MappingNode):
+            stack.extend(item for pair in current.value for item in pair)
+        elif isinstance(current, yaml.SequenceNode):
+            stack.extend(current.value)
+
+
 def parse_refractiveindex_yaml(
     text: str, path: str = "<yaml>", name: str | None = None
 ) -> OpticalConstants:
@@ -189,6 +210,7 @@ def parse_refractiveindex_yaml(
         root = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.YAMLError as error:
         raise DataError(f"{path}: not valid YAML: {error}") from None
+    _check_tags(root, path)
     if not isinstance(root, yaml.MappingNode):
         raise DataError(f"{path}: expected a mapping with a `DATA` list at the top level")
     top = {_scalar(k, path, "key"): v for k, v in root.value}
@@ -196,7 +218,9 @@ def parse_refractiveindex_yaml(
         raise DataError(f"{path}: missing field `DATA` (a list of data blocks)")
     blocks = top["DATA"]
     if not isinstance(blocks, yaml.SequenceNode) or not blocks.value:
-        raise DataError(f"{path}, line {blocks.start_mark.line + 1}: `DATA` must be a non-empty list")
+        raise DataError(
+            f"{path}, line {blocks.start_mark.line + 1}: `DATA` must be a non-empty list"
+        )
 
     n: Component | None = None
     k: Component | None = None
@@ -214,36 +238,59 @@ def parse_refractiveindex_yaml(
                 raise DataError(f"{path}, line {line}: `{label}` ({kind}) has no `data`")
             data = fields["data"]
             if not isinstance(data, yaml.ScalarNode):
-                raise DataError(f"{path}, line {data.start_mark.line + 1}: `{label}.data` must be text")
+                raise DataError(
+                    f"{path}, line {data.start_mark.line + 1}: `{label}.data` must be text"
+                )
             names = {"tabulated nk": ("n", "k"), "tabulated n": ("n",), "tabulated k": ("k",)}
             if kind not in names:
                 raise DataError(
                     f"{path}, line {line}: `{label}.type` {kind!r} is not one of "
                     "'tabulated nk', 'tabulated n', 'tabulated k', 'formula 1'…'formula 9'"
                 )
-            parts = dict(zip(names[kind], _tabulated_block(data, path, f"{label}.data", names[kind]), strict=True))
+            parts = dict(
+                zip(
+                    names[kind],
+                    _tabulated_block(data, path, f"{label}.data", names[kind]),
+                    strict=True,
+                )
+            )
             n = parts.get("n", n)
             k = parts.get("k", k)
         elif kind.startswith("formula"):
             number_text = kind.removeprefix("formula").strip()
             if not number_text.isdigit() or int(number_text) not in FORMULAS:
                 raise DataError(
-                    f"{path}, line {line}: `{label}.type` {kind!r}: expected 'formula 1' … 'formula 9'"
+                    f"{path}, line {line}: `{label}.type` {kind!r}: "
+                    "expected 'formula 1' … 'formula 9'"
                 )
             for needed in ("coefficients", "wavelength_range"):
                 if needed not in fields:
                     raise DataError(f"{path}, line {line}: `{label}` ({kind}) has no `{needed}`")
-            where = f"{path}, line {fields['coefficients'].start_mark.line + 1}, `{label}.coefficients`"
-            coefficients = [_number(c, where) for c in _scalar(fields["coefficients"], path, label).split()]
-            where = f"{path}, line {fields['wavelength_range'].start_mark.line + 1}, `{label}.wavelength_range`"
-            bounds = [_number(c, where) * 1e3 for c in _scalar(fields["wavelength_range"], path, label).split()]
+            where = (
+                f"{path}, line {fields['coefficients'].start_mark.line + 1}, `{label}.coefficients`"
+            )
+            coefficients = [
+                _number(c, where) for c in _scalar(fields["coefficients"], path, label).split()
+            ]
+            range_line = fields["wavelength_range"].start_mark.line + 1
+            where = f"{path}, line {range_line}, `{label}.wavelength_range`"
+            bounds = [
+                _number(c, where) * 1e3
+                for c in _scalar(fields["wavelength_range"], path, label).split()
+            ]
             if not coefficients:
-                raise DataError(f"{where.replace('wavelength_range', 'coefficients')}: no coefficients")
+                raise DataError(
+                    f"{where.replace('wavelength_range', 'coefficients')}: no coefficients"
+                )
             if len(bounds) != 2 or not 0 < bounds[0] < bounds[1]:
                 raise DataError(f"{where}: expected two increasing positive wavelengths in µm")
-            n = DispersionFormula(int(number_text), np.asarray(coefficients), (bounds[0], bounds[1]))
+            n = DispersionFormula(
+                int(number_text), np.asarray(coefficients), (bounds[0], bounds[1])
+            )
         else:
-            raise DataError(f"{path}, line {line}: `{label}.type` {kind!r} is not a known data type")
+            raise DataError(
+                f"{path}, line {line}: `{label}.type` {kind!r} is not a known data type"
+            )
     if n is None:
         raise DataError(f"{path}: `DATA` holds no real index n (only k)")
 

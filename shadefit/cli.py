@@ -27,10 +27,14 @@ SPACES = ("srgb", "acescg", "display-p3")
 
 def _colour_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("colour")
-    group.add_argument("--space", choices=SPACES, default="srgb", help="linear RGB working space (default: srgb)")
+    group.add_argument(
+        "--space", choices=SPACES, default="srgb", help="linear RGB working space (default: srgb)"
+    )
     group.add_argument("--illuminant", default="D65", help="CIE illuminant (default: D65)")
     group.add_argument(
-        "--observer", choices=("cie1931-2", "cie1964-10"), default="cie1931-2",
+        "--observer",
+        choices=("cie1931-2", "cie1964-10"),
+        default="cie1931-2",
         help="colour-matching functions (default: cie1931-2)",
     )
 
@@ -38,7 +42,9 @@ def _colour_options(parser: argparse.ArgumentParser) -> None:
 def _settings(args: argparse.Namespace) -> fresnel.ColourSettings:
     import fresnel
 
-    return fresnel.ColourSettings(space=args.space, illuminant=args.illuminant, observer=args.observer)
+    return fresnel.ColourSettings(
+        space=args.space, illuminant=args.illuminant, observer=args.observer
+    )
 
 
 def _emit(text: str | bytes, out: str | None) -> None:
@@ -109,21 +115,36 @@ def _cmd_metals(args: argparse.Namespace) -> int:
         return EXIT_OK
     out = io.StringIO()
     colour = table["colour"]
-    print(f"F0 = reflectance at normal incidence in {colour['space_name']}, {colour['illuminant']}, "
-          f"{colour['observer']}; * = out of gamut", file=out)
-    print(f"{'key':4} {'dataset':10} {'range nm':>12}  {'F0 r      g      b':20}  citation", file=out)
+    print(
+        f"F0 = reflectance at normal incidence in {colour['space_name']}, {colour['illuminant']}, "
+        f"{colour['observer']}; * = out of gamut",
+        file=out,
+    )
+    print(
+        f"{'key':4} {'dataset':10} {'range nm':>12}  {'F0 r      g      b':20}  citation", file=out
+    )
     for row in table["metals"]:
         lo, hi = row["range_nm"]
         flag = "*" if row["out_of_gamut"] else " "
-        print(f"{row['key']:4} {row['dataset']:10} {lo:5.0f}-{hi:<6.0f} {_format_rgb(row['f0_rgb'])}{flag}  "
-              f"{row['citation']}", file=out)
+        print(
+            f"{row['key']:4} {row['dataset']:10} {lo:5.0f}-{hi:<6.0f} "
+            f"{_format_rgb(row['f0_rgb'])}{flag}  {row['citation']}",
+            file=out,
+        )
         if args.all_datasets:
             for item in row["datasets"]:
                 lo, hi = item["range_nm"]
-                rgb = _format_rgb(item["f0_rgb"]) + ("*" if item.get("out_of_gamut") else " ") if item["f0_rgb"] else f"({item['note']})"
+                rgb = (
+                    _format_rgb(item["f0_rgb"]) + ("*" if item.get("out_of_gamut") else " ")
+                    if item["f0_rgb"]
+                    else f"({item['note']})"
+                )
                 print(f"     @{item['dataset']:<20} {lo:8.1f}-{hi:<9.1f} {rgb}", file=out)
-            print(f"     spread of F0 over {row['datasets_covering_grid']} datasets covering the grid: "
-                  f"{_format_rgb(row['f0_spread_rgb'])}", file=out)
+            print(
+                f"     spread of F0 over {row['datasets_covering_grid']} datasets covering "
+                f"the grid: {_format_rgb(row['f0_spread_rgb'])}",
+                file=out,
+            )
     _emit(out.getvalue(), args.out)
     return EXIT_OK
 
@@ -171,8 +192,13 @@ def _cmd_curve(args: argparse.Namespace) -> int:
             print(",".join([f"{t:.6g}", f"{c:.17g}", *(f"{v:.17g}" for v in row)]), file=out)
         _emit(out.getvalue(), args.out)
     elif args.format == "json":
-        payload = {**meta, "theta_deg": theta.tolist(), "cos_theta": cos_theta.tolist(),
-                   "columns": columns, "values": values.tolist()}
+        payload = {
+            **meta,
+            "theta_deg": theta.tolist(),
+            "cos_theta": cos_theta.tolist(),
+            "columns": columns,
+            "values": values.tolist(),
+        }
         _emit(json.dumps(payload, indent=1) + "\n", args.out)
     else:
         if args.out in (None, "-"):
@@ -181,7 +207,9 @@ def _cmd_curve(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _plot_curve(theta: Any, values: Any, columns: list[str], meta: dict[str, Any], spectral: bool) -> bytes:
+def _plot_curve(
+    theta: Any, values: Any, columns: list[str], meta: dict[str, Any], spectral: bool
+) -> bytes:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -189,8 +217,13 @@ def _plot_curve(theta: Any, values: Any, columns: list[str], meta: dict[str, Any
 
     fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=120)
     if spectral:
-        image = ax.imshow(values.T, origin="lower", aspect="auto", cmap="magma",
-                          extent=(theta[0], theta[-1], 0, values.shape[1]))
+        image = ax.imshow(
+            values.T,
+            origin="lower",
+            aspect="auto",
+            cmap="magma",
+            extent=(theta[0], theta[-1], 0, values.shape[1]),
+        )
         ticks = range(0, len(columns), max(1, len(columns) // 8))
         ax.set_yticks([t + 0.5 for t in ticks], [columns[t][2:] for t in ticks])
         ax.set_ylabel("wavelength")
@@ -219,22 +252,36 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"shadefit {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    metals = commands.add_parser("metals", help="table of the registered metals and their F0",
-                                 description="Every registered metal: key, default dataset, "
-                                 "wavelength range, F0 in RGB, out-of-gamut flag, citation.")
-    metals.add_argument("--all-datasets", action="store_true",
-                        help="also list every dataset of each metal and the spread of F0 across them")
+    metals = commands.add_parser(
+        "metals",
+        help="table of the registered metals and their F0",
+        description="Every registered metal: key, default dataset, "
+        "wavelength range, F0 in RGB, out-of-gamut flag, citation.",
+    )
+    metals.add_argument(
+        "--all-datasets",
+        action="store_true",
+        help="also list every dataset of each metal and the spread of F0 across them",
+    )
     metals.add_argument("--format", choices=("table", "json"), default="table")
     metals.add_argument("--out", help="write to FILE (atomically) instead of stdout")
     _colour_options(metals)
     metals.set_defaults(run=_cmd_metals)
 
-    curve = commands.add_parser("curve", help="exact reflectance of a metal over angle",
-                                description="Exact spectral Fresnel reflectance over the incidence "
-                                "angle, projected to RGB (or per wavelength with --spectral).")
-    curve.add_argument("metal", metavar="METAL",
-                       help="registry key (Au), key@dataset (Au@Johnson), or a .yml/.csv file")
-    curve.add_argument("--angles", type=int, default=91, help="angles from 0 to 90 degrees (default: 91)")
+    curve = commands.add_parser(
+        "curve",
+        help="exact reflectance of a metal over angle",
+        description="Exact spectral Fresnel reflectance over the incidence "
+        "angle, projected to RGB (or per wavelength with --spectral).",
+    )
+    curve.add_argument(
+        "metal",
+        metavar="METAL",
+        help="registry key (Au), key@dataset (Au@Johnson), or a .yml/.csv file",
+    )
+    curve.add_argument(
+        "--angles", type=int, default=91, help="angles from 0 to 90 degrees (default: 91)"
+    )
     curve.add_argument("--spectral", action="store_true", help="per wavelength instead of RGB")
     curve.add_argument("--format", choices=("csv", "json", "png"), default="csv")
     curve.add_argument("--out", help="write to FILE (atomically) instead of stdout")

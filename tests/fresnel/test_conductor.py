@@ -193,7 +193,13 @@ def test_jit_vmap_grad_broadcast() -> None:
     jitted = jax.jit(conductor_reflectance)(c, n, k)
     np.testing.assert_allclose(np.asarray(jitted), np.asarray(direct), rtol=0, atol=1e-15)
     grad = jax.grad(lambda args: conductor_reflectance(*args).sum())
-    for point in [(0.5, 0.2, 3.0), (0.0, 1.0, 0.0), (1.0, 0.0, 0.0), (0.3, 0.5, 0.0), (1.0, 1.0, 0.0)]:
+    for point in [
+        (0.5, 0.2, 3.0),
+        (0.0, 1.0, 0.0),
+        (1.0, 0.0, 0.0),
+        (0.3, 0.5, 0.0),
+        (1.0, 1.0, 0.0),
+    ]:
         g = grad(tuple(jnp.float64(p) for p in point))
         assert all(np.isfinite(float(x)) for x in g), point
 
