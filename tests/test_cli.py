@@ -117,3 +117,13 @@ def test_failed_run_leaves_previous_output_intact(
     assert run(capsys, "curve", "Au@Windt", "--out", str(out))[0] == EXIT_BAD_INPUT
     assert out.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["curve.csv"]  # no temporary left behind
+
+
+def test_outputs_get_the_usual_file_mode(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "curve.csv"
+    umask = os.umask(0o022)
+    try:
+        assert run(capsys, "curve", "Au", "--angles", "2", "--out", str(out))[0] == EXIT_OK
+    finally:
+        os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o644
