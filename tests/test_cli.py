@@ -119,7 +119,9 @@ def test_failed_run_leaves_previous_output_intact(
     assert [p.name for p in tmp_path.iterdir()] == ["curve.csv"]  # no temporary left behind
 
 
-def test_outputs_get_the_usual_file_mode(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_outputs_get_the_usual_file_mode(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "curve.csv"
     umask = os.umask(0o022)
     try:
