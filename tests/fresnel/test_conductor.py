@@ -230,14 +230,14 @@ def mpmath_sum(point: list[float]) -> float:
     n=st.floats(1e-3, 50),
     k=st.floats(0, 500),
 )
-def test_property_bounds_and_order(c: float, n: float, k: float) -> None:
+def test_property_bounds(c: float, n: float, k: float) -> None:
     rs, rp = (float(v) for v in conductor_reflectance_sp(jnp.float64(c), n, k))
-    assert 0 <= rp <= 1 and 0 <= rs <= 1
-    f = (rs + rp) / 2
-    f0 = float(normal_incidence_reflectance(n, k))
-    # Unpolarised reflectance never drops far below F0 and never exceeds 1.
-    assert f <= 1
-    assert np.isfinite(f) and np.isfinite(f0)
+    assert 0 <= rs <= 1 and 0 <= rp <= 1
+    # At normal incidence the polarisations coincide; at grazing both reflect fully.
+    if c == 1.0:
+        assert rs == pytest.approx(rp, abs=1e-15)
+    if c == 0.0 and (n, k) != (1.0, 0.0):  # identical media reflect nothing
+        assert rs == 1.0 and rp == 1.0
 
 
 @settings(max_examples=200, deadline=None)
