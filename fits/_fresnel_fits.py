@@ -75,11 +75,10 @@ def sample_cosines(count: int, weighting: str) -> tuple[FloatArray, FloatArray]:
     if count < 8:
         raise ValueError(f"`count` must be at least 8, got {count}")
     if weighting == "angle":
-        theta = np.linspace(0, np.pi / 2, count)
+        theta = np.linspace(np.pi / 2, 0, count)  # increasing cos θ
         c = np.cos(theta)
-        c[-1] = 0.0
+        c[0] = 0.0  # cos(π/2) is 6e-17 in floating point
         w = np.ones(count)
-        c, w = c[::-1].copy(), w
     else:
         c = np.linspace(0, 1, count)
         w = 2 * c if weighting == "hemisphere" else np.ones(count)

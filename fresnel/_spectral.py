@@ -9,8 +9,6 @@ evaluates Fresnel per channel is here too, so that its error can be measured.
 
 from __future__ import annotations
 
-from functools import partial
-
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -41,7 +39,7 @@ def _spectral(cos_theta: jax.Array, n: jax.Array, k: jax.Array) -> jax.Array:
     return conductor_reflectance(cos_theta[..., None], n, k)
 
 
-@partial(jax.jit, static_argnums=())
+@jax.jit
 def _rgb(cos_theta: jax.Array, n: jax.Array, k: jax.Array, weights: jax.Array) -> jax.Array:
     return conductor_reflectance(cos_theta[..., None], n, k) @ weights.T
 
