@@ -25,6 +25,7 @@ float64 and deterministic: the same inputs give bit-identical numbers.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -43,6 +44,7 @@ __all__ = [
     "WEIGHTINGS",
     "CorrectionFit",
     "fit_correction",
+    "fit_corrections",
     "sample_cosines",
 ]
 
@@ -55,6 +57,8 @@ WEIGHTINGS = ("angle", "cos", "hemisphere")
 ALPHA_RANGE = (0.25, 60.0)
 #: Points of the global α grid (log-spaced).
 ALPHA_GRID_POINTS = 1200
+#: The whole-number α of ``lazanyi_int`` (six bits; α = 0 would change F0).
+INTEGER_ALPHAS = np.arange(1.0, 64.0)
 #: Points of minimax's coarse α grid (log-spaced), refined by 81 points around the best.
 MINIMAX_GRID_POINTS = 160
 #: Golden-section iterations for minimax's inner problem in ``a``.
@@ -108,24 +112,54 @@ def _basis(c: FloatArray, alpha: FloatArray) -> FloatArray:
     return c * np.exp(np.multiply.outer(alpha, log_m))
 
 
-def _fit_boundary(c: FloatArray, error: FloatArray, w: FloatArray) -> tuple[float, float]:
-    inner = (c > 0) & (c < 1)
-    index = np.flatnonzero(inner)[np.argmax(np.abs(error[inner]))]
-    ce = float(c[index])
+@functools.lru_cache(maxsize=8)
+def _cached_basis(c_bytes: bytes, alpha_bytes: bytes) -> FloatArray:
+    basis = _basis(np.frombuffer(c_bytes), np.frombuffer(alpha_bytes))
+    basis.setflags(write=False)
+    return basis
+
+
+def _grid_basis(c: FloatArray, alphas: FloatArray) -> FloatArray:
+    """:func:`_basis` on a grid of α, cached: every metal and channel shares it."""
+    return _cached_basis(np.ascontiguousarray(c).tobytes(), np.ascontiguousarray(alphas).tobytes())
+
+
+@functools.lru_cache(maxsize=8)
+def _cached_weighted_basis(
+    c_bytes: bytes, w_bytes: bytes, alpha_bytes: bytes
+) -> tuple[FloatArray, FloatArray]:
+    g = _cached_basis(c_bytes, alpha_bytes)
+    gw = g * np.frombuffer(w_bytes)
+    norm = (gw * g).sum(axis=1)[:, None]
+    gw.setflags(write=False)
+    norm.setflags(write=False)
+    return gw, norm
+
+
+def _fit_boundary(c: FloatArray, error: FloatArray, integer: bool) -> tuple[FloatArray, FloatArray]:
+    inner = np.flatnonzero((c > 0) & (c < 1))
+    index = inner[np.argmax(np.abs(error[inner]), axis=0)]  # per channel
+    ce = c[index]
     alpha = 1 / ce - 1
-    a = float(error[index]) / (ce * (1 - ce) ** alpha)
+    if integer:
+        alpha = np.clip(np.round(alpha), 1, INTEGER_ALPHAS[-1])
+    a = error[index, np.arange(error.shape[1])] / (ce * (1 - ce) ** alpha)
     return a, alpha
 
 
 def _lsq_profile(
     c: FloatArray, error: FloatArray, w: FloatArray, alphas: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
-    """Best ``a`` for each α (closed form) and the weighted squared error it leaves."""
-    g = _basis(c, alphas)
-    denominator = (w * g * g).sum(axis=1)
-    a = np.where(denominator > 0, (w * error * g).sum(axis=1) / np.maximum(denominator, 1e-300), 0)
-    residual = error[None, :] - a[:, None] * g
-    return a, (w * residual * residual).sum(axis=1)
+    """Best ``a`` for each α (rows) and channel (columns), in closed form, and the weighted
+    squared error it leaves: ``Σ w e² − (Σ w e g)² / Σ w g²``."""
+    gw, denominator = _cached_weighted_basis(
+        np.ascontiguousarray(c).tobytes(),
+        np.ascontiguousarray(w).tobytes(),
+        np.ascontiguousarray(alphas).tobytes(),
+    )
+    numerator = gw @ error
+    a = np.where(denominator > 0, numerator / np.maximum(denominator, 1e-300), 0.0)
+    return a, (w @ (error * error))[None, :] - numerator * a
 
 
 def _correction_residuals(params: jax.Array, args: tuple[jax.Array, ...]) -> jax.Array:
@@ -137,37 +171,60 @@ def _correction_residuals(params: jax.Array, args: tuple[jax.Array, ...]) -> jax
     return sqrt_w * (error - a * c * power)
 
 
-@jax.jit
-def _polish(start: jax.Array, args: tuple[jax.Array, ...]) -> jax.Array:
-    """Levenberg–Marquardt on ``(a, log α)``, compiled once per sample count."""
+def _polish_one(start: jax.Array, c: jax.Array, error: jax.Array, sqrt_w: jax.Array) -> jax.Array:
     solver: Any = optx.LevenbergMarquardt(rtol=LM_RTOL, atol=LM_ATOL)
     solution: Any = optx.least_squares(
-        _correction_residuals, solver, start, args=args, max_steps=256, throw=False
+        _correction_residuals, solver, start, args=(c, error, sqrt_w), max_steps=256, throw=False
     )
     return solution.value
 
 
-def _fit_lsq(c: FloatArray, error: FloatArray, w: FloatArray) -> tuple[float, float]:
+#: Levenberg–Marquardt on ``(a, log α)``, one problem per channel (rows of ``start`` and
+#: ``error``), compiled once per sample and channel count.
+_polish = jax.jit(jax.vmap(_polish_one, in_axes=(0, None, 0, None)))
+
+
+def _fit_lsq(c: FloatArray, error: FloatArray, w: FloatArray) -> tuple[FloatArray, FloatArray]:
     alphas = np.geomspace(*ALPHA_RANGE, ALPHA_GRID_POINTS)
     a_grid, cost = _lsq_profile(c, error, w, alphas)
-    best = int(np.argmin(cost))
+    best = np.argmin(cost, axis=0)
+    channels = np.arange(error.shape[1])
+    a_start, alpha_start = a_grid[best, channels], alphas[best]
     with float64():
-        args = tuple(jnp.asarray(v, dtype=jnp.float64) for v in (c, error, np.sqrt(w)))
-        start = jnp.array([a_grid[best], np.log(alphas[best])], dtype=jnp.float64)
-        solution = _polish(start, args)
-        a, log_alpha = (float(v) for v in np.asarray(solution))
-    alpha = float(np.exp(log_alpha))
-    polished = _lsq_profile(c, error, w, np.array([alpha]))[1][0]
-    inside = ALPHA_RANGE[0] <= alpha <= ALPHA_RANGE[1] * 2
-    if not (np.isfinite(polished) and inside and polished <= cost[best]):
-        return float(a_grid[best]), float(alphas[best])  # the polish did not improve
-    return a, alpha
+        solution = _polish(
+            jnp.asarray(np.stack([a_start, np.log(alpha_start)], axis=1), dtype=jnp.float64),
+            jnp.asarray(c, dtype=jnp.float64),
+            jnp.asarray(error.T, dtype=jnp.float64),
+            jnp.asarray(np.sqrt(w), dtype=jnp.float64),
+        )
+        polished = np.asarray(solution, dtype=np.float64)
+    a, alpha = polished[:, 0], np.exp(polished[:, 1])
+    # Keep the polish only where it is finite, in range and no worse than the grid.
+    residual = error.T - a[:, None] * _basis(c, np.where(np.isfinite(alpha), alpha, 1.0))
+    polished_cost = (w * residual * residual).sum(axis=1)
+    keep = (
+        np.isfinite(polished_cost)
+        & (alpha >= ALPHA_RANGE[0])
+        & (alpha <= ALPHA_RANGE[1] * 2)
+        & (polished_cost <= cost[best, channels])
+    )
+    return np.where(keep, a, a_start), np.where(keep, alpha, alpha_start)
+
+
+def _fit_lsq_integer(
+    c: FloatArray, error: FloatArray, w: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    a_grid, cost = _lsq_profile(c, error, w, INTEGER_ALPHAS)
+    best = np.argmin(cost, axis=0)
+    return a_grid[best, np.arange(error.shape[1])], INTEGER_ALPHAS[best]
 
 
 def _minimax_profile(
     c: FloatArray, error: FloatArray, alphas: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
-    g = _basis(c, alphas)
+    """For one channel's ``error``: the ``a`` minimising ``max |e − a g|`` for each α
+    (convex in ``a``: golden section) and that maximum."""
+    g = _grid_basis(c, alphas)
     bound = np.abs(error).max() / np.maximum(g.max(axis=1), 1e-300) * 4 + 1.0
     lo, hi = -bound, bound
     ratio = (np.sqrt(5) - 1) / 2
@@ -189,7 +246,11 @@ def _minimax_profile(
     return a, worst(a)
 
 
-def _fit_minimax(c: FloatArray, error: FloatArray) -> tuple[float, float]:
+def _fit_minimax_channel(c: FloatArray, error: FloatArray, integer: bool) -> tuple[float, float]:
+    if integer:
+        a, cost = _minimax_profile(c, error, INTEGER_ALPHAS)
+        best = int(np.argmin(cost))
+        return float(a[best]), float(INTEGER_ALPHAS[best])
     alphas = np.geomspace(*ALPHA_RANGE, MINIMAX_GRID_POINTS)
     a, cost = _minimax_profile(c, error, alphas)
     best = int(np.argmin(cost))
@@ -202,6 +263,49 @@ def _fit_minimax(c: FloatArray, error: FloatArray) -> tuple[float, float]:
     return float(a[best]), float(alphas[best])
 
 
+def fit_corrections(
+    c: FloatArray,
+    schlick_errors: FloatArray,
+    weights: FloatArray,
+    method: str = "lsq",
+    weighting: str = "cos",
+    *,
+    integer: bool = False,
+) -> tuple[CorrectionFit, ...]:
+    """Fit ``a, α`` per channel so that ``a·c·(1 − c)^α`` matches ``Schlick − exact``.
+
+    ``c`` and ``weights`` are 1-D (:func:`sample_cosines`); ``schlick_errors`` is
+    ``(len(c), channels)``. ``integer=True`` restricts α to the whole numbers 1–63
+    (``lazanyi_int``; α = 0 would move F0). ``weighting`` is recorded, not applied: the
+    weights are.
+    """
+    if method not in METHODS:
+        raise unknown_name("fit method", method, METHODS)
+    c = np.ascontiguousarray(c, dtype=np.float64)
+    e = np.asarray(schlick_errors, dtype=np.float64)
+    w = np.asarray(weights, dtype=np.float64)
+    if e.ndim != 2 or e.shape[0] != c.shape[0] or w.shape != c.shape:
+        raise ValueError(
+            f"`schlick_errors` must be (samples, channels) = ({c.shape[0]}, C) and `weights` "
+            f"({c.shape[0]},); got {e.shape} and {w.shape}"
+        )
+    if method == "boundary":
+        a, alpha = _fit_boundary(c, e, integer)
+    elif method == "lsq":
+        a, alpha = _fit_lsq_integer(c, e, w) if integer else _fit_lsq(c, e, w)
+    else:
+        pairs = [_fit_minimax_channel(c, e[:, j], integer) for j in range(e.shape[1])]
+        a, alpha = np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
+    fits = []
+    for j in range(e.shape[1]):
+        residual = e[:, j] - a[j] * _basis(c, np.array([alpha[j]]))[0]
+        objective = float(
+            np.abs(residual).max() if method == "minimax" else np.sqrt((w * residual**2).sum())
+        )
+        fits.append(CorrectionFit(float(a[j]), float(alpha[j]), method, weighting, objective))
+    return tuple(fits)
+
+
 def fit_correction(
     c: FloatArray,
     schlick_error: FloatArray,
@@ -209,24 +313,6 @@ def fit_correction(
     method: str = "lsq",
     weighting: str = "cos",
 ) -> CorrectionFit:
-    """Fit ``a, α`` so that ``a·c·(1 − c)^α`` matches ``schlick_error = Schlick − exact``.
-
-    ``c``, ``schlick_error`` and ``weights`` are 1-D arrays of one channel's samples
-    (:func:`sample_cosines`). ``weighting`` is recorded, not applied: the weights are.
-    """
-    if method not in METHODS:
-        raise unknown_name("fit method", method, METHODS)
-    c = np.asarray(c, dtype=np.float64)
-    e = np.asarray(schlick_error, dtype=np.float64)
-    w = np.asarray(weights, dtype=np.float64)
-    if method == "boundary":
-        a, alpha = _fit_boundary(c, e, w)
-    elif method == "lsq":
-        a, alpha = _fit_lsq(c, e, w)
-    else:
-        a, alpha = _fit_minimax(c, e)
-    residual = e - a * _basis(c, np.array([alpha]))[0]
-    objective = float(
-        np.abs(residual).max() if method == "minimax" else np.sqrt((w * residual**2).sum())
-    )
-    return CorrectionFit(a=a, alpha=alpha, method=method, weighting=weighting, objective=objective)
+    """:func:`fit_corrections` for one channel: ``schlick_error`` is 1-D."""
+    error = np.asarray(schlick_error, dtype=np.float64)
+    return fit_corrections(c, error[:, None], weights, method, weighting)[0]

@@ -7,6 +7,7 @@ from ._atomic import write_atomically as write_atomically
 from ._colorimetry import COLOUR_SPACES as COLOUR_SPACES
 from ._colorimetry import ColourSettings as ColourSettings
 from ._colorimetry import delta_e_2000 as delta_e_2000
+from ._colorimetry import delta_e_2000_lab as delta_e_2000_lab
 from ._colorimetry import out_of_gamut as out_of_gamut
 from ._colorimetry import rgb_to_lab as rgb_to_lab
 from ._colorimetry import rgb_weights as rgb_weights
@@ -18,6 +19,11 @@ from ._conductor import normal_incidence_reflectance as normal_incidence_reflect
 from ._errors import DataError as DataError
 from ._errors import RangeError as RangeError
 from ._errors import UnknownNameError as UnknownNameError
+from ._model_table import MODELS as MODELS
+from ._model_table import Model as Model
+from ._model_table import StaticCost as StaticCost
+from ._model_table import glsl_source as glsl_source
+from ._model_table import model as model
 from ._optical_constants import DispersionFormula as DispersionFormula
 from ._optical_constants import OpticalConstants as OpticalConstants
 from ._optical_constants import SampledConstants as SampledConstants
@@ -27,6 +33,7 @@ from ._precision import float64 as float64
 from ._refractiveindex_formulas import evaluate_formula as evaluate_formula
 from ._registry import Metal as Metal
 from ._registry import RegistryEntry as RegistryEntry
+from ._registry import load_material as load_material
 from ._registry import load_metal as load_metal
 from ._registry import metal_datasets as metal_datasets
 from ._registry import registry as registry

@@ -33,6 +33,7 @@ __all__ = [
     "COLOUR_SPACES",
     "ColourSettings",
     "delta_e_2000",
+    "delta_e_2000_lab",
     "out_of_gamut",
     "rgb_to_lab",
     "rgb_weights",
@@ -197,7 +198,10 @@ def delta_e_2000(
     rgb_a: ArrayLike, rgb_b: ArrayLike, settings: ColourSettings | None = None
 ) -> FloatArray:
     """CIEDE2000 difference (Sharma, Wu, Dalal 2005, doi:10.1002/col.20070) of two RGB arrays."""
+    return delta_e_2000_lab(rgb_to_lab(rgb_a, settings), rgb_to_lab(rgb_b, settings))
+
+
+def delta_e_2000_lab(lab_a: ArrayLike, lab_b: ArrayLike) -> FloatArray:
+    """CIEDE2000 difference of two CIE L*a*b* arrays (see :func:`delta_e_2000`)."""
     colour = _colour()
-    lab_a = rgb_to_lab(rgb_a, settings)
-    lab_b = rgb_to_lab(rgb_b, settings)
     return np.asarray(colour.delta_E(lab_a, lab_b, method="CIE 2000"), dtype=np.float64)

@@ -9,14 +9,21 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from functools import cache
+from pathlib import Path
 
 import data
 
 from ._database import database_datasets
 from ._errors import DataError, unknown_name
 from ._optical_constants import OpticalConstants
+from ._user_files import load_optical_constants
 
-__all__ = ["Metal", "RegistryEntry", "load_metal", "metal_datasets", "registry"]
+#: Suffixes that make a material spec a user's file rather than a registry name.
+FILE_SUFFIXES = (".yml", ".yaml", ".csv")
+#: ``Metal.dataset`` of a user's file.
+USER_FILE = "file"
+
+__all__ = ["Metal", "RegistryEntry", "load_material", "load_metal", "metal_datasets", "registry"]
 
 REGISTRY_FILE = "metals.toml"
 _KEY = re.compile(r"^[A-Z][a-z]?$")
@@ -116,3 +123,13 @@ def load_metal(spec: str) -> Metal:
             constants.comments,
         )
     return Metal(entry.key, chosen, constants, chosen == entry.dataset)
+
+
+def load_material(spec: str) -> Metal:
+    """A registry metal (:func:`load_metal`) or a user's refractiveindex.info YAML or CSV
+    file (``dataset == "file"``, key = the file name without its suffix)."""
+    if spec.lower().endswith(FILE_SUFFIXES):
+        constants = load_optical_constants(spec)
+        stem = Path(spec).name.rsplit(".", 1)[0]
+        return Metal(stem, USER_FILE, constants, False)
+    return load_metal(spec)

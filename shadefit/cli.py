@@ -2,7 +2,7 @@
 
 Imports are lazy: ``shadefit --help`` answers without loading JAX, colour-science or the
 refractiveindex.info database. Exit status: 0 on success, 2 for bad input (unknown
-metal, bad file, bad option), with the reason on stderr.
+metal or model, bad file, bad option), with the reason on stderr; nothing is written then.
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import io
 import json
+import shlex
 import sys
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
@@ -149,14 +150,6 @@ def _cmd_metals(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _load_material(spec: str) -> fresnel.OpticalConstants:
-    import fresnel
-
-    if spec.lower().endswith((".yml", ".yaml", ".csv")):
-        return fresnel.load_optical_constants(spec)
-    return fresnel.load_metal(spec).constants
-
-
 def _cmd_curve(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -165,7 +158,7 @@ def _cmd_curve(args: argparse.Namespace) -> int:
     if args.angles < 2:
         raise ValueError(f"`--angles` must be at least 2, got {args.angles}")
     settings = _settings(args)
-    constants = _load_material(args.metal)
+    constants = fresnel.load_material(args.metal).constants
     theta = np.linspace(0.0, 90.0, args.angles)
     cos_theta = np.clip(np.cos(np.radians(theta)), 0.0, 1.0)
     cos_theta[-1] = 0.0
@@ -243,6 +236,62 @@ def _plot_curve(
     return buffer.getvalue()
 
 
+def _split(text: str, what: str) -> list[str]:
+    items = [item.strip() for item in text.split(",") if item.strip()]
+    if not items:
+        raise ValueError(f"`{what}` needs at least one name (comma-separated), got {text!r}")
+    if len(set(items)) != len(items):
+        raise ValueError(f"`{what}` names something twice: {text!r}")
+    return items
+
+
+def _cmd_glsl(args: argparse.Namespace) -> int:
+    # Validate every name before any fitting, so that a bad request writes nothing.
+    import fits
+    import fresnel
+    from fits._emit import GLSL_TARGETS, MODEL_TARGETS
+
+    models = _split(args.model, "--model")
+    for name in models:
+        fresnel.model(name)
+        if args.glsl not in MODEL_TARGETS[name]:
+            raise ValueError(f"model {name!r} is not available for GLSL {args.glsl}")
+    if args.glsl not in GLSL_TARGETS:  # pragma: no cover - argparse choices
+        raise ValueError(f"unknown GLSL target {args.glsl!r}")
+    if args.samples < 8:
+        raise ValueError(f"`--samples` must be at least 8, got {args.samples}")
+    metals = [fresnel.load_material(spec) for spec in _split(args.metals, "--metals")]
+    settings = _settings(args)
+    wanted = models + (["f82"] if args.format == "materialx" and "f82" not in models else [])
+    fitted = [
+        fits.FittedMetal(
+            metal,
+            tuple(
+                fits.fit_models(
+                    metal, wanted, args.method, "rgb", settings, args.weighting, args.samples
+                )
+            ),
+        )
+        for metal in metals
+    ]
+    provenance = fits.Provenance(
+        command=args.command_line,
+        settings=settings,
+        method=args.method,
+        weighting=args.weighting,
+        samples=args.samples,
+        version=__version__,
+    )
+    if args.format == "json":
+        text = fits.emit_json(fitted, provenance)
+    elif args.format == "materialx":
+        text = fits.emit_materialx(fitted, provenance)
+    else:
+        text = fits.emit_glsl(fitted, provenance, args.glsl, version_line=not args.bare)
+    _emit(text, args.out)
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="shadefit",
@@ -287,11 +336,70 @@ def build_parser() -> argparse.ArgumentParser:
     curve.add_argument("--out", help="write to FILE (atomically) instead of stdout")
     _colour_options(curve)
     curve.set_defaults(run=_cmd_curve)
+
+    glsl = commands.add_parser(
+        "glsl",
+        help="fit Fresnel models for metals and write GLSL (or JSON, MaterialX)",
+        description="Fit the chosen Fresnel models to each metal's spectral reflectance "
+        "(per RGB channel) and write one GLSL file holding only those models and metals: "
+        "provenance header, generic sf_* functions, SF_<METAL>_* constants and "
+        "fresnel_<metal>(float cos_theta). Nothing is written when a name is unknown.",
+    )
+    glsl.add_argument(
+        "--metals",
+        required=True,
+        metavar="LIST",
+        help="comma-separated registry keys (Au), key@dataset (Au@Johnson) or .yml/.csv files",
+    )
+    glsl.add_argument(
+        "--model",
+        default="lazanyi",
+        metavar="LIST",
+        help="comma-separated models: schlick, f82, lazanyi_int, lazanyi, exact_rgb, "
+        "gulbrandsen; fresnel_<metal> is the first (default: lazanyi)",
+    )
+    glsl.add_argument(
+        "--method",
+        choices=("lsq", "boundary", "minimax"),
+        default="lsq",
+        help="fit method (default: lsq)",
+    )
+    glsl.add_argument(
+        "--weighting",
+        choices=("cos", "angle", "hemisphere"),
+        default="cos",
+        help="sample weighting of the fit (default: cos)",
+    )
+    glsl.add_argument(
+        "--samples", type=int, default=512, help="fit samples over [0, 1] (default: 512)"
+    )
+    glsl.add_argument(
+        "--glsl",
+        choices=("330", "300es", "450"),
+        default="330",
+        help="GLSL target (default: 330)",
+    )
+    glsl.add_argument(
+        "--format",
+        choices=("glsl", "json", "materialx"),
+        default="glsl",
+        help="GLSL source, every number as JSON, or MaterialX OpenPBR parameters",
+    )
+    glsl.add_argument(
+        "--bare",
+        action="store_true",
+        help="leave out #version and the ES precision lines (to paste into a shader)",
+    )
+    glsl.add_argument("--out", help="write to FILE (atomically) instead of stdout")
+    _colour_options(glsl)
+    glsl.set_defaults(run=_cmd_glsl)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
+    args.command_line = shlex.join(["shadefit", *argv])
     try:
         return int(args.run(args))
     except (ValueError, KeyError, OSError) as error:

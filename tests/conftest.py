@@ -18,3 +18,23 @@ def _isolated_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
     import os
 
     os.environ["SHADEFIT_CACHE_DIR"] = str(tmp_path_factory.mktemp("cache"))
+
+
+def require_tool(command: str, package: str) -> None:
+    """Skip (with the reason) when ``command`` is missing, unless SHADEFIT_REQUIRE_GL=1,
+    where its absence fails the test: CI must exercise the GLSL tool chain."""
+    import os
+    import shutil
+
+    if shutil.which(command):
+        return
+    reason = f"{command} not installed (Debian package {package})"
+    if os.environ.get("SHADEFIT_REQUIRE_GL") == "1":
+        pytest.fail(f"{reason}, and SHADEFIT_REQUIRE_GL=1")
+    pytest.skip(reason)
+
+
+@pytest.fixture
+def glslang() -> None:
+    """Tests that run glslangValidator."""
+    require_tool("glslangValidator", "glslang-tools")

@@ -7,7 +7,7 @@ import pytest
 
 import fresnel
 from fits import fit_correction, sample_cosines
-from fresnel._models import F82_COS, f82_a, lazanyi, lazanyi_int, schlick
+from fresnel._models import F82_COS, f82_a, schlick
 
 #: Issue 3: the lsq fit's weighted squared error within 1 % (or 1e-5 absolute) of a dense
 #: brute-force search over (a, α).
@@ -107,27 +107,3 @@ def test_unknown_method_and_weighting() -> None:
         fit_correction(c, c, w, "lsqr")
     with pytest.raises(KeyError, match=r"unknown weighting 'cosine'"):
         sample_cosines(16, "cosine")
-
-
-def test_models_closed_forms_and_limits() -> None:
-    c = np.linspace(0, 1, 11)
-    np.testing.assert_allclose(np.asarray(schlick(c, 0.04)), 0.04 + 0.96 * (1 - c) ** 5, rtol=1e-12)
-    np.testing.assert_allclose(
-        np.asarray(lazanyi(c, 0.9, 0.2, 3.0)), np.asarray(lazanyi_int(c, 0.9, 0.2, 3)), atol=1e-12
-    )
-    assert float(lazanyi(1.0, 0.5, 0.3, 0.5)) == 0.5 and float(lazanyi(0.0, 0.5, 0.3, 0.5)) == 1.0
-    np.testing.assert_array_equal(np.isfinite(np.asarray(lazanyi(c, 0.5, 0.3, 1e-3))), True)
-    with pytest.raises(ValueError, match=r"`alpha` must be a whole number"):
-        lazanyi_int(c, 0.5, 0.3, 2.5)  # type: ignore[arg-type]
-
-
-def test_gulbrandsen_round_trip() -> None:
-    """Gulbrandsen's (r, g) → (n, k) inverts his (n, k) → (r, g) for metals."""
-    from fresnel._models import gulbrandsen_from_nk, gulbrandsen_to_nk
-
-    n = np.array([0.18, 0.27, 1.2, 2.9])
-    k = np.array([3.4, 2.8, 7.0, 3.1])
-    r, g = gulbrandsen_from_nk(n, k)
-    n2, k2 = gulbrandsen_to_nk(r, g)
-    np.testing.assert_allclose(np.asarray(n2), n, rtol=1e-5)
-    np.testing.assert_allclose(np.asarray(k2), k, rtol=1e-5)

@@ -1,0 +1,317 @@
+"""Emitting fitted models: GLSL, JSON, and MaterialX/OpenPBR parameters (DESIGN.md
+"Outputs").
+
+The GLSL file holds only what was asked for: a header comment with provenance, the
+generic model functions (``sf_*``, from ``fresnel/glsl``), per-metal constants
+(``SF_AU_F0``, ``SF_AU_A``, ...) and one function per metal and model
+(``fresnel_au_lazanyi``), with ``fresnel_au`` for the first model requested. Literals
+parse back to the exact float32 parameters the errors were measured with.
+"""
+
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from fresnel import ColourSettings, Metal, glsl_source
+from fresnel._errors import unknown_name
+from fresnel._model_table import MODELS
+
+from ._glsl_text import comment, glsl_float, glsl_identifier, glsl_int
+from ._model_fits import ModelFit
+
+__all__ = [
+    "GLSL_TARGETS",
+    "FittedMetal",
+    "Provenance",
+    "emit_glsl",
+    "emit_json",
+    "emit_materialx",
+    "results",
+]
+
+#: GLSL targets: the version line, and whether it is OpenGL ES (precision qualifiers).
+GLSL_TARGETS: dict[str, tuple[str, bool]] = {
+    "330": ("#version 330 core", False),
+    "300es": ("#version 300 es", True),
+    "450": ("#version 450 core", False),
+}
+#: Models available on every target (the sf_* functions use GLSL 3.30 / ES 3.00 only:
+#: exp2, log2, sqrt, mix with bvec, integer bit operations).
+MODEL_TARGETS: dict[str, frozenset[str]] = {m: frozenset(GLSL_TARGETS) for m in MODELS}
+
+#: Constant names per (model, parameter); F0 is shared by the Schlick family.
+_CONSTANTS: dict[tuple[str, str], str] = {
+    ("schlick", "f0"): "F0",
+    ("f82", "f0"): "F0",
+    ("lazanyi", "f0"): "F0",
+    ("lazanyi_int", "f0"): "F0",
+    ("f82", "a"): "F82_A",
+    ("lazanyi", "a"): "A",
+    ("lazanyi", "alpha"): "ALPHA",
+    ("lazanyi_int", "a"): "INT_A",
+    ("lazanyi_int", "alpha"): "INT_ALPHA",
+    ("gulbrandsen", "r"): "R",
+    ("gulbrandsen", "g"): "G",
+    ("exact_rgb", "n"): "N",
+    ("exact_rgb", "k"): "K",
+}
+SCHEMA = "shadefit.fresnel-fits/1"
+
+
+@dataclass(frozen=True)
+class FittedMetal:
+    """A metal and the models fitted to it, in the order requested."""
+
+    metal: Metal
+    fits: tuple[ModelFit, ...]
+
+    @property
+    def identifier(self) -> str:
+        """``au`` for a registry default, ``au_johnson`` for another dataset, the file
+        name for a user's file: only ``[a-z0-9_]``."""
+        if self.metal.is_default:
+            return glsl_identifier(self.metal.key)
+        if self.metal.dataset == "file":
+            return glsl_identifier(self.metal.key)
+        return glsl_identifier(f"{self.metal.key}_{self.metal.dataset}")
+
+
+@dataclass(frozen=True)
+class Provenance:
+    """What made the results: recorded in every output."""
+
+    command: str
+    settings: ColourSettings
+    method: str
+    weighting: str
+    samples: int
+    version: str
+
+
+def _check(metals: Sequence[FittedMetal]) -> None:
+    if not metals:
+        raise ValueError("nothing to emit: no metals")
+    seen: dict[str, str] = {}
+    for item in metals:
+        if not item.fits:
+            raise ValueError(f"nothing to emit for {item.metal.label}: no models")
+        if item.identifier in seen:
+            raise ValueError(
+                f"{item.metal.label} and {seen[item.identifier]} both become the GLSL name "
+                f"{item.identifier!r}; request one of them"
+            )
+        seen[item.identifier] = item.metal.label
+
+
+def _vector(values: np.ndarray, integer: bool) -> str:
+    if integer:
+        return f"ivec3({', '.join(glsl_int(v) for v in values)})"
+    return f"vec3({', '.join(glsl_float(v) for v in values)})"
+
+
+def _errors_line(fit: ModelFit) -> str:
+    e = fit.errors
+
+    def triple(v: np.ndarray) -> str:
+        return " ".join(f"{x:.2e}" for x in v)
+
+    return (
+        f"{fit.model} ({fit.method}): max abs {triple(e.max_abs)}, rms {triple(e.rms)}, "
+        f"hemispherical {triple(e.hemispherical)}, max dE2000 {e.delta_e_max:.3f}"
+    )
+
+
+def _header(metals: Sequence[FittedMetal], provenance: Provenance, target: str) -> list[str]:
+    colour = provenance.settings.describe()
+    lines = [
+        f"shadefit {provenance.version}: Fresnel approximations for metals (thesis result I).",
+        "Generated; do not edit. Regenerate with the command below.",
+        f"command: {provenance.command}",
+        f"target: {GLSL_TARGETS[target][0].removeprefix('#version ')}; colour: "
+        f"{colour['space_name']}, illuminant {colour['illuminant']}, {colour['observer']}, "
+        f"{colour['wavelengths_nm']}, {colour['normalisation']}",
+        f"fit: method {provenance.method}, weighting {provenance.weighting}, "
+        f"{provenance.samples} samples; errors per channel r g b against the spectral "
+        "reflectance, on 2049 angles uniform in theta and 2049 uniform in cos theta",
+    ]
+    for item in metals:
+        constants = item.metal.constants
+        lines.append("")
+        lines.append(f"{item.metal.label} -> fresnel_{item.identifier}")
+        lines.append(f"  data: {constants.citation or '(no citation)'}")
+        if constants.source:
+            lines.append(f"  source: {constants.source}")
+        lines.extend(f"  {_errors_line(fit)}" for fit in item.fits)
+        lines.extend(f"  note: {note}" for fit in item.fits for note in fit.notes)
+    return [f"// {comment(line)}".rstrip() for line in lines]
+
+
+def emit_glsl(
+    metals: Sequence[FittedMetal],
+    provenance: Provenance,
+    target: str = "330",
+    *,
+    version_line: bool = True,
+) -> str:
+    """The GLSL file for ``metals``; ``version_line=False`` leaves out ``#version`` (and
+    the ES precision statements) for pasting into a larger shader."""
+    if target not in GLSL_TARGETS:
+        raise unknown_name("GLSL target", target, GLSL_TARGETS)
+    _check(metals)
+    models: list[str] = []
+    for item in metals:
+        for fit in item.fits:
+            if fit.target != "rgb":
+                raise ValueError(
+                    f"{fit.metal}: {fit.model} was fitted per wavelength ({fit.target}); "
+                    "GLSL takes RGB fits (use the JSON output for spectral renderers)"
+                )
+            if target not in MODEL_TARGETS[fit.model]:
+                raise ValueError(f"model {fit.model!r} is not available for GLSL {target}")
+            if fit.model not in models:
+                models.append(fit.model)
+    version, es = GLSL_TARGETS[target]
+    out: list[str] = []
+    if version_line:
+        out.append(version)
+    out.extend(_header(metals, provenance, target))
+    if version_line and es:
+        out += ["", "precision highp float;", "precision highp int;"]
+    out += ["", glsl_source([MODELS[m].glsl_function for m in models]).rstrip("\n")]
+    for item in metals:
+        out += ["", f"// {comment(item.metal.label)}"]
+        prefix = f"SF_{item.identifier.upper()}"
+        emitted: dict[str, np.ndarray] = {}
+        for fit in item.fits:
+            spec = MODELS[fit.model]
+            for parameter in spec.parameters:
+                name = f"{prefix}_{_CONSTANTS[(fit.model, parameter)]}"
+                value = fit.params[parameter]
+                if name in emitted:
+                    if not np.array_equal(emitted[name], value):
+                        raise AssertionError(f"{name} differs between models")  # pragma: no cover
+                    continue
+                emitted[name] = value
+                integer = parameter in spec.integer_parameters
+                kind = "ivec3" if integer else "vec3"
+                out.append(f"const {kind} {name} = {_vector(value, integer)};")
+            if fit.model == "f82":  # OpenPBR's form: F0 and the tint at 82 degrees
+                tint = fit.derived["tint"].astype(np.float32)
+                out.append(f"const vec3 {prefix}_F82_TINT = {_vector(tint, False)};")
+        for fit in item.fits:
+            spec = MODELS[fit.model]
+            arguments = ", ".join(f"{prefix}_{_CONSTANTS[(fit.model, p)]}" for p in spec.parameters)
+            out += [
+                f"vec3 fresnel_{item.identifier}_{fit.model}(float cos_theta) {{",
+                f"    return {spec.glsl_function}(cos_theta, {arguments});",
+                "}",
+            ]
+        out += [
+            f"vec3 fresnel_{item.identifier}(float cos_theta) {{",
+            f"    return fresnel_{item.identifier}_{item.fits[0].model}(cos_theta);",
+            "}",
+        ]
+    return "\n".join(out) + "\n"
+
+
+def results(metals: Sequence[FittedMetal], provenance: Provenance) -> dict[str, Any]:
+    """Every number of the fits, with the provenance: the JSON document."""
+    _check(metals)
+    return {
+        "schema": SCHEMA,
+        "shadefit_version": provenance.version,
+        "command": provenance.command,
+        "colour": provenance.settings.describe(),
+        "fit": {
+            "method": provenance.method,
+            "weighting": provenance.weighting,
+            "samples": provenance.samples,
+            "evaluation": "2049 angles uniform in theta and 2049 uniform in cos theta",
+        },
+        "metals": [
+            {
+                "label": item.metal.label,
+                "key": item.metal.key,
+                "dataset": item.metal.dataset,
+                "identifier": item.identifier,
+                "glsl_function": f"fresnel_{item.identifier}",
+                "citation": item.metal.constants.citation,
+                "source": item.metal.constants.source,
+                "models": {fit.model: fit.as_dict() for fit in item.fits},
+            }
+            for item in metals
+        ],
+    }
+
+
+def emit_json(metals: Sequence[FittedMetal], provenance: Provenance) -> str:
+    return json.dumps(results(metals, provenance), indent=2, allow_nan=False) + "\n"
+
+
+def emit_materialx(metals: Sequence[FittedMetal], provenance: Provenance) -> str:
+    """A MaterialX 1.39 document with one OpenPBR surface per metal: ``base_color`` = F0,
+    ``specular_color`` = the F82 tint (needs the ``f82`` fit; values clipped to [0, 1],
+    as OpenPBR requires, with a note where that happened)."""
+    _check(metals)
+    colour = provenance.settings.describe()
+    root = ET.Element(
+        "materialx",
+        version="1.39",
+        doc=comment(
+            f"shadefit {provenance.version}: OpenPBR metal parameters (F82-tint), "
+            f"{colour['space_name']}, illuminant {colour['illuminant']}, {colour['observer']}; "
+            f"command: {provenance.command}"
+        ),
+    )
+    for item in metals:
+        f82 = next((f for f in item.fits if f.model == "f82"), None)
+        if f82 is None:
+            raise ValueError(f"{item.metal.label}: MaterialX/OpenPBR output needs the f82 fit")
+        base = np.asarray(f82.params["f0"])
+        tint = np.asarray(f82.derived["tint"])
+        clipped = [
+            n
+            for n, v in (("base_color", base), ("specular_color", tint))
+            if np.any((v < 0) | (v > 1))
+        ]
+        note = f"{item.metal.label}: {item.metal.constants.citation}"
+        if clipped:
+            note += f"; clipped to [0, 1]: {', '.join(clipped)}"
+        shader = ET.SubElement(
+            root,
+            "open_pbr_surface",
+            name=f"SR_{item.identifier}",
+            type="surfaceshader",
+            doc=comment(note),
+        )
+        for name, kind, value in (
+            ("base_weight", "float", "1"),
+            ("base_color", "color3", _colour3(base)),
+            ("base_metalness", "float", "1"),
+            ("specular_weight", "float", "1"),
+            ("specular_color", "color3", _colour3(tint)),
+            ("specular_roughness", "float", "0"),
+        ):
+            ET.SubElement(shader, "input", name=name, type=kind, value=value)
+        material = ET.SubElement(
+            root, "surfacematerial", name=f"M_{item.identifier}", type="material"
+        )
+        ET.SubElement(
+            material,
+            "input",
+            name="surfaceshader",
+            type="surfaceshader",
+            nodename=f"SR_{item.identifier}",
+        )
+    ET.indent(root)
+    return '<?xml version="1.0"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def _colour3(values: np.ndarray) -> str:
+    return ", ".join(glsl_float(v) for v in np.clip(values, 0, 1))
