@@ -17,6 +17,7 @@ spectra are projected to RGB first).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -56,6 +57,11 @@ class FitErrors:
         }
 
 
+@functools.cache
+def _weights(count: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+    return tuple(sample_cosines(count, w)[1] for w in ("angle", "cos", "hemisphere"))  # type: ignore[return-value]
+
+
 def fit_errors(t: Target, approximation: FloatArray) -> FitErrors:
     """Errors of ``approximation``, the model on ``t.eval_all`` with shape ``(2M, C)``."""
     approximation = np.asarray(approximation, dtype=np.float64)
@@ -66,9 +72,7 @@ def fit_errors(t: Target, approximation: FloatArray) -> FitErrors:
     error = approximation - t.eval_values
     m = EVALUATION_SAMPLES
     on_angle, on_cos = error[:m], error[m:]
-    _, w_angle = sample_cosines(m, "angle")
-    _, w_cos = sample_cosines(m, "cos")
-    _, w_hemisphere = sample_cosines(m, "hemisphere")
+    w_angle, w_cos, w_hemisphere = _weights(m)
     if t.weighting == "angle":
         rms = np.sqrt(w_angle @ (on_angle * on_angle))
     else:

@@ -65,11 +65,21 @@ def glsl_float(value: float) -> str:
         text = np.format_float_positional(single, unique=True, trim="0")
     else:
         text = np.format_float_scientific(single, unique=True, trim="0", exp_digits=2)
-    if np.float32(text) != single or not re.fullmatch(r"-?\d+(\.\d*)?(e[-+]?\d+)?", text):
+    if not _parses_back(text, single):
+        # Compilers may parse through double (strtod, then to float): nine significant
+        # digits are far enough from any float32 midpoint to survive that double rounding.
+        text = f"{float(single):.9g}"
+    if not _parses_back(text, single) or not re.fullmatch(r"-?\d+(\.\d*)?(e[-+]?\d+)?", text):
         raise AssertionError(f"float32 literal {text!r} does not round-trip")  # pragma: no cover
     if "." not in text and "e" not in text:
         text += ".0"
     return text
+
+
+def _parses_back(text: str, single: np.float32) -> bool:
+    """Both ways a compiler may read a literal give ``single``: rounded straight to float32,
+    and rounded to double first."""
+    return bool(np.float32(text) == single and np.float32(float(text)) == single)
 
 
 def glsl_int(value: int) -> str:

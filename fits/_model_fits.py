@@ -48,9 +48,9 @@ FloatArray = NDArray[np.float64]
 CLOSED_FORM = "closed_form"
 
 #: Nested grid of the one-parameter searches: points per level and levels (resolution
-#: ``(1/(points − 1))·(2/(points − 1))^(levels − 1)`` of the range: 3e-6 here).
+#: ``(1/(points − 1))·(2/(points − 1))^(levels − 1)`` of the range: 6e-5 here).
 GRID_POINTS = 41
-GRID_LEVELS = 4
+GRID_LEVELS = 3
 #: Compass search of exact_rgb's minimax fit in ``(log n, log k)``: a square of
 #: 3×3 points, half-width from 0.1 down to 1e-5, halved when the centre is best.
 PATTERN_POINTS = 3
@@ -65,6 +65,7 @@ LM_DAMPING = 1e-3
 LM_ITERATIONS = 40
 LM_TOLERANCE = 1e-9
 LM_DIAGONAL_FLOOR = 1e-20
+LM_DAMPING_GIVE_UP = 1e8
 #: Smallest ``k`` exact_rgb's search uses (``log k`` must be finite), and the box its
 #: free searches stay in: n in [1e-3, 100], k in [1e-6, 100].
 K_FLOOR = 1e-6
@@ -199,7 +200,7 @@ def _pattern_search(
 def _levenberg_marquardt(t: Target, n: FloatArray, k: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Weighted least squares in ``(log n, log k)``, per channel, by Levenberg–Marquardt
     with a forward-difference Jacobian (three curves per step, all channels at once)."""
-    x = np.stack([np.log(n), np.log(k)], axis=1)  # (C, 2)
+    x = np.clip(np.stack([np.log(n), np.log(k)], axis=1), LOG_NK_LOW, LOG_NK_HIGH)  # (C, 2)
     sqrt_w = np.sqrt(t.weights)[:, None]
     offsets = np.array([[0.0, 0.0], [LM_STEP, 0.0], [0.0, LM_STEP]])
 
@@ -218,10 +219,18 @@ def _levenberg_marquardt(t: Target, n: FloatArray, k: FloatArray) -> tuple[Float
         scaled = normal + damping[:, None, None] * diagonal[:, :, None] * np.eye(2)
         step = -np.linalg.solve(scaled, gradient[..., None])[..., 0]
         trial = np.clip(x + step, LOG_NK_LOW, LOG_NK_HIGH)
-        better = (residuals(trial[None])[0] ** 2).sum(axis=0) < (r0**2).sum(axis=0)
+        stuck = np.all(trial == x, axis=1)  # pinned to the box
+        cost = (r0**2).sum(axis=0)
+        trial_cost = (residuals(trial[None])[0] ** 2).sum(axis=0)
+        better = trial_cost < cost
         x = np.where(better[:, None], trial, x)
         damping = np.where(better, damping / 3, damping * 4)
-        if np.all(np.abs(step).max(axis=1) < LM_TOLERANCE):
+        # Done where the step is negligible or stopped paying (an unreachable target,
+        # such as an F0 above 1, runs into the box instead of converging).
+        settled = (np.abs(step).max(axis=1) < LM_TOLERANCE) | (
+            better & (cost - trial_cost <= LM_TOLERANCE * cost)
+        )
+        if np.all(settled | stuck | (damping > LM_DAMPING_GIVE_UP)):
             break
     return np.exp(x[:, 0]), np.exp(x[:, 1])
 

@@ -129,3 +129,57 @@ def test_outputs_get_the_usual_file_mode(
     finally:
         os.umask(umask)
     assert out.stat().st_mode & 0o777 == 0o644
+
+
+def test_glsl_writes_the_requested_file(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, glslang: None
+) -> None:
+    from glrun import validate_glsl
+
+    out = tmp_path / "fresnel.glsl"
+    argv = ["glsl", "--metals", "Au,Cu,Al", "--model", "lazanyi", "--glsl", "300es"]
+    code, _, err = run(capsys, *argv, "--out", str(out))
+    assert code == EXIT_OK and f"wrote {out}" in err
+    text = out.read_text()
+    assert text.startswith("#version 300 es\n")
+    assert f"// command: shadefit {' '.join(argv)} --out {out}" in text
+    for metal in ("au", "cu", "al"):
+        assert f"vec3 fresnel_{metal}(float cos_theta)" in text
+    assert "sf_conductor" not in text
+    validate_glsl(text, "frag", name="cli")
+    # The same request gives the same bytes.
+    again = tmp_path / "again.glsl"
+    run(capsys, *argv, "--out", str(again))
+    assert again.read_text().replace(str(again), str(out)) == text
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--metals", "Au,Xx"], "unknown metal 'Xx'"),
+        (["--metals", "Au", "--model", "lazany"], "unknown model 'lazany'; did you mean"),
+        (["--metals", "Au@Nobody"], "unknown dataset of Au 'Nobody'"),
+        (["--metals", "Au,Au"], "names something twice"),
+        (["--metals", ","], "needs at least one name"),
+        (["--metals", "Au,Au@McPeak"], "both become the GLSL name 'au'"),
+        (["--metals", "Au", "--samples", "3"], "at least 8"),
+    ],
+)
+def test_glsl_bad_requests_write_nothing(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, argv: list[str], message: str
+) -> None:
+    out = tmp_path / "kept.glsl"
+    out.write_text("previous\n")
+    code, stdout, err = run(capsys, "glsl", *argv, "--out", str(out))
+    assert code == EXIT_BAD_INPUT and message in err and stdout == ""
+    assert out.read_text() == "previous\n"
+
+
+def test_glsl_json_and_materialx(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run(
+        capsys, "glsl", "--metals", "Ag", "--model", "f82,schlick", "--format", "json"
+    )
+    data = json.loads(out)
+    assert code == EXIT_OK and list(data["metals"][0]["models"]) == ["f82", "schlick"]
+    code, out, _ = run(capsys, "glsl", "--metals", "Ag", "--format", "materialx")
+    assert code == EXIT_OK and "<open_pbr_surface" in out and 'name="specular_color"' in out
