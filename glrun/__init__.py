@@ -2,9 +2,21 @@
 or the GLSL tool chain. Imports nothing of shadefit's physics.
 """
 
+from ._context import DEBIAN_GL_PACKAGES as DEBIAN_GL_PACKAGES
+from ._context import GLContext as GLContext
+from ._context import GLInfo as GLInfo
+from ._context import gl_context as gl_context
 from ._errors import GLUnavailableError as GLUnavailableError
 from ._errors import ShaderCompileError as ShaderCompileError
 from ._errors import ToolMissingError as ToolMissingError
 from ._glslang import STAGES as STAGES
 from ._glslang import validate_glsl as validate_glsl
+from ._render import render_fullscreen as render_fullscreen
 from ._source import numbered as numbered
+from ._spirv import SpirvCost as SpirvCost
+from ._spirv import spirv_cost as spirv_cost
+from ._transform import SilentFailureError as SilentFailureError
+from ._transform import Timing as Timing
+from ._transform import evaluate as evaluate
+from ._transform import split_version as split_version
+from ._transform import time_evaluation as time_evaluation

@@ -38,3 +38,35 @@ def require_tool(command: str, package: str) -> None:
 def glslang() -> None:
     """Tests that run glslangValidator."""
     require_tool("glslangValidator", "glslang-tools")
+
+
+def _require_gl() -> object:
+    import os
+
+    import glrun
+
+    try:
+        return glrun.gl_context()
+    except glrun.GLUnavailableError as error:
+        if os.environ.get("SHADEFIT_REQUIRE_GL") == "1":
+            pytest.fail(f"no GL ({error}), and SHADEFIT_REQUIRE_GL=1")
+        pytest.skip(f"no GL: {error}")
+
+
+@pytest.fixture
+def gl() -> object:
+    """The session's GL context; the GL error flag and the anchor framebuffer are checked
+    clean before and after each test. Skips without GL unless SHADEFIT_REQUIRE_GL=1."""
+    context = _require_gl()
+    ctx = context.ctx  # type: ignore[attr-defined]
+    assert ctx.error == "GL_NO_ERROR", "GL error left by an earlier test"
+    yield context
+    assert ctx.error == "GL_NO_ERROR", "the test left a GL error"
+    assert ctx.fbo.glo == context.anchor.glo, "the test left another framebuffer bound"  # type: ignore[attr-defined]
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Tests marked ``gl`` get the ``gl`` fixture (and with it the skip or failure)."""
+    for item in items:
+        if item.get_closest_marker("gl") and "gl" not in getattr(item, "fixturenames", ()):
+            item.fixturenames.append("gl")  # type: ignore[attr-defined]
