@@ -3,8 +3,9 @@
 Per channel, on the evaluation grids of the :class:`~fits._targets.Target` (2049 points
 uniform in θ and 2049 uniform in cos θ, so both grazing and normal incidence are dense):
 
-- ``max_abs``: the largest ``|model − exact|`` over both grids (within about 1e-8 of the
-  continuous maximum mid-range, 2e-7 near grazing, where the error bends sharply);
+- ``max_abs``: the largest ``|model − exact|`` over both grids and 64 points clustered
+  geometrically within 1e-8–1e-2 of each end (within about 1e-8 of the continuous
+  maximum mid-range, 2e-7 near grazing, where the error bends sharply);
 - ``rms``: the root mean square error in the fit's weighting (the θ grid for ``angle``,
   the cos θ grid for ``cos``, cosine-weighted for ``hemisphere``), trapezoid weights;
 - ``hemispherical``: the cosine-weighted hemispherical average of ``|model − exact|``,
@@ -63,7 +64,7 @@ def _weights(count: int) -> tuple[FloatArray, FloatArray, FloatArray]:
 
 
 def fit_errors(t: Target, approximation: FloatArray) -> FitErrors:
-    """Errors of ``approximation``, the model on ``t.eval_all`` with shape ``(2M, C)``."""
+    """Errors of ``approximation``, the model on ``t.eval_all``, shape ``(2M + 2E, C)``."""
     approximation = np.asarray(approximation, dtype=np.float64)
     if approximation.shape != t.eval_values.shape:
         raise ValueError(
@@ -71,7 +72,7 @@ def fit_errors(t: Target, approximation: FloatArray) -> FitErrors:
         )
     error = approximation - t.eval_values
     m = EVALUATION_SAMPLES
-    on_angle, on_cos = error[:m], error[m:]
+    on_angle, on_cos = error[:m], error[m : 2 * m]
     w_angle, w_cos, w_hemisphere = _weights(m)
     if t.weighting == "angle":
         rms = np.sqrt(w_angle @ (on_angle * on_angle))

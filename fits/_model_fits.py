@@ -67,9 +67,10 @@ LM_TOLERANCE = 1e-9
 LM_DIAGONAL_FLOOR = 1e-20
 LM_DAMPING_GIVE_UP = 1e8
 #: Smallest ``k`` exact_rgb's search uses (``log k`` must be finite), and the box its
-#: free searches stay in: n in [1e-3, 100], k in [1e-6, 100].
+#: free searches stay in: n in [0.02, 100], k in [1e-6, 100] (a smaller n bends the curve
+#: within 1e-6 of normal incidence, finer than any evaluation grid).
 K_FLOOR = 1e-6
-LOG_NK_LOW = np.log([1e-3, K_FLOOR])
+LOG_NK_LOW = np.log([0.02, K_FLOOR])
 LOG_NK_HIGH = np.log([100.0, 100.0])
 
 
@@ -162,9 +163,11 @@ def _schlick_peak(t: Target) -> np.ndarray:
 
 def _on_f0_circle(r: FloatArray, x: FloatArray) -> tuple[FloatArray, FloatArray]:
     """The ``(n, k)`` with normal reflectance ``r`` at position ``x ∈ [0, 1]`` in ``log n``
-    between ``(1 − √r)/(1 + √r)`` (``k = 0``) and ``(1 + √r)/(1 − √r)`` (``k = 0``)."""
+    between ``(1 − √r)/(1 + √r)`` (``k = 0``; raised to the search box's smallest n) and
+    ``(1 + √r)/(1 − √r)`` (``k = 0``)."""
     root = np.sqrt(r)
     log_lo, log_hi = np.log((1 - root) / (1 + root)), np.log((1 + root) / (1 - root))
+    log_lo = np.minimum(np.maximum(log_lo, LOG_NK_LOW[0]), log_hi)  # inside the search box
     n = np.exp(log_lo + x * (log_hi - log_lo))
     k2 = (r * (n + 1) ** 2 - (n - 1) ** 2) / (1 - r)
     return n, np.sqrt(np.maximum(k2, 0))

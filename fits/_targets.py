@@ -26,7 +26,15 @@ from fresnel._models import F82_COS
 
 from ._fresnel_fits import sample_cosines
 
-__all__ = ["EVALUATION_SAMPLES", "FIT_SAMPLES", "TARGETS", "Target", "target"]
+__all__ = [
+    "END_SAMPLES",
+    "EVALUATION_SAMPLES",
+    "FIT_SAMPLES",
+    "TARGETS",
+    "Target",
+    "evaluation_cosines",
+    "target",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -35,6 +43,17 @@ TARGETS = ("rgb", "spectral")
 FIT_SAMPLES = 512
 #: Points of each evaluation grid (one uniform in θ, one uniform in cos θ).
 EVALUATION_SAMPLES = 2049
+#: Points clustered at each end (geometric, 1e-8 to 1e-2 from 0 and from 1): a curve can
+#: bend within 1e-6 of normal incidence (n → 0) where the uniform grids do not look.
+END_SAMPLES = 64
+
+
+def evaluation_cosines() -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The evaluation grids: uniform in θ, uniform in cos θ, and the two end clusters."""
+    angle_grid, _ = sample_cosines(EVALUATION_SAMPLES, "angle")
+    cos_grid, _ = sample_cosines(EVALUATION_SAMPLES, "cos")
+    offsets = np.geomspace(1e-8, 1e-2, END_SAMPLES)
+    return angle_grid, cos_grid, np.concatenate([offsets, 1 - offsets])
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,14 +72,15 @@ class Target:
     f82: FloatArray  # (C,): exact at c = 1/7
     eval_angle_cos: FloatArray  # (M,), uniform in θ
     eval_cos: FloatArray  # (M,), uniform in cos θ
-    eval_values: FloatArray  # (2M, C): at eval_angle_cos then eval_cos
-    eval_rgb: FloatArray  # (2M, 3): the exact reflected colour there
-    eval_lab: FloatArray  # (2M, 3): its CIE L*a*b*
+    eval_ends: FloatArray  # (2E,), clustered at 0 and 1
+    eval_values: FloatArray  # (2M + 2E, C): at eval_angle_cos, eval_cos, eval_ends
+    eval_rgb: FloatArray  # (2M + 2E, 3): the exact reflected colour there
+    eval_lab: FloatArray  # (2M + 2E, 3): its CIE L*a*b*
     spectral_weights: FloatArray | None  # (3, Nλ) RGB projection of spectral channels
 
     @property
     def eval_all(self) -> FloatArray:
-        return np.concatenate([self.eval_angle_cos, self.eval_cos])
+        return np.concatenate([self.eval_angle_cos, self.eval_cos, self.eval_ends])
 
 
 def target(
@@ -75,9 +95,8 @@ def target(
         raise unknown_name("fit target", kind, TARGETS)
     settings = settings or ColourSettings()
     c, w = sample_cosines(samples, weighting)
-    angle_grid, _ = sample_cosines(EVALUATION_SAMPLES, "angle")
-    cos_grid, _ = sample_cosines(EVALUATION_SAMPLES, "cos")
-    everything = np.concatenate([c, [F82_COS], angle_grid, cos_grid])
+    angle_grid, cos_grid, ends = evaluation_cosines()
+    everything = np.concatenate([c, [F82_COS], angle_grid, cos_grid, ends])
     sampled = metal.constants.resample(settings.grid)
     if kind == "rgb":
         curves = rgb_reflectance(sampled, everything, settings)
@@ -103,6 +122,7 @@ def target(
         f82=curves[n],
         eval_angle_cos=angle_grid,
         eval_cos=cos_grid,
+        eval_ends=ends,
         eval_values=curves[n + 1 :],
         eval_rgb=eval_rgb,
         eval_lab=rgb_to_lab(eval_rgb, settings),

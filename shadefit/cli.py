@@ -2,7 +2,8 @@
 
 Imports are lazy: ``shadefit --help`` answers without loading JAX, colour-science or the
 refractiveindex.info database. Exit status: 0 on success, 2 for bad input (unknown
-metal or model, bad file, bad option), with the reason on stderr; nothing is written then.
+metal or model, bad file, bad option, no GL for a GPU check), with the reason on stderr;
+nothing is written then. ``shadefit gate`` exits 1 when a budget is breached.
 """
 
 from __future__ import annotations
@@ -292,6 +293,26 @@ def _cmd_glsl(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+EXIT_BREACH = 1
+
+
+def _cmd_gate(args: argparse.Namespace) -> int:
+    import glrun
+    import reports
+
+    spec = reports.load_budgets(args.budget)
+    try:
+        result = reports.run_gate(spec, args.command_line, __version__, _settings(args))
+    except glrun.GLUnavailableError as error:
+        raise OSError(f"cannot run the GPU checks: {error}") from None
+    if args.junit:
+        _emit(result.as_junit(), args.junit)
+    if args.out:
+        _emit(result.as_json(), args.out)
+    print(result.table(), end="")
+    return EXIT_OK if result.passed else EXIT_BREACH
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="shadefit",
@@ -393,6 +414,22 @@ def build_parser() -> argparse.ArgumentParser:
     glsl.add_argument("--out", help="write to FILE (atomically) instead of stdout")
     _colour_options(glsl)
     glsl.set_defaults(run=_cmd_glsl)
+
+    gate = commands.add_parser(
+        "gate",
+        help="run the emitted shaders on the GPU against their budgets (CI)",
+        description="Fit, emit and run on the GPU the metals and models of a budget file; "
+        "check GPU/JAX parity, that the fit's reported error reproduces, and the max abs "
+        "RGB and CIEDE2000 budgets. Exit 0 when all pass, 1 on a breach, 2 when it cannot "
+        "run (no GL, bad budget file).",
+    )
+    gate.add_argument(
+        "--budget", metavar="FILE", help="budget TOML (default: the shipped data/budgets.toml)"
+    )
+    gate.add_argument("--junit", metavar="FILE", help="also write JUnit XML for CI systems")
+    gate.add_argument("--out", metavar="FILE", help="also write the results as JSON")
+    _colour_options(gate)
+    gate.set_defaults(run=_cmd_gate)
     return parser
 
 

@@ -1,0 +1,14 @@
+"""Reports, gates and trade-offs (DESIGN.md "Architecture", 4): the layer above ``fits``
+and ``glrun``."""
+
+from ._budgets import Budget as Budget
+from ._budgets import GateSpec as GateSpec
+from ._budgets import load_budgets as load_budgets
+from ._gate import CheckRow as CheckRow
+from ._gate import GateResult as GateResult
+from ._gate import run_gate as run_gate
+from ._gpu_checks import PARITY_TOLERANCE as PARITY_TOLERANCE
+from ._gpu_checks import REPRODUCE_TOLERANCE as REPRODUCE_TOLERANCE
+from ._gpu_checks import GPUCheck as GPUCheck
+from ._gpu_checks import gpu_cosines as gpu_cosines
+from ._gpu_checks import run_gpu_checks as run_gpu_checks
