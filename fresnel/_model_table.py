@@ -122,7 +122,7 @@ MODELS: dict[str, Model] = {
             frozenset(),
             _models.exact_rgb,
             "sf_exact_rgb",
-            StaticCost(136, 9, 6),
+            StaticCost(175, 9, 6),
             "exact Fresnel with one fitted (n, k) per channel",
         ),
         Model(
@@ -131,7 +131,7 @@ MODELS: dict[str, Model] = {
             frozenset(),
             _models.gulbrandsen,
             "sf_gulbrandsen",
-            StaticCost(184, 18, 12),
+            StaticCost(223, 18, 12),
             "Gulbrandsen 2014: reflectivity r and edge tint g to (n, k), exact Fresnel",
         ),
     )

@@ -114,6 +114,9 @@ def load_budgets(path: str | Path | None = None) -> GateSpec:
             raise DataError(f"{where}: gate.metals: {error}") from None
     if len(set(metals)) != len(metals) or len(set(models)) != len(models):
         raise DataError(f"{where}: gate.metals and gate.models must not repeat a name")
+    glsl = _choice(gate, "glsl", _GLSL, "330", f"{where}: gate")
+    method = _choice(gate, "method", _METHODS, "lsq", f"{where}: gate")
+    weighting = _choice(gate, "weighting", _WEIGHTINGS, "cos", f"{where}: gate")
     defaults_table = _table(raw.get("defaults", {}), f"{where}: [defaults]")
     defaults = {}
     for model, value in defaults_table.items():
@@ -145,8 +148,8 @@ def load_budgets(path: str | Path | None = None) -> GateSpec:
         source=where,
         metals=tuple(metals),
         models=tuple(models),
-        glsl=_choice(gate, "glsl", _GLSL, "330", f"{where}: gate"),
-        method=_choice(gate, "method", _METHODS, "lsq", f"{where}: gate"),
-        weighting=_choice(gate, "weighting", _WEIGHTINGS, "cos", f"{where}: gate"),
+        glsl=glsl,
+        method=method,
+        weighting=weighting,
         budgets=budgets,
     )

@@ -4,7 +4,14 @@
 vec3 sf_conductor(float cos_theta, vec3 n, vec3 k) {
     float c = clamp(cos_theta, 0.0, 1.0);
     float s2 = (1.0 - c) * (1.0 + c);
-    vec3 t0 = (n - k) * (n + k) - s2;
+    // t0 = n^2 - k^2 - sin^2 vanishes near a critical angle while its terms do not. Two
+    // groupings, (n - k)(n + k) - sin^2 and (n - 1)(n + 1) + (c - k)(c + k), lose an ulp of
+    // their larger term; take, per channel, the one whose terms are smaller.
+    vec3 nk_diff = (n - k) * (n + k);
+    vec3 n_shift = (n - 1.0) * (n + 1.0);
+    vec3 ck_diff = (c - k) * (c + k);
+    bvec3 first = lessThanEqual(max(abs(nk_diff), vec3(s2)), max(abs(n_shift), abs(ck_diff)));
+    vec3 t0 = mix(n_shift + ck_diff, nk_diff - s2, first);
     vec3 nk = n * k;
     vec3 big = sqrt(max(0.5 * (sqrt(t0 * t0 + 4.0 * nk * nk) + abs(t0)), 0.0));
     vec3 small = mix(vec3(0.0), nk / max(big, 1.17549435e-38), greaterThan(big, vec3(0.0)));

@@ -1,0 +1,123 @@
+"""``shadefit gate``: budget files, breaches, JUnit XML, and the exit statuses."""
+
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+import reports
+from fresnel import DataError
+from shadefit.cli import EXIT_BAD_INPUT, EXIT_BREACH, EXIT_OK, main
+
+HEAD = '[gate]\nmetals = ["Au"]\nmodels = ["schlick"]\n'
+SMALL = """
+[gate]
+metals = ["Ag", "Al"]
+models = ["schlick", "lazanyi"]
+glsl = "300es"
+
+[defaults]
+schlick = { max_abs = 0.25, delta_e = 8.0 }
+lazanyi = { max_abs = 0.02, delta_e = 1.0 }
+
+[metals.Al]
+lazanyi = { max_abs = 0.001, delta_e = 1.0 }
+"""
+
+
+def write(tmp_path: Path, text: str) -> str:
+    path = tmp_path / "budgets.toml"
+    path.write_text(text, encoding="utf-8")
+    return str(path)
+
+
+def test_shipped_budgets_cover_every_metal_and_model() -> None:
+    spec = reports.load_budgets()
+    assert spec.source == "data/budgets.toml" and len(spec.budgets) == 13 * 6
+    assert spec.budgets[("Au", "exact_rgb")].max_abs == 0.06
+    assert spec.budgets[("Fe", "lazanyi")] == reports.Budget(0.02, 1.0)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("[gate\n", "not valid TOML"),
+        ("[gate]\nmetals = []\n", "gate.metals: expected a non-empty list"),
+        ('[gate]\nmetals = ["Xu"]\n', r"gate.metals: unknown metal 'Xu'"),
+        ('[gate]\nmetals = ["Au"]\nmodels = ["shlick"]\n', "did you mean 'schlick'"),
+        ('[gate]\nmetals = ["Au"]\nglsl = "100"\n', r"gate.glsl: expected one of 330, 300es, 450"),
+        ('[gate]\nmetals = ["Au"]\ncolour = 1\n', r"\[gate\]: unknown field\(s\) colour"),
+        (
+            HEAD + "[defaults]\nschlick = { max_abs = -1, delta_e = 1 }\n",
+            r"defaults.schlick.max_abs: expected a positive number, got -1",
+        ),
+        (
+            HEAD + '[defaults]\nschlick = { max_abs = "0.1", delta_e = 1 }\n',
+            "expected a positive number, got '0.1'",
+        ),
+        (
+            HEAD + "[defaults]\nschlick = { max_abs = 0.1 }\n",
+            "defaults.schlick: missing `delta_e`",
+        ),
+        ('[gate]\nmetals = ["Au"]\nmodels = ["schlick"]\n', "no budget for Au and schlick"),
+        (
+            HEAD + "[metals.Ag]\nschlick = { max_abs = 1, delta_e = 1 }\n",
+            "metals.Ag: not one of gate.metals",
+        ),
+    ],
+)
+def test_bad_budget_files_name_file_and_field(tmp_path: Path, text: str, message: str) -> None:
+    path = write(tmp_path, text)
+    with pytest.raises(DataError, match=message) as caught:
+        reports.load_budgets(path)
+    assert path in str(caught.value)
+
+
+def test_missing_budget_file_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["gate", "--budget", str(tmp_path / "none.toml")])
+    assert code == EXIT_BAD_INPUT and "none.toml: no such file" in capsys.readouterr().err
+
+
+@pytest.mark.gl
+def test_breach_exits_1_with_junit_and_json(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    junit, out = tmp_path / "gate.xml", tmp_path / "gate.json"
+    code = main(
+        ["gate", "--budget", write(tmp_path, SMALL), "--junit", str(junit), "--out", str(out)]
+    )
+    printed = capsys.readouterr().out
+    assert code == EXIT_BREACH
+    assert "Al@McPeak" not in printed and "Al           lazanyi      max_abs" in printed
+    assert "FAIL" in printed and "19 passed, 1 failed" in printed
+    suite = ET.parse(junit).getroot().find("testsuite")
+    assert suite is not None and suite.get("tests") == "20" and suite.get("failures") == "1"
+    failed = [c for c in suite.iter("testcase") if c.find("failure") is not None]
+    assert [(c.get("classname"), c.get("name")) for c in failed] == [("Al.lazanyi", "max_abs")]
+    data = json.loads(out.read_text())
+    assert data["passed"] is False and data["glsl"] == "300es" and data["device"]
+    assert len(data["gpu_checks"]) == 4
+
+
+@pytest.mark.gl
+def test_passing_gate_exits_0(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    text = SMALL.replace("max_abs = 0.001", "max_abs = 0.02")
+    assert main(["gate", "--budget", write(tmp_path, text)]) == EXIT_OK
+    assert "20 passed, 0 failed" in capsys.readouterr().out
+
+
+def test_no_gl_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import glrun
+
+    def refuse() -> None:
+        raise glrun.GLUnavailableError("no EGL display; apt-get install libegl1 libegl-mesa0")
+
+    monkeypatch.setattr(glrun, "gl_context", refuse)
+    code = main(["gate", "--budget", write(tmp_path, SMALL)])
+    err = capsys.readouterr().err
+    assert code == EXIT_BAD_INPUT and "cannot run the GPU checks" in err and "libegl1" in err
