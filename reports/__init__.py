@@ -12,3 +12,7 @@ from ._gpu_checks import REPRODUCE_TOLERANCE as REPRODUCE_TOLERANCE
 from ._gpu_checks import GPUCheck as GPUCheck
 from ._gpu_checks import gpu_cosines as gpu_cosines
 from ._gpu_checks import run_gpu_checks as run_gpu_checks
+from ._tradeoff import DEFAULT_METALS as DEFAULT_METALS
+from ._tradeoff import Tradeoff as Tradeoff
+from ._tradeoff import TradeoffRow as TradeoffRow
+from ._tradeoff import measure_tradeoff as measure_tradeoff

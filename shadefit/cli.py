@@ -313,6 +313,34 @@ def _cmd_gate(args: argparse.Namespace) -> int:
     return EXIT_OK if result.passed else EXIT_BREACH
 
 
+def _cmd_tradeoff(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    import fresnel
+    import glrun
+    import reports
+
+    metals = _split(args.metals, "--metals")
+    models = _split(args.model, "--model") if args.model else None
+    for name in models or ():
+        fresnel.model(name)
+    for spec in metals:
+        fresnel.load_metal(spec)
+    if args.repeats < 1:
+        raise ValueError(f"`--repeats` must be at least 1, got {args.repeats}")
+    try:
+        result = reports.measure_tradeoff(metals, models, _settings(args), args.repeats)
+    except glrun.GLUnavailableError as error:
+        raise OSError(f"cannot time the shaders: {error}") from None
+    folder = Path(args.out)
+    folder.mkdir(parents=True, exist_ok=True)
+    _emit(result.as_csv(), str(folder / "tradeoff.csv"))
+    _emit(result.as_json(), str(folder / "tradeoff.json"))
+    _emit(result.plot_png(), str(folder / "tradeoff.png"))
+    print(result.as_csv(), end="")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="shadefit",
@@ -430,6 +458,28 @@ def build_parser() -> argparse.ArgumentParser:
     gate.add_argument("--out", metavar="FILE", help="also write the results as JSON")
     _colour_options(gate)
     gate.set_defaults(run=_cmd_gate)
+
+    tradeoff = commands.add_parser(
+        "tradeoff",
+        help="error against cost for every Fresnel model (CSV, JSON, Pareto PNG)",
+        description="Fit every model to the chosen metals and measure its cost: GPU time "
+        "per evaluation (median of repeats, ratio to Schlick in the same run), SPIR-V "
+        "instruction counts after spirv-opt -O, and JAX throughput on the CPU. Writes "
+        "tradeoff.csv, tradeoff.json and tradeoff.png (Pareto chart naming the device).",
+    )
+    tradeoff.add_argument(
+        "--metals",
+        default="Au,Ag,Cu,Al,Fe,Cr",
+        metavar="LIST",
+        help="comma-separated metals (default: Au,Ag,Cu,Al,Fe,Cr)",
+    )
+    tradeoff.add_argument("--model", metavar="LIST", help="comma-separated models (default: all)")
+    tradeoff.add_argument("--repeats", type=int, default=7, help="timing repeats (default: 7)")
+    tradeoff.add_argument(
+        "--out", default="out/tradeoff", metavar="DIR", help="output folder (default: out/tradeoff)"
+    )
+    _colour_options(tradeoff)
+    tradeoff.set_defaults(run=_cmd_tradeoff)
     return parser
 
 

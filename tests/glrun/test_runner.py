@@ -9,15 +9,15 @@ import pytest
 import glrun
 from glrun._spirv import count_instructions
 
-pytestmark = pytest.mark.gl
 
-
+@pytest.mark.gl
 def test_context_reports_the_renderer(gl: glrun.GLContext) -> None:
     info = gl.info
     assert info.renderer and info.version_code >= 450
     assert info.renderer in info.describe()
 
 
+@pytest.mark.gl
 def test_evaluate_matches_closed_forms() -> None:
     x = np.linspace(0, 1, 4096, dtype=np.float32)
     out = glrun.evaluate(
@@ -30,6 +30,7 @@ def test_evaluate_matches_closed_forms() -> None:
     assert out["s"].shape == (4096, 3)
 
 
+@pytest.mark.gl
 def test_several_inputs_and_scalar_output() -> None:
     a = np.arange(10, dtype=np.float32)
     b = np.arange(10, dtype=np.float32) * 2
@@ -37,6 +38,7 @@ def test_several_inputs_and_scalar_output() -> None:
     np.testing.assert_array_equal(out["y"], a + b)
 
 
+@pytest.mark.gl
 @pytest.mark.parametrize("version", ["#version 330 core", "#version 300 es", "#version 450 core"])
 def test_every_target_runs(version: str) -> None:
     out = glrun.evaluate(
@@ -47,6 +49,7 @@ def test_every_target_runs(version: str) -> None:
     np.testing.assert_allclose(out["y"][:, 0], [1, 2, 4], rtol=1e-6)
 
 
+@pytest.mark.gl
 def test_compile_errors_name_the_lines() -> None:
     with pytest.raises(glrun.ShaderCompileError) as caught:
         glrun.evaluate(
@@ -59,6 +62,7 @@ def test_compile_errors_name_the_lines() -> None:
     assert "broken" in message and "error" in message and ">" in message and "| }" in message
 
 
+@pytest.mark.gl
 def test_missing_framebuffer_is_not_silent(
     gl: glrun.GLContext, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -88,6 +92,7 @@ def test_bad_arguments() -> None:
         glrun.evaluate("", {"y": "x"}, {"x": np.zeros(2)}, output_type="mat3")
 
 
+@pytest.mark.gl
 def test_fullscreen_render_into_a_float_target() -> None:
     texture = (np.arange(8, dtype=np.float32) + 0.125).reshape(2, 4)
     image = glrun.render_fullscreen(
@@ -104,6 +109,7 @@ def test_fullscreen_render_into_a_float_target() -> None:
     np.testing.assert_array_equal(image[..., 3], texture)
 
 
+@pytest.mark.gl
 def test_timing_orders_cheap_and_dear() -> None:
     x = np.random.default_rng(0).random(1 << 16).astype(np.float32)
     cheap = glrun.time_evaluation("", "vec3(x * x)", {"x": x}, repeats=3)
@@ -173,3 +179,19 @@ def test_missing_tools_name_their_packages(monkeypatch: pytest.MonkeyPatch) -> N
         glrun.validate_glsl("void f() {}")
     with pytest.raises(glrun.ToolMissingError, match="glslang-tools"):
         glrun.spirv_cost("", "vec3(x)")
+
+
+@pytest.mark.parametrize(("required", "outcome"), [("1", "fail"), ("", "skip")])
+def test_gl_tests_skip_or_fail_without_gl(
+    monkeypatch: pytest.MonkeyPatch, required: str, outcome: str
+) -> None:
+    from tests.conftest import _require_gl
+
+    def refuse() -> None:
+        raise glrun.GLUnavailableError("no EGL display")
+
+    monkeypatch.setattr(glrun, "gl_context", refuse)
+    monkeypatch.setenv("SHADEFIT_REQUIRE_GL", required)
+    expected = pytest.fail.Exception if outcome == "fail" else pytest.skip.Exception
+    with pytest.raises(expected, match="no EGL display"):
+        _require_gl()
