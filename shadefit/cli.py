@@ -341,6 +341,24 @@ def _cmd_tradeoff(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    import glrun
+    import reports
+
+    scene = reports.load_scene(args.scene)
+    folder = Path(args.out) if args.out else Path("out") / scene.name
+    try:
+        result = reports.run_scene(
+            scene, folder, args.command_line, __version__, reports.terminal_progress(args.quiet)
+        )
+    except glrun.GLUnavailableError as error:
+        raise OSError(f"cannot run the GPU checks: {error}") from None
+    print((folder / "summary.md").read_text(encoding="utf-8"), end="")
+    return EXIT_OK if result.passed else EXIT_BREACH
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="shadefit",
@@ -480,6 +498,25 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _colour_options(tradeoff)
     tradeoff.set_defaults(run=_cmd_tradeoff)
+
+    run = commands.add_parser(
+        "run",
+        help="the main job: a scene's cheapest shaders that meet its budgets",
+        description="For each material of the scene fit every model, choose the cheapest "
+        "(by SPIR-V instructions) that meets the material's budget, emit one GLSL file "
+        "with only those, run it through the GPU checks and write fresnel.glsl, "
+        "results.json and summary.md to the output folder (replaced only when complete). "
+        "Exit 1 when a material has no model within budget or a GPU check fails.",
+    )
+    run.add_argument(
+        "scene",
+        nargs="?",
+        metavar="SCENE",
+        help="scene TOML (default: the shipped data/scene.toml)",
+    )
+    run.add_argument("--out", metavar="DIR", help="output folder (default: out/<scene name>)")
+    run.add_argument("--quiet", action="store_true", help="no progress on the terminal")
+    run.set_defaults(run=_cmd_run)
     return parser
 
 

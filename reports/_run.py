@@ -1,0 +1,262 @@
+"""``shadefit run``: a scene's cheapest shaders that meet its budgets, proven on the GPU.
+
+For each material every candidate model is fitted; its static cost is measured from the
+SPIR-V it compiles to (glrun.spirv_cost, after spirv-opt -O, with that material's
+constants: component operations, divisions and transcendentals weighted 4, as GPUs issue
+them at a quarter rate); the cheapest model that meets the material's budget (max abs
+RGB error and CIEDE2000) is chosen (ties: fewer instructions, then the hand count). One GLSL file
+with only the chosen models runs through the GPU checks. Outputs go to a new folder that
+replaces the old one only when complete, so a failed run leaves the previous outputs.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import sys
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import glrun
+from fits import FittedMetal, ModelFit, Provenance, emit_glsl, fit_models
+from fresnel import load_metal
+from fresnel._model_table import DIVISION_WEIGHT, MODELS, TRANSCENDENTAL_WEIGHT
+
+from ._gpu_checks import PARITY_TOLERANCE, REPRODUCE_TOLERANCE, GPUCheck, run_gpu_checks
+from ._scene import Material, Scene
+
+__all__ = ["Choice", "RunResult", "run_scene"]
+
+
+def spirv_weighted(cost: glrun.SpirvCost) -> int:
+    """One number to rank SPIR-V by: component operations, with divisions and
+    transcendentals weighted by their quarter-rate throughput (as the hand counts)."""
+    return (
+        cost.arithmetic_components
+        + DIVISION_WEIGHT * cost.division_components
+        + TRANSCENDENTAL_WEIGHT * cost.transcendental_components
+    )
+
+
+@dataclass(frozen=True)
+class Candidate:
+    model: str
+    max_abs: float
+    delta_e: float
+    spirv_instructions: int
+    spirv_weighted: int
+    meets: bool
+
+
+@dataclass(frozen=True)
+class Choice:
+    material: Material
+    label: str
+    chosen: str | None
+    emitted: str  # the chosen model, or the most accurate one when none meets the budget
+    candidates: tuple[Candidate, ...]
+
+    @property
+    def reason(self) -> str:
+        if self.chosen is None:
+            best = min(self.candidates, key=lambda c: c.max_abs)
+            return (
+                f"no model meets max abs {self.material.max_abs:g} and dE2000 "
+                f"{self.material.delta_e:g}; the best, {best.model}, reaches max abs "
+                f"{best.max_abs:.4g} and dE2000 {best.delta_e:.3g}"
+            )
+        pick = next(c for c in self.candidates if c.model == self.chosen)
+        cheaper = [
+            c.model
+            for c in self.candidates
+            if c.spirv_weighted < pick.spirv_weighted and not c.meets
+        ]
+        why = f"; cheaper but over budget: {', '.join(cheaper)}" if cheaper else ""
+        return (
+            f"cheapest within budget (SPIR-V cost {pick.spirv_weighted}, "
+            f"{pick.spirv_instructions} instructions; max abs "
+            f"{pick.max_abs:.4g} <= {self.material.max_abs:g}, dE2000 {pick.delta_e:.3g} <= "
+            f"{self.material.delta_e:g}){why}"
+        )
+
+
+@dataclass(frozen=True)
+class RunResult:
+    scene: Scene
+    choices: tuple[Choice, ...]
+    checks: tuple[GPUCheck, ...]
+    device: str
+    folder: Path
+
+    @property
+    def gpu_passed(self) -> bool:
+        return all(
+            c.finite
+            and c.parity_max_abs <= PARITY_TOLERANCE
+            and np.all(np.abs(c.max_abs - c.reported_max_abs) <= REPRODUCE_TOLERANCE)
+            for c in self.checks
+        )
+
+    @property
+    def passed(self) -> bool:
+        return self.gpu_passed and all(c.chosen is not None for c in self.choices)
+
+
+def _choose(
+    material: Material, label: str, fits: list[ModelFit], costs: dict[str, glrun.SpirvCost]
+) -> Choice:
+    candidates = tuple(
+        Candidate(
+            model=f.model,
+            max_abs=f.errors.worst,
+            delta_e=f.errors.delta_e_max,
+            spirv_instructions=costs[f.model].instructions,
+            spirv_weighted=spirv_weighted(costs[f.model]),
+            meets=f.errors.worst <= material.max_abs and f.errors.delta_e_max <= material.delta_e,
+        )
+        for f in fits
+    )
+    meeting = [c for c in candidates if c.meets]
+    order = lambda c: (c.spirv_weighted, c.spirv_instructions, MODELS[c.model].cost.weighted)  # noqa: E731
+    chosen = min(meeting, key=order).model if meeting else None
+    emitted = chosen or min(candidates, key=lambda c: c.max_abs).model
+    return Choice(material, label, chosen, emitted, candidates)
+
+
+def _summary(result: RunResult, command: str) -> str:
+    lines = [
+        f"# shadefit run: {result.scene.name}",
+        "",
+        f"Scene `{result.scene.source}`, GLSL {result.scene.glsl}, checked on {result.device}.",
+        f"Command: `{command}`",
+        "",
+        "| material | metal | budget max abs / dE2000 | chosen | max abs | dE2000 | why |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for choice in result.choices:
+        pick = next(c for c in choice.candidates if c.model == choice.emitted)
+        chosen = choice.chosen or f"**none** ({choice.emitted} emitted)"
+        lines.append(
+            f"| {choice.material.name} | {choice.label} | {choice.material.max_abs:g} / "
+            f"{choice.material.delta_e:g} | {chosen} "
+            f"| {pick.max_abs:.4g} | {pick.delta_e:.3g} | {choice.reason} |"
+        )
+    verdict = (
+        "all budgets met, GPU checks passed"
+        if result.passed
+        else "FAILED: "
+        + "; ".join(
+            [f"{c.material.name}: {c.reason}" for c in result.choices if c.chosen is None]
+            + ([] if result.gpu_passed else ["GPU checks failed (see results.json)"])
+        )
+    )
+    lines += ["", f"Result: {verdict}.", ""]
+    return "\n".join(lines)
+
+
+def _write_folder(folder: Path, files: dict[str, str | bytes]) -> None:
+    """Write ``files`` into a fresh sibling folder, then swap it in for ``folder``."""
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
+    try:
+        for name, content in files.items():
+            data = content if isinstance(content, bytes) else content.encode("utf-8")
+            (staging / name).write_bytes(data)
+        os.chmod(staging, 0o755)
+        old = None
+        if folder.exists():
+            old = folder.with_name(f".{folder.name}.old")
+            if old.exists():
+                shutil.rmtree(old)
+            folder.rename(old)
+        staging.rename(folder)
+        if old is not None:
+            shutil.rmtree(old)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+
+
+def run_scene(
+    scene: Scene,
+    folder: Path,
+    command: str,
+    version: str,
+    progress: Callable[[str], None] | None = None,
+) -> RunResult:
+    """Fit, choose, emit, check on the GPU and write the outputs of ``scene``."""
+    say = progress or (lambda _: None)
+    context = glrun.gl_context()
+    say(f"fitting {len(scene.models)} models for {len(scene.materials)} materials")
+    fitted = []
+    for material in scene.materials:
+        metal = load_metal(material.metal)
+        fits = fit_models(metal, scene.models, scene.method, "rgb", scene.settings, scene.weighting)
+        fitted.append(FittedMetal(metal, tuple(fits)))
+    provenance = Provenance(command, scene.settings, scene.method, scene.weighting, 512, version)
+    say("measuring SPIR-V costs")
+    library = emit_glsl(fitted, provenance, "450")
+    choices = []
+    for material, item in zip(scene.materials, fitted, strict=True):
+        costs = {
+            f.model: glrun.spirv_cost(
+                library, f"fresnel_{item.identifier}_{f.model}(x)", name=f.model
+            )
+            for f in item.fits
+        }
+        choices.append(_choose(material, item.metal.label, list(item.fits), costs))
+    chosen = [
+        FittedMetal(item.metal, tuple(f for f in item.fits if f.model == choice.emitted))
+        for item, choice in zip(fitted, choices, strict=True)
+    ]
+    say("running the emitted shaders on the GPU")
+    checks, glsl = run_gpu_checks(chosen, provenance, scene.glsl)
+    result = RunResult(scene, tuple(choices), tuple(checks), context.info.describe(), folder)
+    document: dict[str, Any] = {
+        "schema": "shadefit.run/1",
+        "shadefit_version": version,
+        "command": command,
+        "scene": scene.source,
+        "name": scene.name,
+        "device": result.device,
+        "glsl": scene.glsl,
+        "colour": scene.settings.describe(),
+        "passed": result.passed,
+        "materials": [
+            {
+                "material": c.material.name,
+                "metal": c.label,
+                "budget": {"max_abs": c.material.max_abs, "delta_e": c.material.delta_e},
+                "chosen": c.chosen,
+                "emitted": c.emitted,
+                "reason": c.reason,
+                "candidates": [vars(k) for k in c.candidates],
+                "fits": {f.model: f.as_dict() for f in item.fits},
+            }
+            for c, item in zip(choices, fitted, strict=True)
+        ],
+        "gpu_checks": [c.as_dict() for c in checks],
+    }
+    say(f"writing {folder}")
+    _write_folder(
+        folder,
+        {
+            "fresnel.glsl": glsl,
+            "results.json": json.dumps(document, indent=1, allow_nan=False) + "\n",
+            "summary.md": _summary(result, command),
+        },
+    )
+    return result
+
+
+def terminal_progress(quiet: bool) -> Callable[[str], None] | None:
+    """Progress lines on stderr when it is a terminal and not ``quiet``."""
+    if quiet or not sys.stderr.isatty():
+        return None
+    return lambda message: print(f"shadefit run: {message}", file=sys.stderr, flush=True)

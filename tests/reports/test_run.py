@@ -1,0 +1,137 @@
+"""Scenes and ``shadefit run``: validation with file, line and field; the choice of the
+cheapest model within budget; atomic, reproducible outputs; the exit statuses."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+import reports
+from fresnel import DataError
+from shadefit.cli import EXIT_BAD_INPUT, EXIT_BREACH, EXIT_OK, main
+
+SCENE = """name = "tiny"
+glsl = "300es"
+
+[fresnel]
+budget = { max_abs = 0.02, delta_e = 1.0 }
+
+[materials.silver]
+metal = "Ag"
+
+[materials.gold]
+metal = "Au"
+budget = { max_abs = 0.001, delta_e = 1.0 }
+"""
+
+
+def write(tmp_path: Path, text: str) -> str:
+    path = tmp_path / "scene.toml"
+    path.write_text(text, encoding="utf-8")
+    return str(path)
+
+
+def test_shipped_scene() -> None:
+    scene = reports.load_scene()
+    assert scene.name == "metals" and scene.effects == ("fresnel",)
+    assert [m.metal for m in scene.materials] == ["Au", "Ag", "Cu", "Al", "Fe", "Cr"]
+    assert scene.materials[1].max_abs == 0.005
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("name = 'x'\ncolor = 1\n", r"line 2: `color`: unknown key; did you mean 'colour'"),
+        (
+            "[materials.gold]\nmetal = 'Aux'\n",
+            r"line 2: `materials.gold.metal`: unknown metal 'Aux'",
+        ),
+        (
+            "[fresnel]\nbudget = { max_abs = -0.1, delta_e = 1 }\n[materials.a]\nmetal = 'Au'\n",
+            r"line 2: `fresnel.budget.max_abs`: expected a positive number, got -0.1",
+        ),
+        ("glsl = 330\n", r"line 1: `glsl`: expected text, got int 330"),
+        ("effects = ['vpl']\n", r"line 1: `effects`: effect 'vpl' is not modelled by shadefit yet"),
+        ("effects = ['fog']\n", r"unknown effect 'fog'"),
+        ("[materials.gold]\nmetal = 'Au'\n", r"line 1: `materials.gold`: no budget"),
+        ("name = 'x'\n", r"`materials`: a scene needs at least one material"),
+        (
+            "[fresnel]\nmodels = ['lazany']\n",
+            r"line 2: `fresnel.models`: unknown model 'lazany'; did you mean 'lazanyi'",
+        ),
+        ("[materials.Gold]\nmetal = 'Au'\n", r"materials.Gold`: material names must match"),
+        (
+            "[materials.gold]\nmetal = 'Au'\ndataset = 'Nobody'\n"
+            "budget = { max_abs = 1, delta_e = 1 }\n",
+            r"line 3: `materials.gold.dataset`: unknown dataset of Au 'Nobody'",
+        ),
+        ("name = [\n", "not valid TOML"),
+    ],
+)
+def test_bad_scenes_name_file_line_and_field(tmp_path: Path, text: str, message: str) -> None:
+    path = write(tmp_path, text)
+    with pytest.raises(DataError, match=message) as caught:
+        reports.load_scene(path)
+    assert str(caught.value).startswith(path)
+
+
+@pytest.mark.gl
+def test_run_chooses_writes_and_exits_1_on_an_unmeetable_budget(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "previous.txt").write_text("old run")
+    code = main(["run", write(tmp_path, SCENE), "--out", str(out), "--quiet"])
+    printed = capsys.readouterr().out
+    assert code == EXIT_BREACH
+    assert sorted(p.name for p in out.iterdir()) == ["fresnel.glsl", "results.json", "summary.md"]
+    data = json.loads((out / "results.json").read_text())
+    silver, gold = data["materials"]
+    assert silver["chosen"] is not None and gold["chosen"] is None
+    assert "no model meets max abs 0.001" in gold["reason"] and "gold" in printed
+    assert gold["emitted"] == min(gold["candidates"], key=lambda c: c["max_abs"])["model"]
+    # The chosen model is the cheapest that meets the budget.
+    meeting = [c for c in silver["candidates"] if c["meets"]]
+    assert silver["chosen"] == min(meeting, key=lambda c: c["spirv_weighted"])["model"]
+    glsl = (out / "fresnel.glsl").read_text()
+    assert glsl.startswith("#version 300 es") and f"fresnel_ag_{silver['chosen']}" in glsl
+    assert glsl.count("vec3 fresnel_ag_") == 1  # only what the scene uses
+    # Same scene, same versions: the same GLSL and JSON bytes.
+    again = tmp_path / "again"
+    main(["run", write(tmp_path, SCENE), "--out", str(again), "--quiet"])
+    capsys.readouterr()
+    assert (again / "fresnel.glsl").read_text() == glsl.replace(str(out), str(again))
+    first = (out / "results.json").read_text().replace(str(out), "OUT")
+    assert (again / "results.json").read_text().replace(str(again), "OUT") == first
+
+
+@pytest.mark.gl
+def test_a_failed_run_keeps_the_previous_outputs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    out = tmp_path / "out"
+    scene = write(tmp_path, SCENE.replace("0.001", "1.0"))
+    assert main(["run", scene, "--out", str(out), "--quiet"]) == EXIT_OK
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+
+    def broken(*args: object, **kwargs: object) -> None:
+        raise OSError("disk full")
+
+    monkeypatch.setattr(reports._run, "_summary", broken)
+    assert main(["run", scene, "--out", str(out), "--quiet"]) == EXIT_BAD_INPUT
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out.")]
+    capsys.readouterr()
+
+
+def test_progress_only_on_a_terminal(monkeypatch: pytest.MonkeyPatch) -> None:
+    import sys
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: False)
+    assert reports.terminal_progress(quiet=False) is None
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    assert reports.terminal_progress(quiet=True) is None
+    assert callable(reports.terminal_progress(quiet=False))
