@@ -244,6 +244,8 @@ def test_property_bounds(c: float, n: float, k: float) -> None:
 @given(n=st.floats(0.05, 10), k=st.floats(0, 100))
 def test_property_agrees_with_mpmath(n: float, k: float) -> None:
     for c in (0.0, 0.1, 0.5, 0.9, 1.0):
+        if c == 0.0 and (n, k) == (1.0, 0.0):
+            continue  # 0/0 in the reference; test_identical_media_reflect_nothing covers it
         rs, rp = mpmath_reflectance(c, n, k)
         assert float(conductor_reflectance(jnp.float64(c), n, k)) == pytest.approx(
             (rs + rp) / 2, abs=FLOAT64_TOLERANCE
