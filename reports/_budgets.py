@@ -3,15 +3,15 @@ every problem named by file, field and what was expected."""
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import data
 from fresnel import DataError, load_metal
 from fresnel._errors import UnknownNameError, unknown_name
 from fresnel._model_table import MODELS
+
+from ._toml_files import read_toml_file
 
 __all__ = ["DEFAULT_BUDGETS", "Budget", "GateSpec", "load_budgets"]
 
@@ -80,21 +80,7 @@ def _choice(
 
 def load_budgets(path: str | Path | None = None) -> GateSpec:
     """Read a budget file (default: the shipped ``data/budgets.toml``)."""
-    if path is None:
-        where = f"data/{DEFAULT_BUDGETS}"
-        text = data.read_text(DEFAULT_BUDGETS)
-    else:
-        where = str(path)
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise DataError(f"{where}: no such file") from None
-        except UnicodeDecodeError as error:
-            raise DataError(f"{where}: not UTF-8 text ({error.reason})") from None
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise DataError(f"{where}: not valid TOML: {error}") from None
+    where, _, raw = read_toml_file(path, DEFAULT_BUDGETS)
     _unknown_keys(raw, ("gate", "defaults", "metals"), where)
     gate = _table(raw.get("gate", {}), f"{where}: [gate]")
     _unknown_keys(gate, ("metals", "models", "glsl", "method", "weighting"), f"{where}: [gate]")

@@ -26,7 +26,7 @@ import numpy as np
 import glrun
 from fits import FittedMetal, ModelFit, Provenance, emit_glsl, fit_models
 from fresnel import load_metal
-from fresnel._model_table import DIVISION_WEIGHT, MODELS, TRANSCENDENTAL_WEIGHT
+from fresnel._model_table import MODELS, StaticCost
 
 from ._gpu_checks import PARITY_TOLERANCE, REPRODUCE_TOLERANCE, GPUCheck, run_gpu_checks
 from ._scene import Material, Scene
@@ -37,11 +37,10 @@ __all__ = ["Choice", "RunResult", "run_scene"]
 def spirv_weighted(cost: glrun.SpirvCost) -> int:
     """One number to rank SPIR-V by: component operations, with divisions and
     transcendentals weighted by their quarter-rate throughput (as the hand counts)."""
-    return (
-        cost.arithmetic_components
-        + DIVISION_WEIGHT * cost.division_components
-        + TRANSCENDENTAL_WEIGHT * cost.transcendental_components
+    components = StaticCost(
+        cost.arithmetic_components, cost.division_components, cost.transcendental_components
     )
+    return components.weighted
 
 
 @dataclass(frozen=True)

@@ -4,15 +4,15 @@ needs, validated so that every problem names the file, the line and the field.""
 from __future__ import annotations
 
 import re
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import data
 from fresnel import COLOUR_SPACES, ColourSettings, DataError, load_metal
 from fresnel._errors import UnknownNameError, close_matches
 from fresnel._model_table import MODELS
+
+from ._toml_files import read_toml_file
 
 __all__ = ["DEFAULT_SCENE", "EFFECTS", "Material", "Scene", "load_scene"]
 
@@ -131,20 +131,7 @@ class _Checker:
 
 def load_scene(path: str | Path | None = None) -> Scene:
     """Read and validate a scene (default: the shipped ``data/scene.toml``)."""
-    if path is None:
-        source, text = f"data/{DEFAULT_SCENE}", data.read_text(DEFAULT_SCENE)
-    else:
-        source = str(path)
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise DataError(f"{source}: no such file") from None
-        except UnicodeDecodeError as error:
-            raise DataError(f"{source}: not UTF-8 text ({error.reason})") from None
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise DataError(f"{source}: not valid TOML: {error}") from None
+    source, text, raw = read_toml_file(path, DEFAULT_SCENE)
     check = _Checker(source, text)
     check.keys(raw, _TOP, "")
     name = check.text(raw, "name", "", Path(source).stem)
