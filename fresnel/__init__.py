@@ -9,6 +9,7 @@ from ._colorimetry import ColourSettings as ColourSettings
 from ._colorimetry import delta_e_2000 as delta_e_2000
 from ._colorimetry import delta_e_2000_lab as delta_e_2000_lab
 from ._colorimetry import out_of_gamut as out_of_gamut
+from ._colorimetry import rgb_to_display as rgb_to_display
 from ._colorimetry import rgb_to_lab as rgb_to_lab
 from ._colorimetry import rgb_weights as rgb_weights
 from ._colorimetry import spectrum_to_rgb as spectrum_to_rgb

@@ -35,6 +35,7 @@ __all__ = [
     "delta_e_2000",
     "delta_e_2000_lab",
     "out_of_gamut",
+    "rgb_to_display",
     "rgb_to_lab",
     "rgb_weights",
     "spectrum_to_rgb",
@@ -192,6 +193,27 @@ def rgb_to_lab(rgb: ArrayLike, settings: ColourSettings | None = None) -> FloatA
     to_xyz = np.linalg.inv(_xyz_to_rgb_matrix(settings))
     xyz = (np.asarray(rgb, dtype=np.float64) * _white_scale(settings)) @ to_xyz.T
     return np.asarray(colour.XYZ_to_Lab(xyz, colour.XYZ_to_xy(white_xyz)), dtype=np.float64)
+
+
+def rgb_to_display(rgb: ArrayLike, settings: ColourSettings | None = None) -> NDArray[np.uint8]:
+    """8-bit display sRGB (IEC 61966-2-1, its transfer function, D65) of linear RGB of the
+    settings' space, for figures and swatches: converted through XYZ with the same
+    chromatic adaptation, then clipped to [0, 1] (out-of-gamut colours are clipped, never
+    wrapped), encoded and rounded."""
+    settings = settings or ColourSettings()
+    colour = _colour()
+    _, _, white_xyz = _spectral_tables(settings)
+    to_xyz = np.linalg.inv(_xyz_to_rgb_matrix(settings))
+    xyz = (np.asarray(rgb, dtype=np.float64) * _white_scale(settings)) @ to_xyz.T
+    linear = colour.XYZ_to_RGB(
+        xyz,
+        "sRGB",
+        illuminant=colour.XYZ_to_xy(white_xyz),
+        chromatic_adaptation_transform=CHROMATIC_ADAPTATION,
+        apply_cctf_encoding=False,
+    )
+    encoded = colour.cctf_encoding(np.clip(linear, 0.0, 1.0), function="sRGB")
+    return np.asarray(np.round(np.asarray(encoded) * 255.0), dtype=np.uint8)
 
 
 def delta_e_2000(

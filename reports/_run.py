@@ -28,8 +28,20 @@ from fits import FittedMetal, ModelFit, Provenance, emit_glsl, fit_models
 from fresnel import load_metal
 from fresnel._model_table import MODELS, StaticCost
 
-from ._gpu_checks import PARITY_TOLERANCE, REPRODUCE_TOLERANCE, GPUCheck, run_gpu_checks
+from ._figures import (
+    curves_png,
+    errors_png,
+    f0_spread_png,
+    optical_constants_png,
+    pareto_png,
+    shortcut_png,
+    swatches_png,
+)
+from ._gpu_checks import PARITY_TOLERANCE, GPUCheck, run_gpu_checks
+from ._html import Figure, report_html
+from ._report_data import material_data
 from ._scene import Material, Scene
+from ._swatches import SWATCH_PIXELS, render_swatch
 
 __all__ = ["Choice", "RunResult", "run_scene"]
 
@@ -86,25 +98,70 @@ class Choice:
 
 
 @dataclass(frozen=True)
+class GateRow:
+    """One emitted function on the GPU, judged against its material's budget."""
+
+    material: str
+    check: GPUCheck
+    max_abs_budget: float
+    delta_e_budget: float
+
+    @property
+    def results(self) -> dict[str, bool]:
+        return {
+            "finite": self.check.finite,
+            "parity": self.check.parity_max_abs <= PARITY_TOLERANCE,
+            "reproduces": self.check.reproduces,
+            "max_abs": float(np.max(self.check.max_abs)) <= self.max_abs_budget,
+            "delta_e": self.check.delta_e_max <= self.delta_e_budget,
+        }
+
+    @property
+    def gpu_passed(self) -> bool:
+        """Finite, equal to the float64 twin, and the fit's error reproduced."""
+        results = self.results
+        return results["finite"] and results["parity"] and results["reproduces"]
+
+    @property
+    def passed(self) -> bool:
+        return all(self.results.values())
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "material": self.material,
+            "function": self.check.function,
+            "budget": {"max_abs": self.max_abs_budget, "delta_e": self.delta_e_budget},
+            "results": self.results,
+            "passed": self.passed,
+        }
+
+
+@dataclass(frozen=True)
 class RunResult:
     scene: Scene
     choices: tuple[Choice, ...]
-    checks: tuple[GPUCheck, ...]
+    checks: tuple[GPUCheck, ...]  # one per material, of its emitted model
     device: str
     folder: Path
 
     @property
+    def gate_rows(self) -> list[GateRow]:
+        """The GPU checks against the budgets of their materials, in scene order."""
+        return [
+            GateRow(choice.material.name, check, choice.material.max_abs, choice.material.delta_e)
+            for choice, check in zip(self.choices, self.checks, strict=True)
+        ]
+
+    @property
     def gpu_passed(self) -> bool:
-        return all(
-            c.finite
-            and c.parity_max_abs <= PARITY_TOLERANCE
-            and np.all(np.abs(c.max_abs - c.reported_max_abs) <= REPRODUCE_TOLERANCE)
-            for c in self.checks
-        )
+        return all(row.gpu_passed for row in self.gate_rows)
 
     @property
     def passed(self) -> bool:
-        return self.gpu_passed and all(c.chosen is not None for c in self.choices)
+        """Every budget met by a chosen model, and every gate row passed on the GPU."""
+        return all(c.chosen is not None for c in self.choices) and all(
+            row.passed for row in self.gate_rows
+        )
 
 
 def _choose(
@@ -152,10 +209,14 @@ def _summary(result: RunResult, command: str) -> str:
         else "FAILED: "
         + "; ".join(
             [f"{c.material.name}: {c.reason}" for c in result.choices if c.chosen is None]
-            + ([] if result.gpu_passed else ["GPU checks failed (see results.json)"])
+            + [
+                f"{row.material}: GPU check failed (see results.json)"
+                for row in result.gate_rows
+                if not row.passed
+            ]
         )
     )
-    lines += ["", f"Result: {verdict}.", ""]
+    lines += ["", f"Result: {verdict}.", "", "Figures and every candidate: report.html.", ""]
     return "\n".join(lines)
 
 
@@ -166,8 +227,11 @@ def _write_folder(folder: Path, files: dict[str, str | bytes]) -> None:
     try:
         for name, content in files.items():
             data = content if isinstance(content, bytes) else content.encode("utf-8")
-            (staging / name).write_bytes(data)
-        os.chmod(staging, 0o755)
+            path = staging / name
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_bytes(data)
+        for path in [staging, *(p for p in staging.rglob("*") if p.is_dir())]:
+            os.chmod(path, 0o755)
         old = None
         if folder.exists():
             old = folder.with_name(f".{folder.name}.old")
@@ -217,6 +281,8 @@ def run_scene(
     say("running the emitted shaders on the GPU")
     checks, glsl = run_gpu_checks(chosen, provenance, scene.glsl)
     result = RunResult(scene, tuple(choices), tuple(checks), context.info.describe(), folder)
+    say("rendering swatches and plotting")
+    report = _report(result, fitted, glsl, command, version)
     document: dict[str, Any] = {
         "schema": "shadefit.run/1",
         "shadefit_version": version,
@@ -237,10 +303,13 @@ def run_scene(
                 "reason": c.reason,
                 "candidates": [vars(k) for k in c.candidates],
                 "fits": {f.model: f.as_dict() for f in item.fits},
+                "report": numbers,
             }
-            for c, item in zip(choices, fitted, strict=True)
+            for c, item, numbers in zip(choices, fitted, report.numbers, strict=True)
         ],
         "gpu_checks": [c.as_dict() for c in checks],
+        "gate": [row.as_dict() for row in result.gate_rows],
+        "figures": sorted(report.pngs),
     }
     say(f"writing {folder}")
     _write_folder(
@@ -249,9 +318,131 @@ def run_scene(
             "fresnel.glsl": glsl,
             "results.json": json.dumps(document, indent=1, allow_nan=False) + "\n",
             "summary.md": _summary(result, command),
+            "report.html": report.html,
+            **report.pngs,
         },
     )
     return result
+
+
+def _candidate(choice: Choice, model: str) -> float | None:
+    """The worst-channel max abs of ``model`` for ``choice``'s material, if fitted."""
+    return next((c.max_abs for c in choice.candidates if c.model == model), None)
+
+
+@dataclass(frozen=True)
+class _Report:
+    html: str
+    pngs: dict[str, bytes]  # path under the output folder → PNG
+    numbers: list[dict[str, Any]]  # per material, for results.json
+
+
+def _report(
+    result: RunResult, fitted: list[FittedMetal], glsl: str, command: str, version: str
+) -> _Report:
+    """The figures, the page and the numbers behind them (issue 5, "The report")."""
+    settings = result.scene.settings
+    data, numbers, per_material = [], [], []
+    for choice, item in zip(result.choices, fitted, strict=True):
+        name = choice.material.name
+        values = material_data(item, settings)
+        emitted = next(f for f in item.fits if f.model == choice.emitted)
+        swatch = render_swatch(
+            glsl, f"fresnel_{item.identifier}_{choice.emitted}", item.metal, settings
+        )
+        title = f"{name} ({item.metal.label})"
+        per_material.append(
+            [
+                Figure(
+                    f"{name}_swatch.png",
+                    swatches_png(title, swatch, choice.emitted, settings),
+                    f"A sphere of {name} in a grey studio: the emitted {choice.emitted} shader "
+                    "run on the GPU, the exact spectral reflectance at the same cos θ, and "
+                    "the CIEDE2000 of the reflectance per pixel.",
+                    f"sphere swatches of {name}",
+                ),
+                Figure(
+                    f"{name}_curves.png",
+                    curves_png(title, values, choice.emitted),
+                    "Reflectance over the angle of incidence per channel: the spectral truth "
+                    "(black) and every fitted model.",
+                    f"reflectance curves of {name}",
+                ),
+                Figure(
+                    f"{name}_errors.png",
+                    errors_png(title, values, choice.emitted, choice.material.max_abs),
+                    "Absolute error against the spectral truth per channel (log scale), with "
+                    "the max abs budget and the three-wavelength shortcut.",
+                    f"error curves of {name}",
+                ),
+                Figure(
+                    f"{name}_nk.png",
+                    optical_constants_png(title, values),
+                    f"n and k of {item.metal.label} over the visible wavelengths.",
+                    f"optical constants of {name}",
+                ),
+                Figure(
+                    f"{name}_f0.png",
+                    f0_spread_png(title, values, settings, emitted.errors.worst),
+                    f"F0 of every dataset of {item.metal.key} that covers the colour grid; "
+                    "the one in use is highlighted.",
+                    f"F0 across datasets of {name}",
+                ),
+            ]
+        )
+        data.append(values)
+        numbers.append(
+            values.as_dict()
+            | {
+                "swatch": {
+                    "pixels": SWATCH_PIXELS,
+                    "delta_e_2000_max": swatch.delta_e_max,
+                    "delta_e_2000_mean": swatch.delta_e_mean,
+                }
+            }
+        )
+    choices = result.choices
+    scene_figures = [
+        Figure(
+            "pareto.png",
+            pareto_png(f"scene {result.scene.name}", choices),
+            "Static cost against the worst-channel max abs error of every model for every "
+            "material; the line is each material's Pareto front, the star its choice.",
+            "cost and error Pareto chart",
+        ),
+        Figure(
+            "three_wavelength.png",
+            shortcut_png(
+                "The three-wavelength RGB shortcut (n, k at 650, 550, 450 nm) against the "
+                "spectral truth",
+                [c.material.name for c in choices],
+                {
+                    "three-wavelength shortcut (n, k sampled)": [
+                        float(np.max(d.shortcut_max_abs)) for d in data
+                    ],
+                    "exact_rgb (same shader, n, k fitted)": [
+                        _candidate(c, "exact_rgb") for c in choices
+                    ],
+                    "emitted model": [_candidate(c, c.emitted) for c in choices],
+                },
+                [c.material.max_abs for c in choices],
+            ),
+            "Worst-channel max abs error of the shortcut, next to the same exact Fresnel "
+            "shader with n, k fitted to the spectral reflectance (when the scene fits "
+            "exact_rgb) and the emitted model.",
+            "three-wavelength shortcut error",
+        ),
+    ]
+    params = [
+        next(f for f in item.fits if f.model == c.emitted).params
+        for c, item in zip(choices, fitted, strict=True)
+    ]
+    page = report_html(result, data, params, scene_figures, per_material, command, version)
+    pngs = {
+        f"figures/{f.name}": f.png
+        for f in [*scene_figures, *(f for group in per_material for f in group)]
+    }
+    return _Report(page, pngs, numbers)
 
 
 def terminal_progress(quiet: bool) -> Callable[[str], None] | None:

@@ -503,10 +503,12 @@ def build_parser() -> argparse.ArgumentParser:
         "run",
         help="the main job: a scene's cheapest shaders that meet its budgets",
         description="For each material of the scene fit every model, choose the cheapest "
-        "(by SPIR-V instructions) that meets the material's budget, emit one GLSL file "
+        "(by weighted SPIR-V cost) that meets the material's budget, emit one GLSL file "
         "with only those, run it through the GPU checks and write fresnel.glsl, "
-        "results.json and summary.md to the output folder (replaced only when complete). "
-        "Exit 1 when a material has no model within budget or a GPU check fails.",
+        "results.json, summary.md, report.html (self-contained) and figures/*.png to the "
+        "output folder (replaced only when complete). Exit 1 when a material has no model "
+        "within budget or a GPU check fails (the outputs are still written), 2 when the "
+        "scene is invalid or the run cannot happen.",
     )
     run.add_argument(
         "scene",

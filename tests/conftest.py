@@ -20,17 +20,20 @@ def _isolated_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
     os.environ["SHADEFIT_CACHE_DIR"] = str(tmp_path_factory.mktemp("cache"))
 
 
-def require_tool(command: str, package: str) -> None:
-    """Skip (with the reason) when ``command`` is missing, unless SHADEFIT_REQUIRE_GL=1,
-    where its absence fails the test: CI must exercise the GLSL tool chain."""
+def require_tool(command: str, package: str, required_by: str = "SHADEFIT_REQUIRE_GL") -> str:
+    """The path of ``command``. Skips (with the reason) when it is missing, unless the
+    environment variable ``required_by`` is 1, where its absence fails the test: CI must
+    exercise the GLSL tool chain (SHADEFIT_REQUIRE_GL) and the browser
+    (SHADEFIT_REQUIRE_BROWSER)."""
     import os
     import shutil
 
-    if shutil.which(command):
-        return
+    path = shutil.which(command)
+    if path:
+        return path
     reason = f"{command} not installed (Debian package {package})"
-    if os.environ.get("SHADEFIT_REQUIRE_GL") == "1":
-        pytest.fail(f"{reason}, and SHADEFIT_REQUIRE_GL=1")
+    if os.environ.get(required_by) == "1":
+        pytest.fail(f"{reason}, and {required_by}=1")
     pytest.skip(reason)
 
 
@@ -38,6 +41,15 @@ def require_tool(command: str, package: str) -> None:
 def glslang() -> None:
     """Tests that run glslangValidator."""
     require_tool("glslangValidator", "glslang-tools")
+
+
+@pytest.fixture
+def chromium() -> tuple[str, str]:
+    """Paths of Debian's chromium and chromedriver, for tests that open pages in a real
+    browser; skips without them unless SHADEFIT_REQUIRE_BROWSER=1."""
+    browser = require_tool("chromium", "chromium", "SHADEFIT_REQUIRE_BROWSER")
+    driver = require_tool("chromedriver", "chromium-driver", "SHADEFIT_REQUIRE_BROWSER")
+    return browser, driver
 
 
 def _require_gl() -> object:

@@ -4,6 +4,7 @@ cheapest model within budget; atomic, reproducible outputs; the exit statuses.""
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import pytest
@@ -31,6 +32,10 @@ def write(tmp_path: Path, text: str) -> str:
     path = tmp_path / "scene.toml"
     path.write_text(text, encoding="utf-8")
     return str(path)
+
+
+def _files(folder: Path) -> dict[Path, bytes]:
+    return {p.relative_to(folder): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
 
 
 def test_shipped_scene() -> None:
@@ -87,7 +92,13 @@ def test_run_chooses_writes_and_exits_1_on_an_unmeetable_budget(
     code = main(["run", write(tmp_path, SCENE), "--out", str(out), "--quiet"])
     printed = capsys.readouterr().out
     assert code == EXIT_BREACH
-    assert sorted(p.name for p in out.iterdir()) == ["fresnel.glsl", "results.json", "summary.md"]
+    assert sorted(p.name for p in out.iterdir()) == [
+        "figures",
+        "fresnel.glsl",
+        "report.html",
+        "results.json",
+        "summary.md",
+    ]
     data = json.loads((out / "results.json").read_text())
     silver, gold = data["materials"]
     assert silver["chosen"] is not None and gold["chosen"] is None
@@ -99,13 +110,14 @@ def test_run_chooses_writes_and_exits_1_on_an_unmeetable_budget(
     glsl = (out / "fresnel.glsl").read_text()
     assert glsl.startswith("#version 300 es") and f"fresnel_ag_{silver['chosen']}" in glsl
     assert glsl.count("vec3 fresnel_ag_") == 1  # only what the scene uses
-    # Same scene, same versions: the same GLSL and JSON bytes.
-    again = tmp_path / "again"
-    main(["run", write(tmp_path, SCENE), "--out", str(again), "--quiet"])
+    report = (out / "report.html").read_text()
+    assert "no model meets max abs 0.001" in report and 'class="verdict fail"' in report
+    # Same scene, same versions, same command: the same bytes, figures included.
+    first = _files(out)
+    shutil.rmtree(out)
+    assert main(["run", write(tmp_path, SCENE), "--out", str(out), "--quiet"]) == EXIT_BREACH
     capsys.readouterr()
-    assert (again / "fresnel.glsl").read_text() == glsl.replace(str(out), str(again))
-    first = (out / "results.json").read_text().replace(str(out), "OUT")
-    assert (again / "results.json").read_text().replace(str(again), "OUT") == first
+    assert _files(out) == first
 
 
 @pytest.mark.gl
@@ -115,14 +127,28 @@ def test_a_failed_run_keeps_the_previous_outputs(
     out = tmp_path / "out"
     scene = write(tmp_path, SCENE.replace("0.001", "1.0"))
     assert main(["run", scene, "--out", str(out), "--quiet"]) == EXIT_OK
-    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    before = _files(out)
 
     def broken(*args: object, **kwargs: object) -> None:
         raise OSError("disk full")
 
     monkeypatch.setattr(reports._run, "_summary", broken)
     assert main(["run", scene, "--out", str(out), "--quiet"]) == EXIT_BAD_INPUT
-    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert _files(out) == before
+    # Interrupted while writing the figures: still the previous outputs, no staging left.
+    monkeypatch.undo()
+    real_write = Path.write_bytes
+
+    def interrupted(self: Path, data: bytes) -> int:
+        if self.suffix == ".png":
+            raise KeyboardInterrupt
+        return real_write(self, data)
+
+    monkeypatch.setattr(Path, "write_bytes", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        main(["run", scene, "--out", str(out), "--quiet"])
+    monkeypatch.undo()
+    assert _files(out) == before
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out.")]
     capsys.readouterr()
 
