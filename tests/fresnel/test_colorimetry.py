@@ -107,3 +107,29 @@ def test_unknown_names_are_rejected_with_choices() -> None:
 def test_grid_outside_the_observer_is_an_error() -> None:
     with pytest.raises(ValueError, match=r"outside the observer's tabulation"):
         fresnel.rgb_weights(ColourSettings(grid=fresnel.WavelengthGrid(300, 780, 5)))
+
+
+def _srgb_encode(linear: np.ndarray) -> np.ndarray:
+    """IEC 61966-2-1:1999 transfer function, written out (not colour-science's)."""
+    return np.where(linear <= 0.0031308, 12.92 * linear, 1.055 * linear ** (1 / 2.4) - 0.055)
+
+
+@pytest.mark.parametrize("space", sorted(fresnel.COLOUR_SPACES))
+def test_display_srgb_of_greys_clips_and_encodes(space: str) -> None:
+    settings = ColourSettings(space=space)
+    greys = np.linspace(0.0, 1.0, 11)[:, None].repeat(3, axis=1)
+    shown = fresnel.rgb_to_display(greys, settings)
+    assert shown.dtype == np.uint8
+    # A grey of any working space is the same grey on an sRGB display (shared white).
+    np.testing.assert_array_equal(shown, np.round(255 * _srgb_encode(greys)).astype(np.uint8))
+    # Out of gamut: clipped per channel, never wrapped around.
+    extremes = fresnel.rgb_to_display(np.array([[2.0, 2.0, 2.0], [-1.0, -1.0, -1.0]]), settings)
+    np.testing.assert_array_equal(extremes, [[255, 255, 255], [0, 0, 0]])
+
+
+def test_display_srgb_of_srgb_is_the_transfer_function() -> None:
+    rgb = np.array([[0.5, 0.2, 0.0031308], [1.2, -0.1, 0.3]])
+    expected = np.round(255 * _srgb_encode(np.clip(rgb, 0, 1))).astype(np.uint8)
+    shown = fresnel.rgb_to_display(rgb, ColourSettings())
+    # The space's own matrix round trip leaves at most one code value of difference.
+    assert np.max(np.abs(shown.astype(int) - expected)) <= 1
