@@ -134,7 +134,7 @@ def _gate_table(rows: Sequence[GateRow]) -> str:
 def _choices_table(choices: Sequence[Choice]) -> str:
     rows = []
     for c in choices:
-        pick = next(k for k in c.candidates if k.model == c.emitted)
+        pick = c.emitted_candidate
         rows.append(
             [
                 f'<a href="#material-{escape(c.material.name)}">{escape(c.material.name)}</a>',
@@ -222,15 +222,6 @@ def report_html(
     """The whole page (see module)."""
     scene = result.scene
     rows = result.gate_rows
-    verdict = (
-        "All budgets met; every GPU check passed."
-        if result.passed
-        else "FAILED: "
-        + "; ".join(
-            [f"{c.material.name}: {c.reason}" for c in result.choices if c.chosen is None]
-            + [f"{r.material}: GPU check failed" for r in rows if not r.passed]
-        )
-    )
     colour = ", ".join(f"{k} {v}" for k, v in scene.settings.describe().items())
     parts = [
         "<!DOCTYPE html>",
@@ -238,7 +229,7 @@ def report_html(
         f"<title>shadefit report: {escape(scene.name)}</title>",
         f"<style>{_STYLE}</style></head><body>",
         f"<h1>shadefit report: {escape(scene.name)}</h1>",
-        f'<p class="verdict {"pass" if result.passed else "fail"}">{escape(verdict)}</p>',
+        f'<p class="verdict {"pass" if result.passed else "fail"}">{escape(result.verdict)}.</p>',
         '<p class="small">'
         f"Scene <code>{escape(scene.source)}</code>; GLSL {escape(scene.glsl)}; fit "
         f"{escape(scene.method)}, weighting {escape(scene.weighting)}; checked on "
@@ -264,7 +255,7 @@ def report_html(
                     escape(c.material.name),
                     _triple(d.shortcut_max_abs),
                     f"{d.shortcut_delta_e_max:.3g}",
-                    f"{next(k for k in c.candidates if k.model == c.emitted).max_abs:.4g}",
+                    f"{c.emitted_candidate.max_abs:.4g}",
                 ]
                 for c, d in zip(result.choices, data, strict=True)
             ],

@@ -74,6 +74,10 @@ class Choice:
     candidates: tuple[Candidate, ...]
 
     @property
+    def emitted_candidate(self) -> Candidate:
+        return next(c for c in self.candidates if c.model == self.emitted)
+
+    @property
     def reason(self) -> str:
         if self.chosen is None:
             best = min(self.candidates, key=lambda c: c.max_abs)
@@ -163,6 +167,15 @@ class RunResult:
             row.passed for row in self.gate_rows
         )
 
+    @property
+    def verdict(self) -> str:
+        """One sentence: passed, or every material and GPU check that failed."""
+        if self.passed:
+            return "all budgets met, GPU checks passed"
+        failures = [f"{c.material.name}: {c.reason}" for c in self.choices if c.chosen is None]
+        failures += [f"{r.material}: GPU check failed" for r in self.gate_rows if not r.passed]
+        return "FAILED: " + "; ".join(failures)
+
 
 def _choose(
     material: Material, label: str, fits: list[ModelFit], costs: dict[str, glrun.SpirvCost]
@@ -196,27 +209,20 @@ def _summary(result: RunResult, command: str) -> str:
         "|---|---|---|---|---|---|---|",
     ]
     for choice in result.choices:
-        pick = next(c for c in choice.candidates if c.model == choice.emitted)
+        pick = choice.emitted_candidate
         chosen = choice.chosen or f"**none** ({choice.emitted} emitted)"
         lines.append(
             f"| {choice.material.name} | {choice.label} | {choice.material.max_abs:g} / "
             f"{choice.material.delta_e:g} | {chosen} "
             f"| {pick.max_abs:.4g} | {pick.delta_e:.3g} | {choice.reason} |"
         )
-    verdict = (
-        "all budgets met, GPU checks passed"
-        if result.passed
-        else "FAILED: "
-        + "; ".join(
-            [f"{c.material.name}: {c.reason}" for c in result.choices if c.chosen is None]
-            + [
-                f"{row.material}: GPU check failed (see results.json)"
-                for row in result.gate_rows
-                if not row.passed
-            ]
-        )
-    )
-    lines += ["", f"Result: {verdict}.", "", "Figures and every candidate: report.html.", ""]
+    lines += [
+        "",
+        f"Result: {result.verdict} (see results.json).",
+        "",
+        "Figures and every candidate: report.html.",
+        "",
+    ]
     return "\n".join(lines)
 
 
@@ -423,7 +429,7 @@ def _report(
                     "exact_rgb (same shader, n, k fitted)": [
                         _candidate(c, "exact_rgb") for c in choices
                     ],
-                    "emitted model": [_candidate(c, c.emitted) for c in choices],
+                    "emitted model": [c.emitted_candidate.max_abs for c in choices],
                 },
                 [c.material.max_abs for c in choices],
             ),
