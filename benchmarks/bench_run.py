@@ -14,6 +14,7 @@ is built once per machine before the first repeat and is not counted.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import os
 import platform
@@ -52,7 +53,7 @@ def child(out: str) -> dict[str, float]:
         "rendering": "report",
         "writing": "write",
     }
-    for (name, t0), (_, t1) in zip(marks[1:], marks[2:], strict=False):
+    for (name, t0), (_, t1) in itertools.pairwise(marks[1:]):
         phases[names.get(name, name)] = t1 - t0
     phases["total"] = marks[-1][1] - start
     return phases
