@@ -174,6 +174,7 @@ def load_scene(path: str | Path | None = None) -> Scene:
     if not materials_table:
         raise check.error("materials", "a scene needs at least one material")
     materials = []
+    used: dict[str, str] = {}  # metal@dataset → the material that uses it
     for key, value in materials_table.items():
         field = f"materials.{key}"
         if not _MATERIAL.match(key):
@@ -186,9 +187,16 @@ def load_scene(path: str | Path | None = None) -> Scene:
         dataset = check.text(table, "dataset", field, "")
         spec = f"{metal}@{dataset}" if dataset else metal
         try:
-            load_metal(spec)
+            label = load_metal(spec).label
         except UnknownNameError as error:
             raise check.error(f"{field}.{'dataset' if dataset else 'metal'}", str(error)) from None
+        if label in used:
+            raise check.error(
+                f"{field}.{'dataset' if dataset else 'metal'}",
+                f"{label} is already material {used[label]!r}: the shader has one function "
+                "per metal and dataset, so give one material the budget both need",
+            )
+        used[label] = key
         if "budget" in table:
             max_abs, delta_e = check.budget(table["budget"], f"{field}.budget")
         elif default is not None:

@@ -73,6 +73,11 @@ def test_shipped_scene() -> None:
             r"line 3: `materials.gold.dataset`: unknown dataset of Au 'Nobody'",
         ),
         ("name = [\n", "not valid TOML"),
+        (
+            "[fresnel]\nbudget = { max_abs = 1, delta_e = 1 }\n[materials.a]\nmetal = 'Au'\n"
+            "[materials.b]\nmetal = 'Au'\ndataset = 'McPeak'\n",
+            r"line 7: `materials.b.dataset`: Au@McPeak is already material 'a'",
+        ),
     ],
 )
 def test_bad_scenes_name_file_line_and_field(tmp_path: Path, text: str, message: str) -> None:
