@@ -13,7 +13,6 @@ with ``k >= 0`` (docs/conventions.md).
 from __future__ import annotations
 
 import json
-import os
 from collections.abc import Iterable
 from functools import cache
 from importlib import metadata
@@ -21,6 +20,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from data.cache import cache_directory as shadefit_cache
 
 from ._atomic import write_atomically
 from ._errors import DataError
@@ -40,10 +41,7 @@ def database_version() -> str:
 
 def cache_directory() -> Path:
     """Where extracted datasets are cached (see the module docstring)."""
-    if explicit := os.environ.get("SHADEFIT_CACHE_DIR"):
-        return Path(explicit)
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "shadefit"
+    return shadefit_cache()
 
 
 def _extract(metals: Iterable[str]) -> dict[str, dict[str, dict[str, Any]]]:

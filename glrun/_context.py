@@ -15,7 +15,7 @@ from typing import Any
 
 from ._errors import GLUnavailableError
 
-__all__ = ["DEBIAN_GL_PACKAGES", "GLContext", "GLInfo", "gl_context"]
+__all__ = ["DEBIAN_GL_PACKAGES", "GLContext", "GLInfo", "gl_context", "release_gl_context"]
 
 #: What provides headless GL on Debian: the EGL loader, Mesa's EGL and its drivers.
 DEBIAN_GL_PACKAGES = ("libegl1", "libegl-mesa0", "libgl1-mesa-dri")
@@ -55,6 +55,8 @@ class GLContext:
             version=str(info.get("GL_VERSION", "?")),
             version_code=int(ctx.version_code),
         )
+        #: Compiled programs of this context (glrun's passes reuse them), freed with it.
+        self.programs: dict[tuple[str, tuple[str, ...]], Any] = {}
         self.anchor = ctx.simple_framebuffer((1, 1), components=4, dtype="f4")
         self.anchor.use()
         self.check("creating the context")
@@ -68,6 +70,14 @@ class GLContext:
     def reset(self) -> None:
         """Bind the anchor framebuffer again (after a pass that bound its own)."""
         self.anchor.use()
+
+    def release(self) -> None:
+        """Free the cached programs, the anchor and the GL context itself."""
+        for program in self.programs.values():
+            program.release()
+        self.programs.clear()
+        self.anchor.release()
+        self.ctx.release()
 
 
 _lock = threading.Lock()
@@ -104,3 +114,13 @@ def gl_context() -> GLContext:
             ) from None
         _context = GLContext(ctx)
         return _context
+
+
+def release_gl_context() -> None:
+    """Release the process's context and everything cached on it (the next
+    :func:`gl_context` creates a fresh one)."""
+    global _context
+    with _lock:
+        if _context is not None:
+            _context.release()
+            _context = None

@@ -9,9 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._context import gl_context
-from ._errors import ShaderCompileError
-from ._source import error_lines, numbered
-from ._transform import split_version
+from ._source import compile_error, es_header, split_version
 
 __all__ = ["render_fullscreen"]
 
@@ -45,21 +43,13 @@ def render_fullscreen(
     context = gl_context()
     ctx = context.ctx
     version, body = split_version(fragment)
-    head = version + (
-        "\nprecision highp float;\nprecision highp int;" if version.endswith(" es") else ""
-    )
+    head = "\n".join(es_header(version))
     vertex = head + "\n" + _VERTEX
     fragment_source = head + "\n" + body
     try:
         program = ctx.program(vertex_shader=vertex, fragment_shader=fragment_source)
-    except Exception as error:
-        log = str(error)
-        raise ShaderCompileError(
-            f"{name}: GLSL does not compile or link on {context.info.renderer}:\n{log}\n\n"
-            f"{numbered(fragment_source, error_lines(log))}",
-            log,
-            fragment_source,
-        ) from None
+    except Exception as error:  # moderngl.Error carries the compiler log
+        raise compile_error(name, context.info.renderer, error, fragment_source) from None
     resources: list[object] = [program]
     try:
         for key, value in (uniforms or {}).items():

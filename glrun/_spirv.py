@@ -9,17 +9,31 @@ needs. Counts are per instruction (a ``vec3`` multiply is one) and per component
 
 from __future__ import annotations
 
+import hashlib
+import json
+import os
 import re
 import shutil
 import subprocess
 import tempfile
-from dataclasses import asdict, dataclass
+import threading
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
+
+from data.cache import cache_directory
 
 from ._errors import ShaderCompileError, ToolMissingError
 from ._source import error_lines, numbered
 
-__all__ = ["SpirvCost", "spirv_cost"]
+__all__ = ["DIVISION_WEIGHT", "TRANSCENDENTAL_WEIGHT", "SpirvCost", "spirv_cost"]
+
+#: Relative cost of the operation classes in :attr:`SpirvCost.weighted`: GPUs issue
+#: transcendentals (and the reciprocal of a division) at a quarter of the arithmetic rate
+#: or less (NVIDIA's SFU; AMD RDNA's transcendental unit).
+DIVISION_WEIGHT = 4
+TRANSCENDENTAL_WEIGHT = 4
+#: Version of the on-disk cache layout (part of every key).
+_CACHE_LAYOUT = 1
 
 TOOL_TIMEOUT_S = 60
 _TOOLS = {
@@ -121,6 +135,16 @@ class SpirvCost:
     arithmetic_components: int
     division_components: int
     transcendental_components: int
+
+    @property
+    def weighted(self) -> int:
+        """One number to rank by: component operations, with divisions and
+        transcendentals weighted by their quarter-rate throughput."""
+        return (
+            self.arithmetic_components
+            + DIVISION_WEIGHT * self.division_components
+            + TRANSCENDENTAL_WEIGHT * self.transcendental_components
+        )
 
     def as_dict(self) -> dict[str, int]:
         return asdict(self)
@@ -226,7 +250,18 @@ def spirv_cost(library: str, expression: str, *, name: str = "shader") -> SpirvC
         "layout(location = 0) out vec4 sf_out;\n"
         f"void main() {{ sf_out = vec4({expression}, 1.0); }}\n"
     )
-    validator, optimiser, disassembler = (_tool(t) for t in _TOOLS)
+    tools = [_tool(t) for t in _TOOLS]
+    key = _cache_key(source, tools)
+    cached = _cached(key)
+    if cached is not None:
+        return cached
+    cost = _measure(source, tools, name)
+    _store(key, cost)
+    return cost
+
+
+def _measure(source: str, tools: list[str], name: str) -> SpirvCost:
+    validator, optimiser, disassembler = tools
     with tempfile.TemporaryDirectory(prefix="shadefit-spirv-") as folder:
         root = Path(folder)
         (root / "cost.frag").write_text(source, encoding="utf-8")
@@ -256,3 +291,52 @@ def spirv_cost(library: str, expression: str, *, name: str = "shader") -> SpirvC
             check=True,
         )
     return count_instructions(result.stdout)
+
+
+# Costs are deterministic in the source and the tools: cached by their hash, in memory
+# and under ``spirv/`` of the cache folder (data.cache), so a second run starts no
+# compiler for a shader it has measured.
+_memory: dict[str, SpirvCost] = {}
+_memory_lock = threading.Lock()
+
+
+def _cache_folder() -> Path:
+    return cache_directory("spirv")
+
+
+def _cache_key(source: str, tools: list[str]) -> str:
+    digest = hashlib.sha256(f"layout {_CACHE_LAYOUT}\n".encode())
+    for tool in tools:  # a changed tool (upgrade) is a changed key
+        stat = os.stat(tool)
+        digest.update(f"{tool} {stat.st_size} {stat.st_mtime_ns}\n".encode())
+    digest.update(source.encode("utf-8"))
+    return digest.hexdigest()
+
+
+def _cached(key: str) -> SpirvCost | None:
+    with _memory_lock:
+        if key in _memory:
+            return _memory[key]
+    try:
+        values = json.loads((_cache_folder() / f"{key}.json").read_text(encoding="utf-8"))
+        cost = SpirvCost(**{f.name: int(values[f.name]) for f in fields(SpirvCost)})
+    except (OSError, ValueError, KeyError, TypeError):
+        return None  # absent or unreadable: measure again
+    with _memory_lock:
+        _memory[key] = cost
+    return cost
+
+
+def _store(key: str, cost: SpirvCost) -> None:
+    with _memory_lock:
+        _memory[key] = cost
+    folder = _cache_folder()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(
+            "w", dir=folder, prefix=f".{key}.", suffix=".tmp", delete=False, encoding="utf-8"
+        ) as handle:
+            json.dump(cost.as_dict(), handle)
+        os.replace(handle.name, folder / f"{key}.json")
+    except OSError:
+        pass  # a read-only or full cache folder costs time, not correctness

@@ -16,41 +16,23 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._context import gl_context
-from ._errors import ShaderCompileError
-from ._source import error_lines, numbered
+from ._source import compile_error, es_header, split_version
 
-__all__ = ["SilentFailureError", "Timing", "evaluate", "split_version", "time_evaluation"]
+__all__ = ["SilentFailureError", "Timing", "evaluate", "time_evaluation"]
 
 _NAME = re.compile(r"^[a-z_][a-z0-9_]*$")
 _WIDTH = {"float": 1, "vec2": 2, "vec3": 3}
-DEFAULT_VERSION = "#version 330 core"
 
 
 class SilentFailureError(RuntimeError):
     """The GPU returned without error but did not write the results."""
 
 
-def split_version(library: str) -> tuple[str, str]:
-    """``(#version line, rest)`` of ``library``; the default version when it has none."""
-    lines = library.splitlines()
-    for index, line in enumerate(lines):
-        stripped = line.strip()
-        if not stripped or stripped.startswith("//"):
-            continue
-        if stripped.startswith("#version"):
-            return stripped, "\n".join(lines[:index] + lines[index + 1 :])
-        break
-    return DEFAULT_VERSION, library
-
-
 def _program_source(
     library: str, outputs: Mapping[str, str], inputs: Mapping[str, int], output_type: str
 ) -> str:
     version, body = split_version(library)
-    es = version.endswith(" es")
-    head = [version]
-    if es:
-        head += ["precision highp float;", "precision highp int;"]
+    head = es_header(version)
     declarations = [f"in float {name};" for name in inputs]
     declarations += [f"out vec4 {name};" for name in outputs]
     width = _WIDTH[output_type]
@@ -64,25 +46,13 @@ def _program_source(
 
 def _compile(source: str, varyings: list[str], name: str) -> object:
     context = gl_context()
-    cache = _programs.setdefault(id(context), {})
     key = (source, tuple(varyings))
-    if key in cache:
-        return cache[key]
-    try:
-        program = context.ctx.program(vertex_shader=source, varyings=varyings)
-    except Exception as error:  # moderngl.Error carries the compiler log
-        log = str(error)
-        raise ShaderCompileError(
-            f"{name}: GLSL does not compile or link on {context.info.renderer}:\n{log}\n\n"
-            f"{numbered(source, error_lines(log))}",
-            log,
-            source,
-        ) from None
-    cache[key] = program
-    return program
-
-
-_programs: dict[int, dict[tuple[str, tuple[str, ...]], object]] = {}
+    if key not in context.programs:
+        try:
+            context.programs[key] = context.ctx.program(vertex_shader=source, varyings=varyings)
+        except Exception as error:  # moderngl.Error carries the compiler log
+            raise compile_error(name, context.info.renderer, error, source) from None
+    return context.programs[key]
 
 
 def evaluate(

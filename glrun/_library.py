@@ -1,0 +1,46 @@
+"""GLSL function libraries: one function per ``.glsl`` file, with ``// requires: a, b``
+lines naming the functions it calls. The one resolver of those lines: a physics package
+keeps its files beside its Python, and asks here for the functions it emits."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from importlib.resources.abc import Traversable
+
+__all__ = ["REQUIRES", "glsl_library"]
+
+#: The line that names a function's dependencies.
+REQUIRES = "// requires:"
+
+
+def _read(folder: Traversable, function: str) -> str:
+    if not function.replace("_", "").isalnum() or not function.islower():
+        raise ValueError(f"not a GLSL function name of {folder}: {function!r}")
+    path = folder.joinpath(f"{function}.glsl")
+    if not path.is_file():
+        raise ValueError(f"{folder}: no GLSL function {function!r} ({function}.glsl)")
+    return path.read_text(encoding="utf-8")
+
+
+def glsl_library(functions: Sequence[str], folder: Traversable) -> str:
+    """The GLSL of ``functions`` (files ``folder/<name>.glsl``) and everything they
+    require, each once, dependencies first, without the ``// requires:`` lines."""
+    ordered: list[str] = []
+    texts: dict[str, str] = {}
+
+    def visit(name: str, stack: tuple[str, ...]) -> None:
+        if name in ordered:
+            return
+        if name in stack:
+            raise ValueError(f"{folder}: cyclic requirement {' -> '.join((*stack, name))}")
+        text = _read(folder, name)
+        for line in text.splitlines():
+            if line.startswith(REQUIRES):
+                for dependency in line[len(REQUIRES) :].split(","):
+                    visit(dependency.strip(), (*stack, name))
+        texts[name] = "\n".join(line for line in text.splitlines() if not line.startswith(REQUIRES))
+        ordered.append(name)
+
+    for function in functions:
+        visit(function, ())
+    return "\n\n".join(texts[name].strip("\n") for name in ordered) + "\n"
