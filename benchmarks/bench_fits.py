@@ -49,7 +49,7 @@ def child(repeats: int) -> dict[str, float | list[float]]:
     for _ in range(repeats):
         t0 = time.perf_counter()
         for t in targets:
-            for name in fresnel.MODELS:
+            for name in fits.MODELS:
                 fits.fit_model(t, name, "lsq")
         fit_only.append(time.perf_counter() - t0)
     other = {}
@@ -73,7 +73,7 @@ def table() -> tuple[str, dict[str, object]]:
     import fits
     import fresnel
 
-    models = list(fresnel.MODELS)
+    models = list(fits.MODELS)
     fitted_methods = ("boundary", "lsq", "minimax")
     rows: dict[str, dict[str, dict[str, object]]] = {}
     for key in fresnel.registry():
@@ -145,6 +145,7 @@ def main() -> None:
     timings = json.loads(out.stdout.strip().splitlines()[-1])
     import jax
 
+    import fits
     import fresnel
 
     markdown, rows = table()
@@ -156,13 +157,13 @@ def main() -> None:
             "jax": jax.__version__,
         },
         "metals": len(fresnel.registry()),
-        "models": list(fresnel.MODELS),
+        "models": list(fits.MODELS),
         "timings": timings,
         "errors": rows,
     }
     Path(args.out).write_text(json.dumps(results, indent=1) + "\n")
     n = len(fresnel.registry())
-    print(f"{n} metals x {len(fresnel.MODELS)} models x 3 channels, lsq (errors included):")
+    print(f"{n} metals x {len(fits.MODELS)} models x 3 channels, lsq (errors included):")
     print(f"  imports and data {timings['import_and_load_s']:.2f} s")
     print(f"  cold             {timings['cold_s']:.2f} s   (target < 10 s)")
     print(f"  warm             {timings['warm_s']:.3f} s  (median; target < 0.5 s)")

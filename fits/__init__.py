@@ -1,13 +1,24 @@
-"""Fitting cheap approximations to the exact references (DESIGN.md, "I." and "fits")."""
+"""Fitting cheap approximations to the exact references, the generic choice between
+candidates, and emitting shaders (DESIGN.md, "I." and "Architecture", 4)."""
 
 from ._accuracy import FitErrors as FitErrors
-from ._emit import GLSL_TARGETS as GLSL_TARGETS
+from ._choice import Budget as Budget
+from ._choice import Candidate as Candidate
+from ._choice import Choice as Choice
+from ._choice import choose as choose
+from ._choice import pareto_front as pareto_front
+from ._emit import MODEL_TARGETS as MODEL_TARGETS
 from ._emit import FittedMetal as FittedMetal
 from ._emit import Provenance as Provenance
+from ._emit import constant_name as constant_name
 from ._emit import emit_glsl as emit_glsl
 from ._emit import emit_json as emit_json
 from ._emit import emit_materialx as emit_materialx
+from ._emit import fresnel_part as fresnel_part
 from ._emit import results as results
+from ._fitters import CLOSED_FORM as CLOSED_FORM
+from ._fitters import Fitted as Fitted
+from ._fitters import Fitter as Fitter
 from ._fresnel_fits import ALPHA_RANGE as ALPHA_RANGE
 from ._fresnel_fits import METHODS as METHODS
 from ._fresnel_fits import WEIGHTINGS as WEIGHTINGS
@@ -15,11 +26,21 @@ from ._fresnel_fits import CorrectionFit as CorrectionFit
 from ._fresnel_fits import fit_correction as fit_correction
 from ._fresnel_fits import fit_corrections as fit_corrections
 from ._fresnel_fits import sample_cosines as sample_cosines
-from ._model_fits import CLOSED_FORM as CLOSED_FORM
+from ._glsl_text import comment as comment
+from ._glsl_text import glsl_float as glsl_float
+from ._glsl_text import glsl_identifier as glsl_identifier
 from ._model_fits import ModelFit as ModelFit
 from ._model_fits import fit_model as fit_model
 from ._model_fits import fit_models as fit_models
+from ._model_table import MODELS as MODELS
+from ._model_table import Model as Model
+from ._model_table import model as model
+from ._model_table import model_cost as model_cost
+from ._shader_file import GLSL_TARGETS as GLSL_TARGETS
+from ._shader_file import ShaderPart as ShaderPart
+from ._shader_file import assemble_glsl as assemble_glsl
 from ._targets import FIT_SAMPLES as FIT_SAMPLES
 from ._targets import TARGETS as TARGETS
 from ._targets import Target as Target
+from ._targets import evaluation_cosines as evaluation_cosines
 from ._targets import target as target

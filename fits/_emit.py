@@ -18,12 +18,13 @@ from typing import Any
 
 import numpy as np
 
+from data.options import EVALUATION_SAMPLES
 from fresnel import ColourSettings, Metal, glsl_source
-from fresnel._errors import unknown_name
-from fresnel._model_table import MODELS
 
 from ._glsl_text import comment, glsl_float, glsl_identifier, glsl_int
 from ._model_fits import ModelFit
+from ._model_table import MODELS
+from ._shader_file import GLSL_TARGETS, ShaderPart, assemble_glsl, version_line
 
 __all__ = [
     "GLSL_TARGETS",
@@ -32,35 +33,17 @@ __all__ = [
     "emit_glsl",
     "emit_json",
     "emit_materialx",
+    "fresnel_part",
     "results",
 ]
 
-#: GLSL targets: the version line, and whether it is OpenGL ES (precision qualifiers).
-GLSL_TARGETS: dict[str, tuple[str, bool]] = {
-    "330": ("#version 330 core", False),
-    "300es": ("#version 300 es", True),
-    "450": ("#version 450 core", False),
-}
 #: Models available on every target (the sf_* functions use GLSL 3.30 / ES 3.00 only:
 #: exp2, log2, sqrt, mix with bvec, integer bit operations).
 MODEL_TARGETS: dict[str, frozenset[str]] = {m: frozenset(GLSL_TARGETS) for m in MODELS}
-
-#: Constant names per (model, parameter); F0 is shared by the Schlick family.
-_CONSTANTS: dict[tuple[str, str], str] = {
-    ("schlick", "f0"): "F0",
-    ("f82", "f0"): "F0",
-    ("lazanyi", "f0"): "F0",
-    ("lazanyi_int", "f0"): "F0",
-    ("f82", "a"): "F82_A",
-    ("lazanyi", "a"): "A",
-    ("lazanyi", "alpha"): "ALPHA",
-    ("lazanyi_int", "a"): "INT_A",
-    ("lazanyi_int", "alpha"): "INT_ALPHA",
-    ("gulbrandsen", "r"): "R",
-    ("gulbrandsen", "g"): "G",
-    ("exact_rgb", "n"): "N",
-    ("exact_rgb", "k"): "K",
-}
+#: What the errors in every output are measured on.
+EVALUATION = (
+    f"{EVALUATION_SAMPLES} angles uniform in theta and {EVALUATION_SAMPLES} uniform in cos theta"
+)
 SCHEMA = "shadefit.fresnel-fits/1"
 
 
@@ -127,18 +110,11 @@ def _errors_line(fit: ModelFit) -> str:
     )
 
 
-def _header(metals: Sequence[FittedMetal], provenance: Provenance, target: str) -> list[str]:
-    colour = provenance.settings.describe()
+def _header(metals: Sequence[FittedMetal], provenance: Provenance) -> list[str]:
     lines = [
-        f"shadefit {provenance.version}: Fresnel approximations for metals (thesis result I).",
-        "Generated; do not edit. Regenerate with the command below.",
-        f"command: {provenance.command}",
-        f"target: {GLSL_TARGETS[target][0].removeprefix('#version ')}; colour: "
-        f"{colour['space_name']}, illuminant {colour['illuminant']}, {colour['observer']}, "
-        f"{colour['wavelengths_nm']}, {colour['normalisation']}",
         f"fit: method {provenance.method}, weighting {provenance.weighting}, "
         f"{provenance.samples} samples; errors per channel r g b against the spectral "
-        "reflectance, on 2049 angles uniform in theta and 2049 uniform in cos theta",
+        f"reflectance, on {EVALUATION}",
     ]
     for item in metals:
         constants = item.metal.constants
@@ -149,20 +125,18 @@ def _header(metals: Sequence[FittedMetal], provenance: Provenance, target: str) 
             lines.append(f"  source: {constants.source}")
         lines.extend(f"  {_errors_line(fit)}" for fit in item.fits)
         lines.extend(f"  note: {note}" for fit in item.fits for note in fit.notes)
-    return [f"// {comment(line)}".rstrip() for line in lines]
+    return lines
 
 
-def emit_glsl(
-    metals: Sequence[FittedMetal],
-    provenance: Provenance,
-    target: str = "330",
-    *,
-    version_line: bool = True,
-) -> str:
-    """The GLSL file for ``metals``; ``version_line=False`` leaves out ``#version`` (and
-    the ES precision statements) for pasting into a larger shader."""
-    if target not in GLSL_TARGETS:
-        raise unknown_name("GLSL target", target, GLSL_TARGETS)
+def constant_name(item: FittedMetal, model: str, parameter: str) -> str:
+    """``SF_AU_F82_A``: the shader constant of ``parameter`` of ``model`` for ``item``."""
+    return f"SF_{item.identifier.upper()}_{MODELS[model].constants[parameter]}"
+
+
+def fresnel_part(metals: Sequence[FittedMetal], provenance: Provenance, target: str) -> ShaderPart:
+    """The Fresnel effect's share of a shader file: the generic ``sf_*`` functions of the
+    models used, each metal's constants and its ``fresnel_<metal>_<model>`` functions."""
+    version_line(target)
     _check(metals)
     models: list[str] = []
     for item in metals:
@@ -176,14 +150,7 @@ def emit_glsl(
                 raise ValueError(f"model {fit.model!r} is not available for GLSL {target}")
             if fit.model not in models:
                 models.append(fit.model)
-    version, es = GLSL_TARGETS[target]
     out: list[str] = []
-    if version_line:
-        out.append(version)
-    out.extend(_header(metals, provenance, target))
-    if version_line and es:
-        out += ["", "precision highp float;", "precision highp int;"]
-    out += ["", glsl_source([MODELS[m].glsl_function for m in models]).rstrip("\n")]
     for item in metals:
         out += ["", f"// {comment(item.metal.label)}"]
         prefix = f"SF_{item.identifier.upper()}"
@@ -191,7 +158,7 @@ def emit_glsl(
         for fit in item.fits:
             spec = MODELS[fit.model]
             for parameter in spec.parameters:
-                name = f"{prefix}_{_CONSTANTS[(fit.model, parameter)]}"
+                name = constant_name(item, fit.model, parameter)
                 value = fit.params[parameter]
                 if name in emitted:
                     if not np.array_equal(emitted[name], value):
@@ -206,10 +173,10 @@ def emit_glsl(
                 out.append(f"const vec3 {prefix}_F82_TINT = {_vector(tint, False)};")
         for fit in item.fits:
             spec = MODELS[fit.model]
-            arguments = ", ".join(f"{prefix}_{_CONSTANTS[(fit.model, p)]}" for p in spec.parameters)
+            names = {p: constant_name(item, fit.model, p) for p in spec.parameters}
             out += [
                 f"vec3 fresnel_{item.identifier}_{fit.model}(float cos_theta) {{",
-                f"    return {spec.glsl_function}(cos_theta, {arguments});",
+                f"    return {spec.glsl_call('cos_theta', names)};",
                 "}",
             ]
         out += [
@@ -217,7 +184,31 @@ def emit_glsl(
             f"    return fresnel_{item.identifier}_{item.fits[0].model}(cos_theta);",
             "}",
         ]
-    return "\n".join(out) + "\n"
+    return ShaderPart(
+        title="Fresnel approximations for metals (thesis result I)",
+        header=tuple(_header(metals, provenance)),
+        library=glsl_source([MODELS[m].glsl_function for m in models]),
+        body="\n".join(out),
+    )
+
+
+def emit_glsl(
+    metals: Sequence[FittedMetal],
+    provenance: Provenance,
+    target: str = "330",
+    *,
+    version_line: bool = True,
+) -> str:
+    """The GLSL file for ``metals``; ``version_line=False`` leaves out ``#version`` (and
+    the ES precision statements) for pasting into a larger shader."""
+    return assemble_glsl(
+        [fresnel_part(metals, provenance, target)],
+        version=provenance.version,
+        command=provenance.command,
+        settings=provenance.settings,
+        target=target,
+        with_version=version_line,
+    )
 
 
 def results(metals: Sequence[FittedMetal], provenance: Provenance) -> dict[str, Any]:
@@ -232,7 +223,7 @@ def results(metals: Sequence[FittedMetal], provenance: Provenance) -> dict[str, 
             "method": provenance.method,
             "weighting": provenance.weighting,
             "samples": provenance.samples,
-            "evaluation": "2049 angles uniform in theta and 2049 uniform in cos theta",
+            "evaluation": EVALUATION,
         },
         "metals": [
             {

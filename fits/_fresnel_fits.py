@@ -35,8 +35,9 @@ import numpy as np
 import optimistix as optx
 from numpy.typing import NDArray
 
-from fresnel import float64
-from fresnel._errors import unknown_name
+from data.options import FIT_METHODS
+from data.options import WEIGHTINGS as SAMPLE_WEIGHTINGS
+from fresnel import float64, unknown_name
 
 __all__ = [
     "ALPHA_RANGE",
@@ -50,8 +51,8 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-METHODS = ("boundary", "lsq", "minimax")
-WEIGHTINGS = ("angle", "cos", "hemisphere")
+METHODS = FIT_METHODS
+WEIGHTINGS = SAMPLE_WEIGHTINGS
 
 #: The α searched by ``lsq`` and ``minimax`` (the correction is negligible past 60).
 ALPHA_RANGE = (0.25, 60.0)
@@ -66,6 +67,9 @@ GOLDEN_ITERATIONS = 60
 #: Relative and absolute tolerances of the Levenberg–Marquardt polish.
 LM_RTOL = 1e-12
 LM_ATOL = 1e-14
+LM_MAX_STEPS = 256
+#: How the polish is recorded in :attr:`CorrectionFit.solver`.
+LM_SOLVER = "optimistix LevenbergMarquardt on (a, log alpha)"
 
 
 def sample_cosines(count: int, weighting: str) -> tuple[FloatArray, FloatArray]:
@@ -102,6 +106,8 @@ class CorrectionFit:
     method: str
     weighting: str
     objective: float  # weighted RMS (lsq, boundary) or max abs (minimax) error on the samples
+    solver: str | None = None  # the polishing solver, where one ran
+    solver_failed: bool = False  # it stopped without converging (the grid's best is kept)
 
 
 def _basis(c: FloatArray, alpha: FloatArray) -> FloatArray:
@@ -171,12 +177,19 @@ def _correction_residuals(params: jax.Array, args: tuple[jax.Array, ...]) -> jax
     return sqrt_w * (error - a * c * power)
 
 
-def _polish_one(start: jax.Array, c: jax.Array, error: jax.Array, sqrt_w: jax.Array) -> jax.Array:
+def _polish_one(
+    start: jax.Array, c: jax.Array, error: jax.Array, sqrt_w: jax.Array
+) -> tuple[jax.Array, jax.Array]:
     solver: Any = optx.LevenbergMarquardt(rtol=LM_RTOL, atol=LM_ATOL)
     solution: Any = optx.least_squares(
-        _correction_residuals, solver, start, args=(c, error, sqrt_w), max_steps=256, throw=False
+        _correction_residuals,
+        solver,
+        start,
+        args=(c, error, sqrt_w),
+        max_steps=LM_MAX_STEPS,
+        throw=False,
     )
-    return solution.value
+    return solution.value, solution.result == optx.RESULTS.successful
 
 
 #: Levenberg–Marquardt on ``(a, log α)``, one problem per channel (rows of ``start`` and
@@ -184,14 +197,17 @@ def _polish_one(start: jax.Array, c: jax.Array, error: jax.Array, sqrt_w: jax.Ar
 _polish = jax.jit(jax.vmap(_polish_one, in_axes=(0, None, 0, None)))
 
 
-def _fit_lsq(c: FloatArray, error: FloatArray, w: FloatArray) -> tuple[FloatArray, FloatArray]:
+def _fit_lsq(
+    c: FloatArray, error: FloatArray, w: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``a``, ``α`` and whether the polish converged, per channel."""
     alphas = np.geomspace(*ALPHA_RANGE, ALPHA_GRID_POINTS)
     a_grid, cost = _lsq_profile(c, error, w, alphas)
     best = np.argmin(cost, axis=0)
     channels = np.arange(error.shape[1])
     a_start, alpha_start = a_grid[best, channels], alphas[best]
     with float64():
-        solution = _polish(
+        solution, converged = _polish(
             jnp.asarray(np.stack([a_start, np.log(alpha_start)], axis=1), dtype=jnp.float64),
             jnp.asarray(c, dtype=jnp.float64),
             jnp.asarray(error.T, dtype=jnp.float64),
@@ -208,7 +224,7 @@ def _fit_lsq(c: FloatArray, error: FloatArray, w: FloatArray) -> tuple[FloatArra
         & (alpha <= ALPHA_RANGE[1] * 2)
         & (polished_cost <= cost[best, channels])
     )
-    return np.where(keep, a, a_start), np.where(keep, alpha, alpha_start)
+    return np.where(keep, a, a_start), np.where(keep, alpha, alpha_start), np.asarray(converged)
 
 
 def _fit_lsq_integer(
@@ -289,10 +305,14 @@ def fit_corrections(
             f"`schlick_errors` must be (samples, channels) = ({c.shape[0]}, C) and `weights` "
             f"({c.shape[0]},); got {e.shape} and {w.shape}"
         )
+    solver, converged = None, np.ones(e.shape[1], dtype=bool)
     if method == "boundary":
         a, alpha = _fit_boundary(c, e, integer)
+    elif method == "lsq" and integer:
+        a, alpha = _fit_lsq_integer(c, e, w)
     elif method == "lsq":
-        a, alpha = _fit_lsq_integer(c, e, w) if integer else _fit_lsq(c, e, w)
+        a, alpha, converged = _fit_lsq(c, e, w)
+        solver = LM_SOLVER
     else:
         pairs = [_fit_minimax_channel(c, e[:, j], integer) for j in range(e.shape[1])]
         a, alpha = np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
@@ -302,7 +322,17 @@ def fit_corrections(
         objective = float(
             np.abs(residual).max() if method == "minimax" else np.sqrt((w * residual**2).sum())
         )
-        fits.append(CorrectionFit(float(a[j]), float(alpha[j]), method, weighting, objective))
+        fits.append(
+            CorrectionFit(
+                float(a[j]),
+                float(alpha[j]),
+                method,
+                weighting,
+                objective,
+                solver,
+                not bool(converged[j]),
+            )
+        )
     return tuple(fits)
 
 

@@ -13,16 +13,17 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from data.options import EVALUATION_SAMPLES, FIT_SAMPLES, MAX_FIT_SAMPLES
 from fresnel import (
+    F82_COS,
     ColourSettings,
     Metal,
     rgb_reflectance,
     rgb_to_lab,
     rgb_weights,
     spectral_reflectance,
+    unknown_name,
 )
-from fresnel._errors import unknown_name
-from fresnel._models import F82_COS
 
 from ._fresnel_fits import sample_cosines
 
@@ -39,10 +40,6 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 TARGETS = ("rgb", "spectral")
-#: Samples the fits see (default), placed by the weighting.
-FIT_SAMPLES = 512
-#: Points of each evaluation grid (one uniform in θ, one uniform in cos θ).
-EVALUATION_SAMPLES = 2049
 #: Points clustered at each end (geometric, 1e-8 to 1e-2 from 0 and from 1): a curve can
 #: bend within 1e-6 of normal incidence (n → 0) where the uniform grids do not look.
 END_SAMPLES = 64
@@ -77,6 +74,8 @@ class Target:
     eval_rgb: FloatArray  # (2M + 2E, 3): the exact reflected colour there
     eval_lab: FloatArray  # (2M + 2E, 3): its CIE L*a*b*
     spectral_weights: FloatArray | None  # (3, Nλ) RGB projection of spectral channels
+    wavelength_n: FloatArray  # (Nλ,): the measured n on the colour grid
+    wavelength_k: FloatArray  # (Nλ,): the measured k on the colour grid
 
     @property
     def eval_all(self) -> FloatArray:
@@ -93,6 +92,10 @@ def target(
     """The exact curves of ``metal`` for fitting per RGB channel or per wavelength."""
     if kind not in TARGETS:
         raise unknown_name("fit target", kind, TARGETS)
+    if isinstance(samples, bool) or not isinstance(samples, int | np.integer):
+        raise TypeError(f"`samples` must be an int, got {samples!r}")
+    if not 8 <= samples <= MAX_FIT_SAMPLES:
+        raise ValueError(f"`samples` must lie in [8, {MAX_FIT_SAMPLES}], got {samples}")
     settings = settings or ColourSettings()
     c, w = sample_cosines(samples, weighting)
     angle_grid, cos_grid, ends = evaluation_cosines()
@@ -127,4 +130,6 @@ def target(
         eval_rgb=eval_rgb,
         eval_lab=rgb_to_lab(eval_rgb, settings),
         spectral_weights=weights,
+        wavelength_n=np.asarray(sampled.n, dtype=np.float64),
+        wavelength_k=np.asarray(sampled.k, dtype=np.float64),
     )

@@ -9,10 +9,22 @@ from __future__ import annotations
 import difflib
 from collections.abc import Iterable
 
-__all__ = ["DataError", "RangeError", "UnknownNameError", "close_matches"]
+__all__ = [
+    "DataError",
+    "RangeError",
+    "UnknownNameError",
+    "UserError",
+    "close_matches",
+    "unknown_name",
+]
 
 
-class DataError(ValueError):
+class UserError(Exception):
+    """Input that shadefit checked and refused: the user's to fix (the command line's
+    exit status 2). Any other exception is a bug in shadefit."""
+
+
+class DataError(UserError, ValueError):
     """A data file or registry entry is malformed; the message names file and field."""
 
 
@@ -20,7 +32,7 @@ class RangeError(DataError):
     """A dataset does not cover the wavelengths asked for (shadefit never extrapolates)."""
 
 
-class UnknownNameError(KeyError):
+class UnknownNameError(UserError, KeyError):
     """An unknown metal, dataset, model or option name; lists the close matches."""
 
     def __str__(self) -> str:  # KeyError quotes its argument; show the message as is.

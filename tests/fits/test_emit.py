@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 import fits
 import fresnel
-from fits._glsl_text import comment, glsl_float, glsl_identifier
+from fits import comment, glsl_float, glsl_identifier
 from glrun import ShaderCompileError, validate_glsl
 
 PROVENANCE = fits.Provenance(
@@ -49,7 +49,8 @@ def test_compiles_for_every_target(target: str, fitted: list, glslang: None) -> 
     text = fits.emit_glsl(fitted, PROVENANCE, target)
     validate_glsl(text, "frag", name=f"library_{target}")
     validate_glsl(text + MAIN, "frag", name=f"program_{target}")
-    version, es = fits.GLSL_TARGETS[target]
+    version = fits.GLSL_TARGETS[target]
+    es = version.endswith(" es")
     assert text.startswith(version + "\n")
     assert ("precision highp float;" in text) == es
     bare = fits.emit_glsl(fitted, PROVENANCE, target, version_line=False)
@@ -213,7 +214,8 @@ def test_json_is_deterministic_and_complete(fitted: list) -> None:
     assert au["identifier"] == "au" and au["glsl_function"] == "fresnel_au"
     lazanyi = au["models"]["lazanyi"]
     assert set(lazanyi["errors"]) >= {"max_abs", "rms", "hemispherical", "delta_e_2000_max"}
-    assert lazanyi["cost"]["transcendental"] == 4 and lazanyi["weighting"] == "cos"
+    assert lazanyi["weighting"] == "cos" and "cost" not in lazanyi  # costs are measured
+    assert lazanyi["solver"].startswith("optimistix LevenbergMarquardt")
 
 
 def test_materialx_openpbr(fitted: list) -> None:

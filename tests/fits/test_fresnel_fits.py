@@ -7,7 +7,7 @@ import pytest
 
 import fresnel
 from fits import fit_correction, sample_cosines
-from fresnel._models import F82_COS, f82_a, schlick
+from fresnel import F82_COS, f82_a, schlick
 
 #: Issue 3: the lsq fit's weighted squared error within 1 % (or 1e-5 absolute) of a dense
 #: brute-force search over (a, α).

@@ -124,15 +124,15 @@ def test_gulbrandsen_and_integer_fits_are_global(key: str) -> None:
     g = np.linspace(0, 1, 4001)
     r = g_fit.params["r"]
     for channel in range(3):
-        n, k = (np.asarray(v) for v in fresnel._models.gulbrandsen_to_nk(r[channel], g))
+        n, k = (np.asarray(v) for v in fresnel.gulbrandsen_to_nk(r[channel], g))
         curves = np.asarray(fresnel.conductor_reflectance(t.cos[None], n[:, None], k[:, None]))
         brute = ((curves - t.values[None, :, channel]) ** 2 * t.weights).sum(axis=1).min()
-        ours_n, ours_k = fresnel._models.gulbrandsen_to_nk(r[channel], g_fit.params["g"][channel])
+        ours_n, ours_k = fresnel.gulbrandsen_to_nk(r[channel], g_fit.params["g"][channel])
         ours_curve = np.asarray(fresnel.conductor_reflectance(t.cos, ours_n, ours_k))
         ours = (t.weights * (ours_curve - t.values[:, channel]) ** 2).sum()
         assert ours <= brute * (1 + BRUTE_FORCE_RELATIVE) + BRUTE_FORCE_ABSOLUTE**2
         # Whole α: try every one, with a by closed form.
-        e = np.asarray(fresnel._models.schlick(t.cos, t.f0[channel])) - t.values[:, channel]
+        e = np.asarray(fresnel.schlick(t.cos, t.f0[channel])) - t.values[:, channel]
         costs = []
         for alpha in range(1, 64):
             basis = t.cos * (1 - t.cos) ** alpha
@@ -198,5 +198,5 @@ def test_bad_requests() -> None:
 
 def test_gulbrandsen_notes_out_of_reach_f0() -> None:
     fit = fits.fit_models(fresnel.load_metal("Au"), ["gulbrandsen"])[0]
-    assert fit.params["r"][0] == np.float32(fresnel._models.GULBRANDSEN_R_MAX)
+    assert fit.params["r"][0] == np.float32(fresnel.GULBRANDSEN_R_MAX)
     assert any("r clipped" in note for note in fit.notes)

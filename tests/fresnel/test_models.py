@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import fresnel
-from fresnel._models import (
+from fresnel import (
     F82_COS,
     exact_rgb,
     f82,
@@ -21,7 +21,6 @@ from fresnel._models import (
     schlick,
     whole_power,
 )
-from glrun import validate_glsl
 
 C = np.linspace(0, 1, 101)
 
@@ -95,40 +94,6 @@ def test_exact_rgb_is_the_conductor() -> None:
     )
 
 
-def test_dispatcher_rejects_unknown_names_with_the_valid_ones() -> None:
-    assert fresnel.model("lazanyi").parameters == ("f0", "a", "alpha")
-    with pytest.raises(KeyError, match=r"unknown model 'schlik'; did you mean 'schlick'.*valid:"):
-        fresnel.model("schlik")
-
-
-def test_static_costs_rank_the_models() -> None:
-    cost = {name: m.cost.weighted for name, m in fresnel.MODELS.items()}
-    assert cost["schlick"] < cost["f82"] < cost["lazanyi"] < cost["exact_rgb"]
-    assert cost["exact_rgb"] < cost["gulbrandsen"]
-    assert fresnel.MODELS["lazanyi_int"].cost.transcendental == 0
-
-
-@pytest.mark.parametrize("name", list(fresnel.MODELS))
-def test_every_model_evaluates_per_channel(name: str) -> None:
-    spec = fresnel.MODELS[name]
-    params = {
-        "f0": np.array([0.95, 0.8, 0.4]),
-        "a": np.array([0.1, 0.05, 0.3]),
-        "alpha": np.array([4, 9, 12])
-        if "alpha" in spec.integer_parameters
-        else np.array([4.0, 9.5, 12.0]),
-        "r": np.array([0.95, 0.8, 0.4]),
-        "g": np.array([0.9, 0.5, 0.2]),
-        "n": np.array([0.2, 0.5, 1.4]),
-        "k": np.array([3.5, 2.5, 1.9]),
-    }
-    with pytest.raises(ValueError, match="needs parameter"):
-        spec.evaluate(C, {})
-    values = np.asarray(spec.evaluate(C, params))
-    assert values.shape == (101, 3) and np.all(np.isfinite(values))
-    assert np.all(values >= -1e-6) and np.all(values <= 1 + 1e-6)
-
-
 def test_glsl_sources_resolve_dependencies_once() -> None:
     text = fresnel.glsl_source(["sf_gulbrandsen", "sf_exact_rgb", "sf_lazanyi", "sf_f82"])
     for function in ("sf_conductor", "sf_schlick"):
@@ -138,11 +103,3 @@ def test_glsl_sources_resolve_dependencies_once() -> None:
     assert "// requires:" not in text
     with pytest.raises(ValueError, match="not a GLSL function name"):
         fresnel.glsl_source(["../evil"])
-
-
-@pytest.mark.parametrize(
-    "header", ["#version 330 core", "#version 300 es\nprecision highp float;\nprecision highp int;"]
-)
-def test_glsl_twins_compile(header: str, glslang: None) -> None:
-    functions = [m.glsl_function for m in fresnel.MODELS.values()]
-    validate_glsl(f"{header}\n{fresnel.glsl_source(functions)}", "frag", name="models")

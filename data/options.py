@@ -1,0 +1,40 @@
+"""The names and counts that scene files, budget files and the command line share, each
+defined once (and importable without JAX, so that ``shadefit --help`` stays fast).
+
+The first entry of each tuple is the default.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "COLOUR_SPACE_NAMES",
+    "DEFAULT_ILLUMINANT",
+    "EVALUATION_SAMPLES",
+    "FIT_METHODS",
+    "FIT_SAMPLES",
+    "GLSL_VERSIONS",
+    "MAX_FIT_SAMPLES",
+    "OBSERVER_NAMES",
+    "WEIGHTINGS",
+]
+
+#: How the cheap models are fitted (DESIGN.md "I."): least squares, the thesis' boundary
+#: conditions, or the largest absolute error.
+FIT_METHODS = ("lsq", "boundary", "minimax")
+#: Sample weightings over the angle of incidence: uniform in cos θ, uniform in θ,
+#: cosine-weighted hemisphere.
+WEIGHTINGS = ("cos", "angle", "hemisphere")
+#: GLSL targets: OpenGL 3.3 core, OpenGL ES 3.0 (WebGL 2), OpenGL 4.5 core.
+GLSL_VERSIONS = ("330", "300es", "450")
+#: Linear RGB working spaces.
+COLOUR_SPACE_NAMES = ("srgb", "acescg", "display-p3")
+#: Colour-matching functions.
+OBSERVER_NAMES = ("cie1931-2", "cie1964-10")
+DEFAULT_ILLUMINANT = "D65"
+#: Samples over cos θ ∈ [0, 1] a fit sees by default, and the most a user may ask for
+#: (a fit holds a few dense arrays of this length per candidate).
+FIT_SAMPLES = 512
+MAX_FIT_SAMPLES = 1 << 16
+#: Points of each evaluation grid on which every reported error is measured (one
+#: uniform in θ, one uniform in cos θ).
+EVALUATION_SAMPLES = 2049

@@ -1,0 +1,80 @@
+"""The one shader file of a run: every effect's part, behind one version line and one
+provenance header (DESIGN.md "Outputs").
+
+An effect gives a :class:`ShaderPart`: a title for the header, its header lines (what was
+fitted, from which data, with which errors), its generic library functions and its body
+(constants and per-item functions). :func:`assemble_glsl` writes them in order; every
+line of the header goes through :func:`~fits._glsl_text.comment`, so no text from a data
+file can leave the comment.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from data.options import GLSL_VERSIONS
+from fresnel import ColourSettings, unknown_name
+from glrun import es_header
+
+from ._glsl_text import comment
+
+__all__ = ["GLSL_TARGETS", "ShaderPart", "assemble_glsl", "version_line"]
+
+#: GLSL targets: the version line of each.
+GLSL_TARGETS: dict[str, str] = {
+    "330": "#version 330 core",
+    "300es": "#version 300 es",
+    "450": "#version 450 core",
+}
+if tuple(GLSL_TARGETS) != GLSL_VERSIONS:  # pragma: no cover - one list, two views
+    raise AssertionError("GLSL_TARGETS and data.options.GLSL_VERSIONS differ")
+
+
+@dataclass(frozen=True)
+class ShaderPart:
+    """One effect's share of the shader file."""
+
+    title: str  # "Fresnel approximations for metals (thesis result I)"
+    header: tuple[str, ...]  # plain text lines, escaped when written
+    library: str  # the generic GLSL functions it calls, resolved
+    body: str  # constants and functions
+
+
+def version_line(target: str) -> str:
+    if target not in GLSL_TARGETS:
+        raise unknown_name("GLSL target", target, GLSL_TARGETS)
+    return GLSL_TARGETS[target]
+
+
+def assemble_glsl(
+    parts: Sequence[ShaderPart],
+    *,
+    version: str,
+    command: str,
+    settings: ColourSettings,
+    target: str,
+    with_version: bool = True,
+) -> str:
+    """The shader file: ``#version`` (and ES precision) unless ``with_version`` is False,
+    the provenance header, then each part's library and body."""
+    if not parts:
+        raise ValueError("nothing to emit: no shader parts")
+    line = version_line(target)
+    colour = settings.describe()
+    header = [
+        f"shadefit {version}: {'; '.join(p.title for p in parts)}.",
+        "Generated; do not edit. Regenerate with the command below.",
+        f"command: {command}",
+        f"target: {line.removeprefix('#version ')}; colour: "
+        f"{colour['space_name']}, illuminant {colour['illuminant']}, {colour['observer']}, "
+        f"{colour['wavelengths_nm']}, {colour['normalisation']}",
+        *(text for part in parts for text in part.header),
+    ]
+    out = [line] if with_version else []
+    out += [f"// {comment(text)}".rstrip() for text in header]
+    if with_version and len(es_header(line)) > 1:
+        out += ["", *es_header(line)[1:]]
+    for part in parts:
+        out += ["", part.library.rstrip("\n"), *([part.body.rstrip("\n")] if part.body else [])]
+    return "\n".join(out) + "\n"
