@@ -10,18 +10,15 @@ from __future__ import annotations
 import io
 import textwrap
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
+from fits import MODELS, Choice, pareto_front
 from fresnel import ColourSettings, rgb_to_display
-from fresnel._model_table import MODELS
 
 from ._report_data import MaterialData
 from ._swatches import Swatch
-
-if TYPE_CHECKING:
-    from ._run import Choice
 
 __all__ = [
     "curves_png",
@@ -35,10 +32,8 @@ __all__ = [
 
 CHANNELS = ("red", "green", "blue")
 CHANNEL_COLOURS = ("#c0392b", "#27ae60", "#2962c4")
-#: One colour per model, the same in every figure.
-MODEL_COLOURS = dict(
-    zip(MODELS, ("#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b"), strict=True)
-)
+#: One colour per model, the same in every figure (the model table's).
+MODEL_COLOURS = {name: spec.colour for name, spec in MODELS.items()}
 SHORTCUT_COLOUR = "#d62728"
 DPI = 110
 #: Smallest error drawn on the log-scale error plots (below it the curves are clipped).
@@ -205,41 +200,36 @@ def swatches_png(title: str, swatch: Swatch, model: str, settings: ColourSetting
     return _png(fig)
 
 
-def pareto_png(title: str, choices: Sequence[Choice]) -> bytes:
-    """Cost against error for every material and model, with each material's Pareto front
-    and the model chosen for it."""
+def pareto_png(title: str, choices: Sequence[tuple[str, Choice]]) -> bytes:
+    """Cost against error for every item and candidate, with each item's Pareto front
+    (:func:`fits.pareto_front`) and the candidate chosen for it."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.4, 4.8), layout="constrained")
     palette = plt.get_cmap("tab10")
-    for index, choice in enumerate(choices):
+    for index, (name, choice) in enumerate(choices):
         colour = palette(index % 10)
-        points = sorted(choice.candidates, key=lambda c: (c.spirv_weighted, c.max_abs))
+        points = sorted(choice.candidates, key=lambda c: (c.cost, c.metrics["max_abs"]))
         ax.scatter(
-            [c.spirv_weighted for c in points],
-            [c.max_abs for c in points],
+            [c.cost for c in points],
+            [c.metrics["max_abs"] for c in points],
             s=22,
             color=colour,
-            label=f"{choice.material.name}: {choice.emitted}"
-            + ("" if choice.chosen else " (over budget)"),
+            label=f"{name}: {choice.emitted.knob}" + ("" if choice.chosen else " (over budget)"),
             zorder=3,
         )
-        front, best = [], np.inf
-        for point in points:
-            if point.max_abs < best:
-                front.append(point)
-                best = point.max_abs
+        front = pareto_front(choice.candidates, "max_abs")
         ax.step(
-            [c.spirv_weighted for c in front],
-            [c.max_abs for c in front],
+            [c.cost for c in front],
+            [c.metrics["max_abs"] for c in front],
             where="post",
             color=colour,
             alpha=0.5,
             lw=1,
         )
-        pick = next(c for c in choice.candidates if c.model == choice.emitted)
+        pick = choice.emitted
         ax.scatter(
-            pick.spirv_weighted,
-            pick.max_abs,
+            pick.cost,
+            pick.metrics["max_abs"],
             s=170,
             facecolors="none",
             edgecolors=colour,
@@ -247,7 +237,7 @@ def pareto_png(title: str, choices: Sequence[Choice]) -> bytes:
             marker="*" if choice.chosen else "X",
             zorder=4,
         )
-    for budget in sorted({c.material.max_abs for c in choices}):
+    for budget in sorted({c.budget["max_abs"] for _, c in choices}):
         ax.axhline(budget, color="black", lw=0.7, ls="--")
         ax.annotate(
             f"budget {budget:g}",

@@ -1,6 +1,7 @@
-"""``shadefit gate``: the GPU checks of a budget file, as a table, JSON and JUnit XML.
+"""``shadefit gate``: every effect of a gate file emitted into one shader file, run on the
+GPU, and each function's checks held to their limits; as a table, JSON and JUnit XML.
 
-Per metal and model five checks: ``finite`` (no NaN or Inf), ``parity`` (GPU float32
+Fresnel (per metal and model): ``finite`` (no NaN or Inf), ``parity`` (GPU float32
 against the float64 JAX model, ≤ 1e-5), ``reproduces`` (the GPU's error against the
 spectral truth equals the fit's reported one to 1e-5), and the budgets ``max_abs`` and
 ``delta_e``.
@@ -13,36 +14,15 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 import glrun
-from fits import FittedMetal, Provenance, fit_models
-from fresnel import ColourSettings, load_metal
+from fits import assemble_glsl
+from fresnel import ColourSettings
 
 from ._budgets import GateSpec
-from ._gpu_checks import PARITY_TOLERANCE, REPRODUCE_TOLERANCE, GPUCheck, run_gpu_checks
+from ._effect import CheckRow, RunContext
+from ._results import verdict
 
-__all__ = ["CheckRow", "GateResult", "run_gate"]
-
-
-@dataclass(frozen=True)
-class CheckRow:
-    metal: str
-    model: str
-    check: str
-    measured: float
-    limit: float
-    passed: bool
-
-    def as_dict(self) -> dict[str, Any]:
-        return {
-            "metal": self.metal,
-            "model": self.model,
-            "check": self.check,
-            "measured": self.measured if np.isfinite(self.measured) else str(self.measured),
-            "limit": self.limit,
-            "passed": self.passed,
-        }
+__all__ = ["GateResult", "run_gate"]
 
 
 @dataclass(frozen=True)
@@ -50,7 +30,7 @@ class GateResult:
     spec: GateSpec
     device: str
     rows: tuple[CheckRow, ...]
-    checks: tuple[GPUCheck, ...]
+    details: dict[str, Any]  # effect → its results.json part
     command: str
     version: str
 
@@ -65,11 +45,11 @@ class GateResult:
     def table(self) -> str:
         lines = [
             f"shadefit gate: {self.spec.source} on {self.device}",
-            f"{'metal':12} {'model':12} {'check':11} {'measured':>11} {'limit':>10}  result",
+            f"{'item':12} {'candidate':12} {'check':11} {'measured':>11} {'limit':>10}  result",
         ]
         for row in self.rows:
             lines.append(
-                f"{row.metal:12} {row.model:12} {row.check:11} {row.measured:11.3e} "
+                f"{row.item:12} {row.candidate:12} {row.check:11} {row.measured:11.3e} "
                 f"{row.limit:10.3e}  {'pass' if row.passed else 'FAIL'}"
             )
         failed = len(self.failures)
@@ -80,7 +60,7 @@ class GateResult:
                 if not failed
                 else ": "
                 + "; ".join(
-                    f"{r.metal} {r.model} {r.check} {r.measured:.3e} > {r.limit:.3e}"
+                    f"{r.item} {r.candidate} {r.check} {r.measured:.3e} > {r.limit:.3e}"
                     for r in self.failures
                 )
             )
@@ -89,17 +69,16 @@ class GateResult:
 
     def as_json(self) -> str:
         document = {
-            "schema": "shadefit.gate/1",
+            "schema": "shadefit.gate/2",
             "shadefit_version": self.version,
             "command": self.command,
             "budgets": self.spec.source,
             "device": self.device,
             "glsl": self.spec.glsl,
-            "method": self.spec.method,
-            "weighting": self.spec.weighting,
             "passed": self.passed,
+            "verdict": verdict([], self.rows, "all GPU checks passed"),
             "rows": [row.as_dict() for row in self.rows],
-            "gpu_checks": [check.as_dict() for check in self.checks],
+            "effects": self.details,
         }
         return json.dumps(document, indent=1, allow_nan=False) + "\n"
 
@@ -123,7 +102,11 @@ class GateResult:
             ET.SubElement(properties, "property", name=name, value=value)
         for row in self.rows:
             case = ET.SubElement(
-                suite, "testcase", classname=f"{row.metal}.{row.model}", name=row.check, time="0"
+                suite,
+                "testcase",
+                classname=f"{row.effect}.{row.item}.{row.candidate}",
+                name=row.check,
+                time="0",
             )
             if not row.passed:
                 failure = ET.SubElement(
@@ -133,7 +116,8 @@ class GateResult:
                     type="BudgetExceeded",
                 )
                 failure.text = (
-                    f"{row.metal} {row.model}: {row.check} = {row.measured!r}, limit {row.limit!r}"
+                    f"{row.item} {row.candidate} ({row.function}): {row.check} = "
+                    f"{row.measured!r}, limit {row.limit!r}"
                 )
         root = ET.Element(
             "testsuites", tests=suite.get("tests", "0"), failures=suite.get("failures", "0")
@@ -147,46 +131,36 @@ class GateResult:
         )
 
 
-def _rows(spec: GateSpec, checks: list[GPUCheck], labels: dict[str, str]) -> list[CheckRow]:
-    rows = []
-    for check in checks:
-        metal = labels[check.metal]
-        budget = spec.budgets[(metal, check.model)]
-        reproduce = float(np.max(np.abs(check.max_abs - check.reported_max_abs)))
-        for name, measured, limit in (
-            ("finite", 0.0 if check.finite else np.inf, 0.0),
-            ("parity", check.parity_max_abs, PARITY_TOLERANCE),
-            ("reproduces", reproduce, REPRODUCE_TOLERANCE),
-            ("max_abs", float(np.max(check.max_abs)), budget.max_abs),
-            ("delta_e", check.delta_e_max, budget.delta_e),
-        ):
-            passed = bool(np.isfinite(measured) and measured <= limit)
-            rows.append(CheckRow(metal, check.model, name, float(measured), limit, passed))
-    return rows
-
-
 def run_gate(
-    spec: GateSpec, command: str, version: str, settings: ColourSettings | None = None
+    spec: GateSpec,
+    command: str,
+    version: str,
+    settings: ColourSettings | None = None,
+    progress: Any = None,
 ) -> GateResult:
-    """Fit, emit and run on the GPU everything ``spec`` names; compare with its budgets.
+    """Emit and run on the GPU everything ``spec`` names; compare with its budgets.
 
     Raises :class:`glrun.GLUnavailableError` when there is no GL (the caller exits 2).
     """
-    context = glrun.gl_context()  # fail early, before any fitting
+    gl = glrun.gl_context()  # fail early, before any fitting
     settings = settings or ColourSettings()
-    fitted, labels = [], {}
-    for name in spec.metals:
-        metal = load_metal(name)
-        labels[metal.label] = name
-        fits = fit_models(metal, spec.models, spec.method, "rgb", settings, spec.weighting)
-        fitted.append(FittedMetal(metal, tuple(fits)))
-    provenance = Provenance(command, settings, spec.method, spec.weighting, 512, version)
-    checks, _ = run_gpu_checks(fitted, provenance, spec.glsl)
+    context = RunContext(
+        spec.source, command, version, settings, spec.glsl, progress or (lambda _: None)
+    )
+    measured = [setup.measure(context) for setup in spec.setups]
+    glsl = assemble_glsl(
+        [m.shader(context) for m in measured],
+        version=version,
+        command=command,
+        settings=settings,
+        target=spec.glsl,
+    )
+    rows = [row for m in measured for row in m.gpu_checks(glsl, context)]
     return GateResult(
         spec=spec,
-        device=context.info.describe(),
-        rows=tuple(_rows(spec, checks, labels)),
-        checks=tuple(checks),
+        device=gl.info.describe(),
+        rows=tuple(rows),
+        details={m.effect: m.results() for m in measured},
         command=command,
         version=version,
     )

@@ -18,10 +18,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 import glrun
-from fits import FittedMetal, Provenance, emit_glsl
-from fits._targets import evaluation_cosines
+from fits import MODELS, FittedMetal, evaluation_cosines
 from fresnel import ColourSettings, delta_e_2000, float64, rgb_reflectance
-from fresnel._model_table import MODELS
 
 __all__ = ["GPUCheck", "gpu_cosines", "run_gpu_checks"]
 
@@ -75,14 +73,13 @@ class GPUCheck:
 
 
 def run_gpu_checks(
-    fitted: Sequence[FittedMetal], provenance: Provenance, target: str = "330"
-) -> tuple[list[GPUCheck], str]:
-    """Run every fitted model of ``fitted`` on the GPU; returns the checks and the GLSL
-    that was run."""
-    library = emit_glsl(fitted, provenance, target)
+    fitted: Sequence[FittedMetal], library: str, settings: ColourSettings
+) -> list[GPUCheck]:
+    """Run every fitted model of ``fitted`` on the GPU, from the shader file ``library``
+    (which holds ``fresnel_<metal>_<model>`` for each; other effects' functions may be
+    there too)."""
     cos32 = gpu_cosines()
     cos64 = cos32.astype(np.float64)
-    settings: ColourSettings = provenance.settings
     checks = []
     for item in fitted:
         outputs = {
@@ -113,4 +110,4 @@ def run_gpu_checks(
                     finite=finite,
                 )
             )
-    return checks, library
+    return checks

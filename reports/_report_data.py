@@ -16,10 +16,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from fits import FittedMetal
-from fits._targets import evaluation_cosines
+from fits import MODELS, FittedMetal, evaluation_cosines
 from fresnel import (
     THREE_WAVELENGTHS_NM,
+    USER_FILE,
     ColourSettings,
     DataError,
     RangeError,
@@ -30,8 +30,6 @@ from fresnel import (
     three_wavelength_constants,
     three_wavelength_reflectance,
 )
-from fresnel._model_table import MODELS
-from fresnel._registry import USER_FILE
 
 __all__ = ["CURVE_STEP_DEG", "DatasetF0", "MaterialData", "material_data", "rounded"]
 

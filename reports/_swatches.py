@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 import glrun
-from fits._glsl_text import glsl_identifier
+from fits import glsl_identifier
 from fresnel import ColourSettings, Metal, delta_e_2000, rgb_reflectance
 
 __all__ = ["SWATCH_PIXELS", "Swatch", "render_swatch"]

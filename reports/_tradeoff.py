@@ -19,9 +19,9 @@ import jax.numpy as jnp
 import numpy as np
 
 import glrun
-from fits import FittedMetal, Provenance, emit_glsl, fit_models
+from data.options import FIT_SAMPLES
+from fits import MODELS, FittedMetal, Provenance, emit_glsl, fit_models
 from fresnel import ColourSettings, load_metal
-from fresnel._model_table import MODELS
 
 __all__ = ["DEFAULT_METALS", "Tradeoff", "TradeoffRow", "measure_tradeoff"]
 
@@ -42,7 +42,7 @@ class TradeoffRow:
     gpu_ratio: float
     spirv: glrun.SpirvCost
     jax_evaluations_per_s: float
-    static_weighted: int
+    spirv_weighted: int
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -54,7 +54,7 @@ class TradeoffRow:
             "gpu_ratio_to_schlick": self.gpu_ratio,
             "spirv": self.spirv.as_dict(),
             "jax_cpu_evaluations_per_s": self.jax_evaluations_per_s,
-            "static_cost_weighted": self.static_weighted,
+            "spirv_weighted": self.spirv_weighted,
         }
 
 
@@ -65,6 +65,7 @@ class Tradeoff:
     metals: tuple[str, ...]
     rows: tuple[TradeoffRow, ...]
     repeats: int
+    baseline_ns: float  # Schlick's GPU time per evaluation, timed in the same rounds
 
     @property
     def pareto(self) -> list[str]:
@@ -90,6 +91,7 @@ class Tradeoff:
                     "gpu_clock": self.clock,
                     "metals": list(self.metals),
                     "repeats": self.repeats,
+                    "schlick_gpu_ns_per_evaluation": self.baseline_ns,
                     "gpu_evaluations_per_pass": GPU_ELEMENTS * GPU_CALLS,
                     "pareto": self.pareto,
                     "rows": [row.as_dict() for row in self.rows],
@@ -114,7 +116,7 @@ class Tradeoff:
                 "spirv_division",
                 "spirv_transcendental",
                 "jax_cpu_Meval_per_s",
-                "static_cost_weighted",
+                "spirv_weighted",
                 "pareto",
             ]
         )
@@ -132,7 +134,7 @@ class Tradeoff:
                     r.spirv.division,
                     r.spirv.transcendental,
                     f"{r.jax_evaluations_per_s / 1e6:.1f}",
-                    r.static_weighted,
+                    r.spirv_weighted,
                     r.model in front,
                 ]
             )
@@ -213,18 +215,20 @@ def measure_tradeoff(
     context = glrun.gl_context()
     settings = settings or ColourSettings()
     names = list(models or MODELS)
+    # The ratio's baseline is always timed, in the same interleaved rounds.
+    timed = names if "schlick" in names else [*names, "schlick"]
     fitted = []
     for spec in metals:
         metal = load_metal(spec)
-        fitted.append(FittedMetal(metal, tuple(fit_models(metal, names, "lsq", "rgb", settings))))
-    provenance = Provenance("shadefit tradeoff", settings, "lsq", "cos", 512, "")
+        fitted.append(FittedMetal(metal, tuple(fit_models(metal, timed, "lsq", "rgb", settings))))
+    provenance = Provenance("shadefit tradeoff", settings, "lsq", "cos", FIT_SAMPLES, "")
     library = emit_glsl(fitted, provenance, "450")
     first = fitted[0]
     x = np.random.default_rng(0).random(GPU_ELEMENTS).astype(np.float32)
-    timings: dict[str, list[float]] = {name: [] for name in names}
+    timings: dict[str, list[float]] = {name: [] for name in timed}
     clock = ""
     for _ in range(repeats):  # interleaved rounds, so drift hits every model alike
-        for name in names:
+        for name in timed:
             t = glrun.time_evaluation(
                 library,
                 f"fresnel_{first.identifier}_{name}(x)",
@@ -236,7 +240,7 @@ def measure_tradeoff(
             timings[name].append(t.per_evaluation_s)
             clock = t.clock
     gpu_ns = {name: statistics.median(v) * 1e9 for name, v in timings.items()}
-    base = gpu_ns.get("schlick", min(gpu_ns.values()))
+    base = gpu_ns["schlick"]
     rows = []
     for name in names:
         fits_of = [next(f for f in item.fits if f.model == name) for item in fitted]
@@ -255,7 +259,7 @@ def measure_tradeoff(
                 gpu_ratio=gpu_ns[name] / base,
                 spirv=spirv,
                 jax_evaluations_per_s=_jax_throughput(fits_of[0].params, name, repeats),
-                static_weighted=MODELS[name].cost.weighted,
+                spirv_weighted=spirv.weighted,
             )
         )
-    return Tradeoff(context.info.describe(), clock, tuple(metals), tuple(rows), repeats)
+    return Tradeoff(context.info.describe(), clock, tuple(metals), tuple(rows), repeats, base)

@@ -12,18 +12,20 @@ import reports
 from fresnel import DataError
 from shadefit.cli import EXIT_BAD_INPUT, EXIT_BREACH, EXIT_OK, main
 
-HEAD = '[gate]\nmetals = ["Au"]\nmodels = ["schlick"]\n'
+HEAD = '[fresnel]\nmetals = ["Au"]\nmodels = ["schlick"]\n'
 SMALL = """
 [gate]
-metals = ["Ag", "Al"]
-models = ["schlick", "lazanyi"]
 glsl = "300es"
 
-[defaults]
+[fresnel]
+metals = ["Ag", "Al"]
+models = ["schlick", "lazanyi"]
+
+[fresnel.budget]
 schlick = { max_abs = 0.25, delta_e = 8.0 }
 lazanyi = { max_abs = 0.02, delta_e = 1.0 }
 
-[metals.Al]
+[fresnel.overrides.Al]
 lazanyi = { max_abs = 0.001, delta_e = 1.0 }
 """
 
@@ -36,37 +38,46 @@ def write(tmp_path: Path, text: str) -> str:
 
 def test_shipped_budgets_cover_every_metal_and_model() -> None:
     spec = reports.load_budgets()
-    assert spec.source == "data/budgets.toml" and len(spec.budgets) == 13 * 6
-    assert spec.budgets[("Au", "exact_rgb")].max_abs == 0.06
-    assert spec.budgets[("Fe", "lazanyi")] == reports.Budget(0.02, 1.0)
+    assert spec.source == "data/budgets.toml" and spec.effects == ("fresnel",)
+    (fresnel,) = spec.setups
+    assert len(fresnel.items) == 13 and all(len(i.budgets) == 6 for i in fresnel.items)
+    by_metal = {item.metal: item for item in fresnel.items}
+    assert by_metal["Au"].budgets["exact_rgb"]["max_abs"] == 0.06
+    assert by_metal["Fe"].budgets["lazanyi"].as_dict() == {"max_abs": 0.02, "delta_e": 1.0}
 
 
 @pytest.mark.parametrize(
     ("text", "message"),
     [
         ("[gate\n", "not valid TOML"),
-        ("[gate]\nmetals = []\n", "gate.metals: expected a non-empty list"),
-        ('[gate]\nmetals = ["Xu"]\n', r"gate.metals: unknown metal 'Xu'"),
-        ('[gate]\nmetals = ["Au"]\nmodels = ["shlick"]\n', "did you mean 'schlick'"),
-        ('[gate]\nmetals = ["Au"]\nglsl = "100"\n', r"gate.glsl: expected one of 330, 300es, 450"),
-        ('[gate]\nmetals = ["Au"]\ncolour = 1\n', r"\[gate\]: unknown field\(s\) colour"),
+        ("[fresnel]\nmetals = []\n", r"line 2: `fresnel.metals`: expected a non-empty list"),
+        ('[fresnel]\nmetals = ["Xu"]\n', r"line 2: `fresnel.metals.0`: unknown metal 'Xu'"),
+        ('[fresnel]\nmetals = ["Au"]\nmodels = ["shlick"]\n', "did you mean 'schlick'"),
+        ('[gate]\nglsl = "100"\n', r"line 2: `gate.glsl`: expected one of 330, 300es, 450"),
+        ('[gate]\ncolour = 1\n', r"line 2: `gate.colour`: unknown key"),
+        ("[gate]\nmetals = ['Au']\n", r"the layout of shadefit's first gate files"),
         (
-            HEAD + "[defaults]\nschlick = { max_abs = -1, delta_e = 1 }\n",
-            r"defaults.schlick.max_abs: expected a positive number, got -1",
+            HEAD + "[fresnel.budget]\nschlick = { max_abs = -1, delta_e = 1 }\n",
+            r"line 5: `fresnel.budget.schlick.max_abs`: expected a finite positive number",
         ),
         (
-            HEAD + '[defaults]\nschlick = { max_abs = "0.1", delta_e = 1 }\n',
-            "expected a positive number, got '0.1'",
+            HEAD + "[fresnel.budget]\nschlick = { max_abs = inf, delta_e = 1 }\n",
+            r"`fresnel.budget.schlick.max_abs`: expected a finite positive number, got inf",
         ),
         (
-            HEAD + "[defaults]\nschlick = { max_abs = 0.1 }\n",
-            "defaults.schlick: missing `delta_e`",
+            HEAD + '[fresnel.budget]\nschlick = { max_abs = "0.1", delta_e = 1 }\n',
+            "expected a positive number, got text '0.1'",
         ),
-        ('[gate]\nmetals = ["Au"]\nmodels = ["schlick"]\n', "no budget for Au and schlick"),
         (
-            HEAD + "[metals.Ag]\nschlick = { max_abs = 1, delta_e = 1 }\n",
-            "metals.Ag: not one of gate.metals",
+            HEAD + "[fresnel.budget]\nschlick = { max_abs = 0.1 }\n",
+            r"`fresnel.budget.schlick`: missing `delta_e`",
         ),
+        (HEAD, "no budget for Au and schlick"),
+        (
+            HEAD + "[fresnel.overrides.Ag]\nschlick = { max_abs = 1, delta_e = 1 }\n",
+            r"line 4: `fresnel.overrides.Ag`: unknown key",
+        ),
+        ('[fresnel]\nmetals = ["Au", "Au"]\n', r"`fresnel.metals.1`: metal 'Au' is listed twice"),
     ],
 )
 def test_bad_budget_files_name_file_and_field(tmp_path: Path, text: str, message: str) -> None:
@@ -91,15 +102,18 @@ def test_breach_exits_1_with_junit_and_json(
     )
     printed = capsys.readouterr().out
     assert code == EXIT_BREACH
-    assert "Al@McPeak" not in printed and "Al           lazanyi      max_abs" in printed
+    assert "Al           lazanyi      max_abs" in printed
     assert "FAIL" in printed and "19 passed, 1 failed" in printed
     suite = ET.parse(junit).getroot().find("testsuite")
     assert suite is not None and suite.get("tests") == "20" and suite.get("failures") == "1"
     failed = [c for c in suite.iter("testcase") if c.find("failure") is not None]
-    assert [(c.get("classname"), c.get("name")) for c in failed] == [("Al.lazanyi", "max_abs")]
+    assert [(c.get("classname"), c.get("name")) for c in failed] == [
+        ("fresnel.Al.lazanyi", "max_abs")
+    ]
     data = json.loads(out.read_text())
     assert data["passed"] is False and data["glsl"] == "300es" and data["device"]
-    assert len(data["gpu_checks"]) == 4
+    assert len(data["effects"]["fresnel"]["gpu_checks"]) == 4 and len(data["rows"]) == 20
+    assert "GPU check max_abs of fresnel_al_lazanyi failed" in data["verdict"]
 
 
 @pytest.mark.gl

@@ -41,9 +41,10 @@ def test_the_cosines_hold_the_ends() -> None:
 
 @pytest.mark.parametrize("target", list(fits.GLSL_TARGETS))
 def test_every_model_and_metal_on_the_gpu(target: str, fitted: list) -> None:
-    checks, library = reports.run_gpu_checks(fitted, PROVENANCE, target)
-    assert library.startswith(fits.GLSL_TARGETS[target][0])
-    assert len(checks) == len(fresnel.registry()) * len(fresnel.MODELS)
+    library = fits.emit_glsl(fitted, PROVENANCE, target)
+    assert library.startswith(fits.GLSL_TARGETS[target])
+    checks = reports.run_gpu_checks(fitted, library, PROVENANCE.settings)
+    assert len(checks) == len(fresnel.registry()) * len(fits.MODELS)
     for check in checks:
         where = f"{check.metal} {check.model} ({target})"
         assert check.finite, where

@@ -60,7 +60,7 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
         return Metal(metal.key, metal.dataset, constants, metal.is_default)
 
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(reports._run, "load_metal", hostile)
+        patch.setattr(reports._fresnel_effect, "load_metal", hostile)
         assert main(["run", str(scene), "--out", str(folder / "out"), "--quiet"]) == EXIT_OK
     yield folder / "out"
 
@@ -129,7 +129,7 @@ def test_the_page_is_self_contained_and_escapes_data_text(report: Path) -> None:
     # The hostile citation arrives as text only.
     assert HOSTILE not in html and "shadefit_injected" in html
     assert "&lt;script&gt;window.shadefit_injected = 1;&lt;/script&gt;" in html
-    assert "onerror=&quot;x()&quot;" in html
+    assert "onerror=&#34;x()&#34;" in html  # markupsafe writes " as &#34;
 
 
 @pytest.mark.gl
@@ -166,7 +166,8 @@ def _conductor(cos: np.ndarray, n: np.ndarray, k: np.ndarray) -> np.ndarray:
 @pytest.mark.gl
 def test_the_reported_numbers_match_independent_closed_forms(report: Path) -> None:
     document = json.loads((report / "results.json").read_text())
-    gold = next(m for m in document["materials"] if m["material"] == "gold")
+    materials = document["effects"]["fresnel"]["materials"]
+    gold = next(m for m in materials if m["material"] == "gold")
     numbers = gold["report"]
     curves = numbers["curves"]
     cos = np.cos(np.radians(np.asarray(curves["angle_deg"])))

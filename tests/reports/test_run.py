@@ -41,8 +41,9 @@ def _files(folder: Path) -> dict[Path, bytes]:
 def test_shipped_scene() -> None:
     scene = reports.load_scene()
     assert scene.name == "metals" and scene.effects == ("fresnel",)
-    assert [m.metal for m in scene.materials] == ["Au", "Ag", "Cu", "Al", "Fe", "Cr"]
-    assert scene.materials[1].max_abs == 0.005
+    (fresnel,) = scene.setups
+    assert [m.metal for m in fresnel.items] == ["Au", "Ag", "Cu", "Al", "Fe", "Cr"]
+    assert fresnel.items[1].budget["max_abs"] == 0.005
 
 
 @pytest.mark.parametrize(
@@ -55,16 +56,16 @@ def test_shipped_scene() -> None:
         ),
         (
             "[fresnel]\nbudget = { max_abs = -0.1, delta_e = 1 }\n[materials.a]\nmetal = 'Au'\n",
-            r"line 2: `fresnel.budget.max_abs`: expected a positive number, got -0.1",
+            r"line 2: `fresnel.budget.max_abs`: expected a finite positive number, got -0.1",
         ),
         ("glsl = 330\n", r"line 1: `glsl`: expected text, got int 330"),
-        ("effects = ['vpl']\n", r"line 1: `effects`: effect 'vpl' is not modelled by shadefit yet"),
+        ("effects = ['vpl']\n", r"line 1: `effects.0`: effect 'vpl' is not modelled by shadefit"),
         ("effects = ['fog']\n", r"unknown effect 'fog'"),
         ("[materials.gold]\nmetal = 'Au'\n", r"line 1: `materials.gold`: no budget"),
         ("name = 'x'\n", r"`materials`: a scene needs at least one material"),
         (
             "[fresnel]\nmodels = ['lazany']\n",
-            r"line 2: `fresnel.models`: unknown model 'lazany'; did you mean 'lazanyi'",
+            r"line 2: `fresnel.models.0`: unknown model 'lazany'; did you mean 'lazanyi'",
         ),
         ("[materials.Gold]\nmetal = 'Au'\n", r"materials.Gold`: material names must match"),
         (
@@ -73,6 +74,25 @@ def test_shipped_scene() -> None:
             r"line 3: `materials.gold.dataset`: unknown dataset of Au 'Nobody'",
         ),
         ("name = [\n", "not valid TOML"),
+        # Found by the review of issue 10 and the reliability issue: multi-line arrays,
+        # '#' inside strings, infinite budgets, repeated models, unknown illuminants.
+        (
+            "[fresnel]\nmodels = [\n  'schlick',\n  # a comment [with brackets]\n"
+            "  'schlick',\n]\n",
+            r"line 5: `fresnel.models.1`: model 'schlick' is listed twice",
+        ),
+        (
+            "effects = ['fresnel'] # ['vpl']\n[fresnel]\nbudget = { max_abs = inf, delta_e = 1 }\n",
+            r"line 3: `fresnel.budget.max_abs`: expected a finite positive number, got inf",
+        ),
+        (
+            "[colour]\nspace = 'srgb'\nilluminant = 'D66'\n",
+            r"line 3: `colour.illuminant`: unknown illuminant 'D66'",
+        ),
+        (
+            "[fresnel]\nmodels = [\n  'schlick', # ']'\n  'f82', 'lazanyi', 7 ]\n",
+            r"line 4: `fresnel.models.3`: expected text, got int 7",
+        ),
         (
             "[fresnel]\nbudget = { max_abs = 1, delta_e = 1 }\n[materials.a]\nmetal = 'Au'\n"
             "[materials.b]\nmetal = 'Au'\ndataset = 'McPeak'\n",
@@ -105,7 +125,7 @@ def test_run_chooses_writes_and_exits_1_on_an_unmeetable_budget(
         "summary.md",
     ]
     data = json.loads((out / "results.json").read_text())
-    silver, gold = data["materials"]
+    silver, gold = data["effects"]["fresnel"]["materials"]
     assert silver["chosen"] is not None and gold["chosen"] is None
     assert "no model meets max abs 0.001" in gold["reason"] and "gold" in printed
     assert gold["emitted"] == min(gold["candidates"], key=lambda c: c["max_abs"])["model"]

@@ -26,17 +26,40 @@ def test_rows_and_costs(tradeoff: reports.Tradeoff) -> None:
     assert rows["schlick"].spirv.transcendental == 0
     assert rows["lazanyi"].spirv.transcendental == 2  # one log2, one vec3 exp2
     assert rows["exact_rgb"].spirv.division >= 1
-    assert rows["exact_rgb"].gpu_ns > rows["schlick"].gpu_ns
+    assert all(r.gpu_ns > 0 for r in tradeoff.rows)  # timings: in benchmarks, not here
     assert rows["lazanyi"].worst_max_abs < rows["schlick"].worst_max_abs
     assert all(r.jax_evaluations_per_s > 0 for r in tradeoff.rows)
     assert set(rows["lazanyi"].max_abs_by_metal) == {"Ag@McPeak", "Fe@Johnson"}
 
 
-def test_pareto_front(tradeoff: reports.Tradeoff) -> None:
-    front = tradeoff.pareto
-    assert "schlick" in front  # the cheapest is never dominated
-    best = min(tradeoff.rows, key=lambda r: r.worst_max_abs)
-    assert best.model in front
+def _row(model: str, gpu_ns: float, error: float) -> reports.TradeoffRow:
+    import glrun
+
+    cost = glrun.SpirvCost(1, 1, 0, 0, 0, 1, 0, 0)
+    return reports.TradeoffRow(model, error, 0.0, {}, gpu_ns, gpu_ns, cost, 1.0, 1)
+
+
+def test_pareto_front() -> None:
+    """On given timings (measured ones vary with the machine's load): a model is on the
+    front unless another is at least as fast and as accurate, and better in one."""
+    rows = (
+        _row("cheap", 1.0, 0.10),
+        _row("dominated", 2.0, 0.20),
+        _row("middle", 2.0, 0.05),
+        _row("tie", 2.0, 0.05),
+        _row("best", 9.0, 0.001),
+    )
+    tradeoff = reports.Tradeoff("device", "clock", ("Au",), rows, 1, 1.0)
+    assert tradeoff.pareto == ["cheap", "middle", "tie", "best"]
+
+
+def test_the_baseline_is_always_timed() -> None:
+    only = reports.measure_tradeoff(["Al"], ["f82"], repeats=1)
+    assert [r.model for r in only.rows] == ["f82"]
+    # The ratio is to Schlick, timed in the same rounds though not asked for (it was the
+    # fastest model measured, so 1.000 for any model alone).
+    assert only.baseline_ns > 0
+    assert only.rows[0].gpu_ratio == only.rows[0].gpu_ns / only.baseline_ns
 
 
 def test_outputs(tradeoff: reports.Tradeoff) -> None:

@@ -1,0 +1,159 @@
+"""The one interface every effect gives ``shadefit run`` and ``shadefit gate``
+(DESIGN.md "Architecture", 5). Fresnel (thesis I) is its first implementation; the
+reflection, clustering and VPL effects (II–IV) plug in the same way.
+
+An :class:`Effect` reads its tables of a scene file, or of a gate file, into an
+:class:`EffectSetup`. The setup measures its candidates (fits, errors against the
+effect's reference, costs) and chooses within the budgets (:func:`fits.choose`),
+giving :class:`Measured`: its part of the scene's one shader file, its GPU checks (run on
+that whole file), its report section and its part of results.json. The run and the gate
+know nothing else of an effect.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Protocol
+
+from fits import ShaderPart
+from fresnel import ColourSettings
+
+if TYPE_CHECKING:
+    from ._schema import Node
+
+__all__ = [
+    "CheckRow",
+    "Effect",
+    "EffectSetup",
+    "Figure",
+    "Measured",
+    "RunContext",
+    "Section",
+]
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class RunContext:
+    """What every effect of one run or gate shares."""
+
+    name: str  # the scene's (or the gate file's) name
+    command: str
+    version: str
+    settings: ColourSettings
+    glsl: str  # the GLSL target of the shader file
+    progress: Progress
+
+
+@dataclass(frozen=True)
+class CheckRow:
+    """One GPU check of one emitted function against its limit (the gate's row, a JUnit
+    test case, a row of results.json)."""
+
+    effect: str
+    item: str  # material or metal
+    candidate: str  # model or knob setting
+    function: str  # the GLSL function checked
+    check: str
+    measured: float
+    limit: float
+
+    @property
+    def passed(self) -> bool:
+        return bool(math.isfinite(self.measured) and self.measured <= self.limit)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "effect": self.effect,
+            "item": self.item,
+            "candidate": self.candidate,
+            "function": self.function,
+            "check": self.check,
+            "measured": self.measured if math.isfinite(self.measured) else str(self.measured),
+            "limit": self.limit,
+            "passed": self.passed,
+        }
+
+
+@dataclass(frozen=True)
+class Figure:
+    """A PNG figure: its file name under figures/, its bytes, caption and alt text."""
+
+    name: str
+    png: bytes
+    caption: str
+    alt: str
+
+
+@dataclass(frozen=True)
+class Section:
+    """An effect's part of report.html: its template (``reports/templates/``, rendered
+    with autoescape), the values the template reads, and its figures."""
+
+    template: str
+    values: dict[str, Any]
+    figures: tuple[Figure, ...]
+    results: dict[str, Any]  # the numbers behind the page, for results.json
+
+
+class Measured(Protocol):
+    """An effect's candidates, measured and chosen."""
+
+    @property
+    def effect(self) -> str:
+        """The effect's name."""
+        ...
+
+    @property
+    def failures(self) -> list[str]:
+        """``"gold: no model meets ..."`` for each budget no candidate met."""
+        ...
+
+    def shader(self, context: RunContext) -> ShaderPart:
+        """Its share of the scene's shader file: only what was chosen."""
+        ...
+
+    def gpu_checks(self, glsl: str, context: RunContext) -> list[CheckRow]:
+        """Run its functions of the whole shader file ``glsl`` on the GPU."""
+        ...
+
+    def section(self, glsl: str, rows: Sequence[CheckRow], context: RunContext) -> Section:
+        """Its report section and the numbers of its results.json part."""
+        ...
+
+    def summary_rows(self) -> list[str]:
+        """Its lines of summary.md (Markdown)."""
+        ...
+
+    def results(self) -> dict[str, Any]:
+        """Its choices and candidates for results.json."""
+        ...
+
+
+class EffectSetup(Protocol):
+    """An effect as a scene or gate file configured it."""
+
+    @property
+    def effect(self) -> str: ...
+
+    def measure(self, context: RunContext) -> Measured: ...
+
+
+class Effect(Protocol):
+    """An effect: its name (its table in scene and gate files) and how it reads them."""
+
+    name: str
+    #: Top-level tables of a scene that belong to it.
+    scene_tables: tuple[str, ...]
+
+    def read_scene(self, root: Node) -> EffectSetup:
+        """Validate its tables of the scene ``root``."""
+        ...
+
+    def read_gate(self, table: Node) -> EffectSetup:
+        """Validate its table of a gate file: every candidate to be emitted and checked
+        against its own budget."""
+        ...

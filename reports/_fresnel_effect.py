@@ -1,0 +1,513 @@
+"""The Fresnel effect (thesis result I) behind the effect interface of :mod:`._effect`.
+
+In a scene, each material is an item: every candidate model is fitted to its metal's
+spectral reflectance, its static cost is measured from the SPIR-V it compiles to (after
+``spirv-opt -O``, with that material's constants: component operations, divisions and
+transcendentals weighted 4, as GPUs issue them at a quarter rate), and the cheapest
+model that meets the material's budget (max abs RGB error and CIEDE2000) is chosen by
+:func:`fits.choose` (ties: fewer instructions, then the scene's model order). In a gate
+file every metal and model is emitted and checked against that pair's own budget.
+
+GPU checks per emitted function: ``finite`` (no NaN or Inf), ``parity`` (GPU float32
+against the float64 JAX twin), ``reproduces`` (the GPU's error against the spectral truth
+equals the fit's reported one), and the budget's ``max_abs`` and ``delta_e``.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+import glrun
+from data.options import FIT_METHODS, FIT_SAMPLES, WEIGHTINGS
+from fits import (
+    MODELS,
+    Budget,
+    Candidate,
+    Choice,
+    FittedMetal,
+    Provenance,
+    ShaderPart,
+    choose,
+    emit_glsl,
+    fit_models,
+    fresnel_part,
+)
+from fresnel import UnknownNameError, load_metal
+
+from ._effect import CheckRow, Figure, RunContext, Section
+from ._figures import (
+    curves_png,
+    errors_png,
+    f0_spread_png,
+    optical_constants_png,
+    pareto_png,
+    shortcut_png,
+    swatches_png,
+)
+from ._gpu_checks import PARITY_TOLERANCE, REPRODUCE_TOLERANCE, GPUCheck, run_gpu_checks
+from ._report_data import MaterialData, material_data
+from ._schema import Node
+from ._swatches import SWATCH_PIXELS, render_swatch
+
+__all__ = ["FRESNEL", "FresnelEffect", "FresnelMeasured", "FresnelSetup", "Item"]
+
+#: The metrics a Fresnel budget bounds, the first the one "most accurate" means.
+METRICS = ("max_abs", "delta_e")
+_MATERIAL = re.compile(r"^[a-z][a-z0-9_]*$")
+
+
+@dataclass(frozen=True)
+class Item:
+    """A material of a scene (or a metal of a gate file) and its budget per model."""
+
+    name: str
+    metal: str  # "Au" or "Au@Johnson"
+    label: str  # "Au@McPeak"
+    budgets: dict[str, Budget]  # model → budget
+
+    @property
+    def budget(self) -> Budget:
+        """The budget of a scene material (the same for every model)."""
+        return next(iter(self.budgets.values()))
+
+
+@dataclass(frozen=True)
+class FresnelSetup:
+    """The Fresnel effect as a scene or gate file configured it."""
+
+    items: tuple[Item, ...]
+    models: tuple[str, ...]
+    method: str
+    weighting: str
+    gate: bool  # emit every model (a gate file), not the cheapest within budget
+    effect: str = "fresnel"
+
+    def measure(self, context: RunContext) -> FresnelMeasured:
+        say = context.progress
+        say(f"fitting {len(self.models)} models for {len(self.items)} materials")
+        fitted = []
+        for item in self.items:
+            metal = load_metal(item.metal)
+            fits = fit_models(
+                metal, self.models, self.method, "rgb", context.settings, self.weighting
+            )
+            fitted.append(FittedMetal(metal, tuple(fits)))
+        provenance = Provenance(
+            context.command,
+            context.settings,
+            self.method,
+            self.weighting,
+            FIT_SAMPLES,
+            context.version,
+        )
+        choices: tuple[Choice, ...] = ()
+        if not self.gate:
+            say("measuring SPIR-V costs")
+            choices = tuple(_choices(self.items, fitted, provenance))
+        return FresnelMeasured(self, tuple(fitted), choices, provenance)
+
+
+def _choices(
+    items: Sequence[Item], fitted: Sequence[FittedMetal], provenance: Provenance
+) -> list[Choice]:
+    library = emit_glsl(fitted, provenance, "450")
+    choices = []
+    for item, metal in zip(items, fitted, strict=True):
+        candidates = []
+        for fit in metal.fits:
+            cost = glrun.spirv_cost(
+                library, f"fresnel_{metal.identifier}_{fit.model}(x)", name=fit.model
+            )
+            candidates.append(
+                Candidate(
+                    knob=fit.model,
+                    metrics={"max_abs": fit.errors.worst, "delta_e": fit.errors.delta_e_max},
+                    cost=cost.weighted,
+                    tiebreak=(cost.instructions,),
+                    details={"spirv_instructions": cost.instructions},
+                )
+            )
+        choices.append(choose(candidates, item.budget))
+    return choices
+
+
+def reason(choice: Choice) -> str:
+    """Why the emitted model was emitted, in one sentence."""
+    bounds = choice.budget
+    if choice.chosen is None:
+        best = choice.best
+        return (
+            f"no model meets max abs {bounds['max_abs']:g} and dE2000 {bounds['delta_e']:g}; "
+            f"the best, {best.knob}, reaches max abs {best.metrics['max_abs']:.4g} and "
+            f"dE2000 {best.metrics['delta_e']:.3g}"
+        )
+    pick = choice.chosen
+    cheaper = [c.knob for c in choice.cheaper_over_budget]
+    why = f"; cheaper but over budget: {', '.join(cheaper)}" if cheaper else ""
+    return (
+        f"cheapest within budget (SPIR-V cost {pick.cost:g}, "
+        f"{pick.details['spirv_instructions']} instructions; max abs "
+        f"{pick.metrics['max_abs']:.4g} <= {bounds['max_abs']:g}, dE2000 "
+        f"{pick.metrics['delta_e']:.3g} <= {bounds['delta_e']:g}){why}"
+    )
+
+
+@dataclass(frozen=True)
+class FresnelMeasured:
+    """Every model fitted to every item, and (in a scene) the choices."""
+
+    setup: FresnelSetup
+    fitted: tuple[FittedMetal, ...]
+    choices: tuple[Choice, ...]  # per item; empty for a gate file
+    provenance: Provenance
+    effect: str = "fresnel"
+    checks: list[GPUCheck] = field(default_factory=list)  # filled by gpu_checks
+
+    @property
+    def emitted(self) -> list[FittedMetal]:
+        """What goes into the shader: the choice per material, or every model (gate)."""
+        if self.setup.gate:
+            return list(self.fitted)
+        return [
+            FittedMetal(item.metal, tuple(f for f in item.fits if f.model == c.emitted.knob))
+            for item, c in zip(self.fitted, self.choices, strict=True)
+        ]
+
+    @property
+    def failures(self) -> list[str]:
+        return [
+            f"{item.name}: {reason(c)}"
+            for item, c in zip(self.setup.items, self.choices, strict=True)
+            if c.chosen is None
+        ]
+
+    def shader(self, context: RunContext) -> ShaderPart:
+        return fresnel_part(self.emitted, self.provenance, context.glsl)
+
+    def gpu_checks(self, glsl: str, context: RunContext) -> list[CheckRow]:
+        context.progress("running the emitted shaders on the GPU")
+        checks = run_gpu_checks(self.emitted, glsl, context.settings)
+        by_label = {item.label: item for item in self.setup.items}
+        rows = []
+        for check in checks:
+            item = by_label[check.metal]
+            budget = item.budgets[check.model]
+            reproduce = float(np.max(np.abs(check.max_abs - check.reported_max_abs)))
+            for name, measured, limit in (
+                ("finite", 0.0 if check.finite else np.inf, 0.0),
+                ("parity", check.parity_max_abs, PARITY_TOLERANCE),
+                ("reproduces", reproduce, REPRODUCE_TOLERANCE),
+                ("max_abs", float(np.max(check.max_abs)), budget["max_abs"]),
+                ("delta_e", check.delta_e_max, budget["delta_e"]),
+            ):
+                rows.append(
+                    CheckRow(
+                        self.effect,
+                        item.name,
+                        check.model,
+                        check.function,
+                        name,
+                        float(measured),
+                        limit,
+                    )
+                )
+        self.checks[:] = checks  # the raw figures, for results.json and the page
+        return rows
+
+    # -- reporting -------------------------------------------------------------------
+    def summary_rows(self) -> list[str]:
+        lines = [
+            "| material | metal | budget max abs / dE2000 | chosen | max abs | dE2000 | why |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for item, choice in zip(self.setup.items, self.choices, strict=True):
+            pick = choice.emitted
+            chosen = choice.chosen.knob if choice.chosen else f"**none** ({pick.knob} emitted)"
+            lines.append(
+                f"| {item.name} | {item.label} | {item.budget['max_abs']:g} / "
+                f"{item.budget['delta_e']:g} | {chosen} "
+                f"| {pick.metrics['max_abs']:.4g} | {pick.metrics['delta_e']:.3g} "
+                f"| {reason(choice)} |"
+            )
+        return lines
+
+    def results(self) -> dict[str, Any]:
+        if self.setup.gate:
+            return {
+                "method": self.setup.method,
+                "weighting": self.setup.weighting,
+                "models": list(self.setup.models),
+                "metals": [
+                    {
+                        "metal": item.name,
+                        "label": item.label,
+                        "budgets": {m: b.as_dict() for m, b in item.budgets.items()},
+                        "fits": {f.model: f.as_dict() for f in fitted.fits},
+                    }
+                    for item, fitted in zip(self.setup.items, self.fitted, strict=True)
+                ],
+                "gpu_checks": [c.as_dict() for c in self.checks],
+            }
+        return {
+            "method": self.setup.method,
+            "weighting": self.setup.weighting,
+            "models": list(self.setup.models),
+            "materials": [
+                {
+                    "material": item.name,
+                    "metal": item.label,
+                    "budget": item.budget.as_dict(),
+                    "chosen": c.chosen.knob if c.chosen else None,
+                    "emitted": c.emitted.knob,
+                    "reason": reason(c),
+                    "candidates": [
+                        {
+                            "model": k.knob,
+                            **k.metrics,
+                            "spirv_instructions": k.details["spirv_instructions"],
+                            "spirv_weighted": k.cost,
+                            "meets": c.meets(k),
+                        }
+                        for k in c.candidates
+                    ],
+                    "fits": {f.model: f.as_dict() for f in fitted.fits},
+                }
+                for item, c, fitted in zip(self.setup.items, self.choices, self.fitted, strict=True)
+            ],
+            "gpu_checks": [c.as_dict() for c in self.checks],
+        }
+
+    def section(self, glsl: str, rows: Sequence[CheckRow], context: RunContext) -> Section:
+        context.progress("rendering swatches and plotting")
+        return _section(self, glsl, rows, context)
+
+
+def _section(
+    measured: FresnelMeasured, glsl: str, rows: Sequence[CheckRow], context: RunContext
+) -> Section:
+    """The figures, the tables and the numbers of the Fresnel section of the report."""
+    settings = context.settings
+    items = measured.setup.items
+    materials, numbers, figures = [], [], []
+    data: list[MaterialData] = []
+    for item, choice, fitted in zip(items, measured.choices, measured.fitted, strict=True):
+        values = material_data(fitted, settings)
+        data.append(values)
+        emitted = next(f for f in fitted.fits if f.model == choice.emitted.knob)
+        swatch = render_swatch(
+            glsl, f"fresnel_{fitted.identifier}_{emitted.model}", fitted.metal, settings
+        )
+        title = f"{item.name} ({item.label})"
+        name = item.name
+        own = [
+            Figure(
+                f"{name}_swatch.png",
+                swatches_png(title, swatch, emitted.model, settings),
+                f"A sphere of {name} in a grey studio: the emitted {emitted.model} shader "
+                "run on the GPU, the exact spectral reflectance at the same cos θ, and "
+                "the CIEDE2000 of the reflectance per pixel.",
+                f"sphere swatches of {name}",
+            ),
+            Figure(
+                f"{name}_curves.png",
+                curves_png(title, values, emitted.model),
+                "Reflectance over the angle of incidence per channel: the spectral truth "
+                "(black) and every fitted model.",
+                f"reflectance curves of {name}",
+            ),
+            Figure(
+                f"{name}_errors.png",
+                errors_png(title, values, emitted.model, item.budget["max_abs"]),
+                "Absolute error against the spectral truth per channel (log scale), with "
+                "the max abs budget and the three-wavelength shortcut.",
+                f"error curves of {name}",
+            ),
+            Figure(
+                f"{name}_nk.png",
+                optical_constants_png(title, values),
+                f"n and k of {item.label} over the visible wavelengths.",
+                f"optical constants of {name}",
+            ),
+            Figure(
+                f"{name}_f0.png",
+                f0_spread_png(title, values, settings, emitted.errors.worst),
+                f"F0 of every dataset of {fitted.metal.key} that covers the colour grid; "
+                "the one in use is highlighted.",
+                f"F0 across datasets of {name}",
+            ),
+        ]
+        figures += own
+        materials.append(
+            {
+                "item": item,
+                "choice": choice,
+                "reason": reason(choice),
+                "data": values,
+                "params": emitted.params,
+                "figures": own,
+                "candidates": sorted(
+                    choice.candidates, key=lambda c: (c.cost, c.metrics["max_abs"])
+                ),
+            }
+        )
+        numbers.append(
+            values.as_dict()
+            | {
+                "swatch": {
+                    "pixels": SWATCH_PIXELS,
+                    "delta_e_2000_max": swatch.delta_e_max,
+                    "delta_e_2000_mean": swatch.delta_e_mean,
+                }
+            }
+        )
+    choices = measured.choices
+    scene_figures = [
+        Figure(
+            "pareto.png",
+            pareto_png(
+                f"scene {context.name}",
+                [(item.name, c) for item, c in zip(items, choices, strict=True)],
+            ),
+            "Static cost against the worst-channel max abs error of every model for every "
+            "material; the line is each material's Pareto front, the star its choice.",
+            "cost and error Pareto chart",
+        ),
+        Figure(
+            "three_wavelength.png",
+            shortcut_png(
+                "The three-wavelength RGB shortcut (n, k at 650, 550, 450 nm) against the "
+                "spectral truth",
+                [item.name for item in items],
+                {
+                    "three-wavelength shortcut (n, k sampled)": [
+                        float(np.max(d.shortcut_max_abs)) for d in data
+                    ],
+                    "exact_rgb (same shader, n, k fitted)": [
+                        _metric(c, "exact_rgb") for c in choices
+                    ],
+                    "emitted model": [c.emitted.metrics["max_abs"] for c in choices],
+                },
+                [item.budget["max_abs"] for item in items],
+            ),
+            "Worst-channel max abs error of the shortcut, next to the same exact Fresnel "
+            "shader with n, k fitted to the spectral reflectance (when the scene fits "
+            "exact_rgb) and the emitted model.",
+            "three-wavelength shortcut error",
+        ),
+    ]
+    results = measured.results()
+    for material, extra in zip(results["materials"], numbers, strict=True):
+        material["report"] = extra
+    return Section(
+        template="fresnel.html.j2",
+        values={
+            "setup": measured.setup,
+            "materials": materials,
+            "scene_figures": scene_figures,
+            "checks": [r for r in rows if r.effect == measured.effect],
+            "gpu_samples": measured.checks[0].samples if measured.checks else 0,
+            "parity_tolerance": PARITY_TOLERANCE,
+            "reproduce_tolerance": REPRODUCE_TOLERANCE,
+        },
+        figures=(*scene_figures, *figures),
+        results=results,
+    )
+
+
+def _metric(choice: Choice, knob: str) -> float | None:
+    """The worst-channel max abs of candidate ``knob``, if it was fitted."""
+    return next((c.metrics["max_abs"] for c in choice.candidates if c.knob == knob), None)
+
+
+def _read_models(node: Node) -> tuple[str, ...]:
+    if node.value is None:
+        return tuple(MODELS)
+    return node.names(tuple(MODELS), "model")
+
+
+class FresnelEffect:
+    """Reads the Fresnel tables of scene and gate files (schema: docs/scenes.md)."""
+
+    name = "fresnel"
+    scene_tables: tuple[str, ...] = ("fresnel", "materials")
+
+    def read_scene(self, root: Node) -> FresnelSetup:
+        table = root.get("fresnel", {}).table(("method", "weighting", "models", "budget"))
+        method = table.get("method", FIT_METHODS[0]).text(FIT_METHODS)
+        weighting = table.get("weighting", WEIGHTINGS[0]).text(WEIGHTINGS)
+        models = _read_models(table.get("models"))
+        default = table.get("budget").budget(METRICS) if table.has("budget") else None
+        materials = root.get("materials", {}).table()
+        if not materials.value:
+            raise materials.error("a scene needs at least one material")
+        items = []
+        used: dict[str, str] = {}  # metal@dataset → the material that uses it
+        for key, node in materials.items():
+            if not _MATERIAL.match(key):
+                raise node.error("material names must match [a-z][a-z0-9_]*")
+            node.table(("metal", "dataset", "budget"))
+            metal = node.require("metal", "a registry key such as 'Au'").text()
+            dataset = node.get("dataset", "").text()
+            spec = f"{metal}@{dataset}" if dataset else metal
+            where = node.get("dataset" if dataset else "metal")
+            try:
+                label = load_metal(spec).label
+            except UnknownNameError as error:
+                raise where.error(str(error)) from None
+            if label in used:
+                raise where.error(
+                    f"{label} is already material {used[label]!r}: the shader has one "
+                    "function per metal and dataset, so give one material the budget both need"
+                )
+            used[label] = key
+            if node.has("budget"):
+                budget = node.get("budget").budget(METRICS)
+            elif default is not None:
+                budget = default
+            else:
+                raise node.error("no budget: give `budget` here or `fresnel.budget`")
+            items.append(Item(key, spec, label, dict.fromkeys(models, budget)))
+        return FresnelSetup(tuple(items), models, method, weighting, gate=False)
+
+    def read_gate(self, table: Node) -> FresnelSetup:
+        table.table(("metals", "models", "method", "weighting", "budget", "overrides"))
+        metals = table.require("metals", "registry keys or Key@Dataset").names(what="metal")
+        models = _read_models(table.get("models"))
+        method = table.get("method", FIT_METHODS[0]).text(FIT_METHODS)
+        weighting = table.get("weighting", WEIGHTINGS[0]).text(WEIGHTINGS)
+        labels = {}
+        for index, spec in enumerate(metals):
+            try:
+                labels[spec] = load_metal(spec).label
+            except UnknownNameError as error:
+                raise table.get("metals").child(str(index), spec).error(str(error)) from None
+        defaults = table.get("budget", {}).table(MODELS)
+        per_model = {name: node.budget(METRICS) for name, node in defaults.items()}
+        overrides = table.get("overrides", {}).table(metals)
+        special: dict[tuple[str, str], Budget] = {}
+        for spec, node in overrides.items():
+            for name, budget in node.table(MODELS).items():
+                special[(spec, name)] = budget.budget(METRICS)
+        items = []
+        for spec in metals:
+            budgets = {}
+            for name in models:
+                if (spec, name) in special:
+                    budgets[name] = special[(spec, name)]
+                elif name in per_model:
+                    budgets[name] = per_model[name]
+                else:
+                    raise table.error(
+                        f"no budget for {spec} and {name}: add budget.{name} "
+                        f"or overrides.{spec}.{name}"
+                    )
+            items.append(Item(spec, spec, labels[spec], budgets))
+        return FresnelSetup(tuple(items), models, method, weighting, gate=True)
+
+
+FRESNEL = FresnelEffect()

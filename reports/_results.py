@@ -1,0 +1,65 @@
+"""The result types of ``shadefit run`` and ``shadefit gate``: what every effect gave, the
+GPU check rows, and the verdict. Only data: the pages and files are built from these."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from ._effect import CheckRow, Measured, Section
+from ._scene import Scene
+
+__all__ = ["EffectOutcome", "RunResult", "verdict"]
+
+
+@dataclass(frozen=True)
+class EffectOutcome:
+    """One effect of a run: its measured candidates, its GPU check rows, its section."""
+
+    measured: Measured
+    rows: tuple[CheckRow, ...]
+    section: Section
+
+
+def verdict(failures: list[str], rows: tuple[CheckRow, ...], passed_text: str) -> str:
+    """One sentence: ``passed_text``, or every budget and GPU check that failed, each
+    saying which check of which function it was."""
+    failed = [
+        f"{r.item}: GPU check {r.check} of {r.function} failed ({r.measured:.3g} > "
+        f"{r.limit:.3g})"
+        for r in rows
+        if not r.passed
+    ]
+    if not failures and not failed:
+        return passed_text
+    return "FAILED: " + "; ".join([*failures, *failed])
+
+
+@dataclass(frozen=True)
+class RunResult:
+    scene: Scene
+    outcomes: tuple[EffectOutcome, ...]
+    device: str
+    folder: Path
+
+    @property
+    def rows(self) -> tuple[CheckRow, ...]:
+        return tuple(row for outcome in self.outcomes for row in outcome.rows)
+
+    @property
+    def failures(self) -> list[str]:
+        """The budgets no candidate met, per effect."""
+        return [f for outcome in self.outcomes for f in outcome.measured.failures]
+
+    @property
+    def gpu_passed(self) -> bool:
+        return all(row.passed for row in self.rows)
+
+    @property
+    def passed(self) -> bool:
+        """Every budget met by a chosen candidate, and every GPU check passed."""
+        return not self.failures and self.gpu_passed
+
+    @property
+    def verdict(self) -> str:
+        return verdict(self.failures, self.rows, "all budgets met, GPU checks passed")
