@@ -1,9 +1,11 @@
 """The ``shadefit`` command line.
 
 Imports are lazy: ``shadefit --help`` answers without loading JAX, colour-science or the
-refractiveindex.info database. Exit status: 0 on success, 2 for bad input (unknown
-metal or model, bad file, bad option, no GL for a GPU check), with the reason on stderr;
-nothing is written then. ``shadefit gate`` exits 1 when a budget is breached.
+refractiveindex.info database. Exit status: 0 on success; 1 when a budget is breached
+(``run``, ``gate``); 2 for input shadefit checked and refused (unknown metal or model,
+bad file, bad option) or when a run cannot happen (no GL, a missing tool), with the
+reason on stderr and nothing written; 70 (EX_SOFTWARE) for anything else, which is a
+bug in shadefit: its traceback is printed.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import io
 import json
 import shlex
 import sys
+import traceback
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -21,23 +24,50 @@ from . import __version__
 if TYPE_CHECKING:
     import fresnel
 
-EXIT_OK = 0
-EXIT_BAD_INPUT = 2
+from data.options import (
+    COLOUR_SPACE_NAMES,
+    DEFAULT_ILLUMINANT,
+    FIT_METHODS,
+    FIT_SAMPLES,
+    GLSL_VERSIONS,
+    MAX_FIT_SAMPLES,
+    OBSERVER_NAMES,
+    WEIGHTINGS,
+)
 
-SPACES = ("srgb", "acescg", "display-p3")
+EXIT_OK = 0
+EXIT_BREACH = 1
+EXIT_BAD_INPUT = 2
+EXIT_CRASH = 70
+
+
+#: Upper bounds of the counts a user may ask for (memory and time grow with them).
+MAX_ANGLES = 1 << 20
+MAX_REPEATS = 1000
+
+
+class UsageError(Exception):
+    """A command-line value shadefit refuses (exit 2)."""
 
 
 def _colour_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("colour")
     group.add_argument(
-        "--space", choices=SPACES, default="srgb", help="linear RGB working space (default: srgb)"
+        "--space",
+        choices=COLOUR_SPACE_NAMES,
+        default=COLOUR_SPACE_NAMES[0],
+        help=f"linear RGB working space (default: {COLOUR_SPACE_NAMES[0]})",
     )
-    group.add_argument("--illuminant", default="D65", help="CIE illuminant (default: D65)")
+    group.add_argument(
+        "--illuminant",
+        default=DEFAULT_ILLUMINANT,
+        help=f"CIE illuminant (default: {DEFAULT_ILLUMINANT})",
+    )
     group.add_argument(
         "--observer",
-        choices=("cie1931-2", "cie1964-10"),
-        default="cie1931-2",
-        help="colour-matching functions (default: cie1931-2)",
+        choices=OBSERVER_NAMES,
+        default=OBSERVER_NAMES[0],
+        help=f"colour-matching functions (default: {OBSERVER_NAMES[0]})",
     )
 
 
@@ -156,8 +186,8 @@ def _cmd_curve(args: argparse.Namespace) -> int:
 
     import fresnel
 
-    if args.angles < 2:
-        raise ValueError(f"`--angles` must be at least 2, got {args.angles}")
+    if not 2 <= args.angles <= MAX_ANGLES:
+        raise UsageError(f"`--angles` must lie in [2, {MAX_ANGLES}], got {args.angles}")
     settings = _settings(args)
     constants = fresnel.load_material(args.metal).constants
     theta = np.linspace(0.0, 90.0, args.angles)
@@ -196,7 +226,7 @@ def _cmd_curve(args: argparse.Namespace) -> int:
         _emit(json.dumps(payload, indent=1) + "\n", args.out)
     else:
         if args.out in (None, "-"):
-            raise ValueError("`--format png` needs `--out FILE.png`")
+            raise UsageError("`--format png` needs `--out FILE.png`")
         _emit(_plot_curve(theta, values, columns, meta, args.spectral), args.out)
     return EXIT_OK
 
@@ -240,9 +270,9 @@ def _plot_curve(
 def _split(text: str, what: str) -> list[str]:
     items = [item.strip() for item in text.split(",") if item.strip()]
     if not items:
-        raise ValueError(f"`{what}` needs at least one name (comma-separated), got {text!r}")
+        raise UsageError(f"`{what}` needs at least one name (comma-separated), got {text!r}")
     if len(set(items)) != len(items):
-        raise ValueError(f"`{what}` names something twice: {text!r}")
+        raise UsageError(f"`{what}` names something twice: {text!r}")
     return items
 
 
@@ -250,18 +280,24 @@ def _cmd_glsl(args: argparse.Namespace) -> int:
     # Validate every name before any fitting, so that a bad request writes nothing.
     import fits
     import fresnel
-    from fits._emit import GLSL_TARGETS, MODEL_TARGETS
 
     models = _split(args.model, "--model")
     for name in models:
-        fresnel.model(name)
-        if args.glsl not in MODEL_TARGETS[name]:
-            raise ValueError(f"model {name!r} is not available for GLSL {args.glsl}")
-    if args.glsl not in GLSL_TARGETS:  # pragma: no cover - argparse choices
-        raise ValueError(f"unknown GLSL target {args.glsl!r}")
-    if args.samples < 8:
-        raise ValueError(f"`--samples` must be at least 8, got {args.samples}")
+        fits.model(name)
+        if args.glsl not in fits.MODEL_TARGETS[name]:
+            raise UsageError(f"model {name!r} is not available for GLSL {args.glsl}")
+    if not 8 <= args.samples <= MAX_FIT_SAMPLES:
+        raise UsageError(f"`--samples` must lie in [8, {MAX_FIT_SAMPLES}], got {args.samples}")
     metals = [fresnel.load_material(spec) for spec in _split(args.metals, "--metals")]
+    names: dict[str, str] = {}
+    for metal in metals:
+        identifier = fits.FittedMetal(metal, ()).identifier
+        if identifier in names:
+            raise UsageError(
+                f"{metal.label} and {names[identifier]} both become the GLSL name "
+                f"{identifier!r}; request one of them"
+            )
+        names[identifier] = metal.label
     settings = _settings(args)
     wanted = models + (["f82"] if args.format == "materialx" and "f82" not in models else [])
     fitted = [
@@ -293,9 +329,6 @@ def _cmd_glsl(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-EXIT_BREACH = 1
-
-
 def _cmd_gate(args: argparse.Namespace) -> int:
     import glrun
     import reports
@@ -304,7 +337,7 @@ def _cmd_gate(args: argparse.Namespace) -> int:
     try:
         result = reports.run_gate(spec, args.command_line, __version__, _settings(args))
     except glrun.GLUnavailableError as error:
-        raise OSError(f"cannot run the GPU checks: {error}") from None
+        raise UsageError(f"cannot run the GPU checks: {error}") from None
     if args.junit:
         _emit(result.as_junit(), args.junit)
     if args.out:
@@ -316,6 +349,7 @@ def _cmd_gate(args: argparse.Namespace) -> int:
 def _cmd_tradeoff(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    import fits
     import fresnel
     import glrun
     import reports
@@ -323,15 +357,15 @@ def _cmd_tradeoff(args: argparse.Namespace) -> int:
     metals = _split(args.metals, "--metals")
     models = _split(args.model, "--model") if args.model else None
     for name in models or ():
-        fresnel.model(name)
+        fits.model(name)
     for spec in metals:
         fresnel.load_metal(spec)
-    if args.repeats < 1:
-        raise ValueError(f"`--repeats` must be at least 1, got {args.repeats}")
+    if not 1 <= args.repeats <= MAX_REPEATS:
+        raise UsageError(f"`--repeats` must lie in [1, {MAX_REPEATS}], got {args.repeats}")
     try:
         result = reports.measure_tradeoff(metals, models, _settings(args), args.repeats)
     except glrun.GLUnavailableError as error:
-        raise OSError(f"cannot time the shaders: {error}") from None
+        raise UsageError(f"cannot time the shaders: {error}") from None
     folder = Path(args.out)
     folder.mkdir(parents=True, exist_ok=True)
     _emit(result.as_csv(), str(folder / "tradeoff.csv"))
@@ -354,7 +388,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
             scene, folder, args.command_line, __version__, reports.terminal_progress(args.quiet)
         )
     except glrun.GLUnavailableError as error:
-        raise OSError(f"cannot run the GPU checks: {error}") from None
+        raise UsageError(f"cannot run the GPU checks: {error}") from None
     print((folder / "summary.md").read_text(encoding="utf-8"), end="")
     return EXIT_OK if result.passed else EXIT_BREACH
 
@@ -427,24 +461,27 @@ def build_parser() -> argparse.ArgumentParser:
     )
     glsl.add_argument(
         "--method",
-        choices=("lsq", "boundary", "minimax"),
-        default="lsq",
-        help="fit method (default: lsq)",
+        choices=FIT_METHODS,
+        default=FIT_METHODS[0],
+        help=f"fit method (default: {FIT_METHODS[0]})",
     )
     glsl.add_argument(
         "--weighting",
-        choices=("cos", "angle", "hemisphere"),
-        default="cos",
-        help="sample weighting of the fit (default: cos)",
+        choices=WEIGHTINGS,
+        default=WEIGHTINGS[0],
+        help=f"sample weighting of the fit (default: {WEIGHTINGS[0]})",
     )
     glsl.add_argument(
-        "--samples", type=int, default=512, help="fit samples over [0, 1] (default: 512)"
+        "--samples",
+        type=int,
+        default=FIT_SAMPLES,
+        help=f"fit samples over [0, 1], at most {MAX_FIT_SAMPLES} (default: {FIT_SAMPLES})",
     )
     glsl.add_argument(
         "--glsl",
-        choices=("330", "300es", "450"),
-        default="330",
-        help="GLSL target (default: 330)",
+        choices=GLSL_VERSIONS,
+        default=GLSL_VERSIONS[0],
+        help=f"GLSL target (default: {GLSL_VERSIONS[0]})",
     )
     glsl.add_argument(
         "--format",
@@ -526,13 +563,27 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     args.command_line = shlex.join(["shadefit", *argv])
+    from fresnel import UserError
+    from glrun import GLUnavailableError, ToolMissingError
+
     try:
         return int(args.run(args))
-    except (ValueError, KeyError, OSError) as error:
-        # DataError, RangeError (ValueError) and UnknownNameError (KeyError) land here.
-        message = error.args[0] if isinstance(error, KeyError) and error.args else error
-        print(f"shadefit {args.command}: error: {message}", file=sys.stderr)
+    except (UserError, UsageError, GLUnavailableError, ToolMissingError) as error:
+        # Checked input (DataError, RangeError, UnknownNameError, bad options) and what
+        # the machine lacks: the user's to fix, so a message and no traceback.
+        print(f"shadefit {args.command}: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OSError as error:  # writing an output: the path is the user's
+        print(f"shadefit {args.command}: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except Exception:
+        traceback.print_exc()
+        print(
+            f"shadefit {args.command}: internal error (a bug in shadefit {__version__}; "
+            "please report it with the traceback above)",
+            file=sys.stderr,
+        )
+        return EXIT_CRASH
 
 
 if __name__ == "__main__":  # pragma: no cover

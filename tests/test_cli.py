@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from shadefit.cli import EXIT_BAD_INPUT, EXIT_OK, main
+from shadefit.cli import EXIT_BAD_INPUT, EXIT_CRASH, EXIT_OK, main
 
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
@@ -94,7 +94,8 @@ def test_curve_of_a_user_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     [
         (["curve", "Unobtainium"], "unknown metal 'Unobtainium'"),
         (["curve", "Au@Windt"], "covers 2.36-121.57 nm"),
-        (["curve", "Au", "--angles", "1"], "`--angles` must be at least 2"),
+        (["curve", "Au", "--angles", "1"], "`--angles` must lie in [2, "),
+        (["curve", "Au", "--angles", "1000000000"], "`--angles` must lie in [2, 1048576]"),
         (["curve", "Au", "--format", "png"], "needs `--out FILE.png`"),
         (["curve", "missing.csv"], "missing.csv: no such file"),
         (["metals", "--illuminant", "D66"], "unknown illuminant 'D66'"),
@@ -106,6 +107,22 @@ def test_bad_input_exits_2_with_reason(
     code, _, err = run(capsys, *argv)
     assert code == EXIT_BAD_INPUT
     assert message in err
+
+
+def test_an_internal_error_is_a_crash_not_bad_input(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A bug (here a ValueError from deep inside) is not the user's fault: traceback,
+    status 70, and no "bad input" message."""
+    import fresnel
+
+    def broken(*args: object, **kwargs: object) -> None:
+        raise ValueError("an internal invariant broke")
+
+    monkeypatch.setattr(fresnel, "rgb_reflectance", broken)
+    code, _, err = run(capsys, "curve", "Au", "--angles", "3")
+    assert code == EXIT_CRASH
+    assert "Traceback" in err and "internal error" in err and "an internal invariant" in err
 
 
 def test_failed_run_leaves_previous_output_intact(
@@ -162,7 +179,8 @@ def test_glsl_writes_the_requested_file(
         (["--metals", "Au,Au"], "names something twice"),
         (["--metals", ","], "needs at least one name"),
         (["--metals", "Au,Au@McPeak"], "both become the GLSL name 'au'"),
-        (["--metals", "Au", "--samples", "3"], "at least 8"),
+        (["--metals", "Au", "--samples", "3"], "must lie in [8, 65536], got 3"),
+            (["--metals", "Au", "--samples", "1000000000"], "must lie in [8, 65536]"),
     ],
 )
 def test_glsl_bad_requests_write_nothing(
