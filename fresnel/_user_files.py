@@ -28,7 +28,7 @@ from ._errors import DataError
 from ._optical_constants import Component, DispersionFormula, OpticalConstants, Tabulated
 from ._refractiveindex_formulas import FORMULAS
 
-__all__ = ["load_optical_constants", "parse_csv", "parse_refractiveindex_yaml"]
+__all__ = ["load_optical_constants", "parse_csv", "parse_refractiveindex_yaml", "strip_html"]
 
 #: Wavelength units accepted in a CSV header, as nanometres per unit.
 WAVELENGTH_UNITS: dict[str, float] = {
@@ -302,13 +302,13 @@ def parse_refractiveindex_yaml(
         name=name or Path(path).stem,
         n=n,
         k=k,
-        citation=_strip_html(text_field("REFERENCES")),
+        citation=strip_html(text_field("REFERENCES")),
         source=path,
         comments=text_field("COMMENTS"),
     )
 
 
-def _strip_html(text: str) -> str:
+def strip_html(text: str) -> str:
     """Plain text of a refractiveindex.info reference (they hold <a>, <i>, <b> tags)."""
     return re.sub(r"\s+", " ", re.sub(r"<[^>]*>", "", text)).strip()
 

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from typing import Any
+
 import jax
 import pytest
 
@@ -10,6 +13,8 @@ jax.config.update("jax_enable_x64", True)
 
 #: Seed of every random sample in the suite.
 SEED = 20261214
+#: Seconds a page may take to load, or a script in it to run, in headless Chromium.
+BROWSER_TIMEOUT_S = 120
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -44,12 +49,26 @@ def glslang() -> None:
 
 
 @pytest.fixture
-def chromium() -> tuple[str, str]:
-    """Paths of Debian's chromium and chromedriver, for tests that open pages in a real
-    browser; skips without them unless SHADEFIT_REQUIRE_BROWSER=1."""
+def chromium() -> Iterator[Any]:
+    """A headless Chromium (Debian's chromium and chromium-driver) driven by selenium, for
+    tests that open pages in a real browser; skips without them unless
+    SHADEFIT_REQUIRE_BROWSER=1. The paths are given, so selenium downloads nothing."""
     browser = require_tool("chromium", "chromium", "SHADEFIT_REQUIRE_BROWSER")
     driver = require_tool("chromedriver", "chromium-driver", "SHADEFIT_REQUIRE_BROWSER")
-    return browser, driver
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    options = webdriver.ChromeOptions()
+    options.binary_location = browser
+    for argument in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"):
+        options.add_argument(argument)
+    session = webdriver.Chrome(options=options, service=Service(executable_path=driver))
+    session.set_page_load_timeout(BROWSER_TIMEOUT_S)
+    session.set_script_timeout(BROWSER_TIMEOUT_S)
+    try:
+        yield session
+    finally:
+        session.quit()
 
 
 def _require_gl() -> object:

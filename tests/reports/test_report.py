@@ -19,7 +19,6 @@ import reports
 from fresnel import ColourSettings, Metal, OpticalConstants, load_metal, metal_datasets
 from shadefit.cli import EXIT_OK, main
 from tests.conftest import _require_gl
-from tests.webdriver import headless_chromium
 
 SCENE = """name = "tiny"
 glsl = "330"
@@ -133,16 +132,15 @@ def test_the_page_is_self_contained_and_escapes_data_text(report: Path) -> None:
 
 
 @pytest.mark.gl
-def test_every_figure_loads_in_headless_chromium(report: Path, chromium: tuple[str, str]) -> None:
-    with headless_chromium(*chromium) as browser:
-        browser.open((report / "report.html").resolve().as_uri())
-        state: dict[str, Any] = browser.run(
-            "return {title: document.title, ready: document.readyState,"
-            " injected: window.shadefit_injected === undefined ? null : 1,"
-            " images: Array.from(document.images).map(i => ({file: i.dataset.file,"
-            " complete: i.complete, width: i.naturalWidth, height: i.naturalHeight,"
-            " shown: i.getBoundingClientRect().width}))};"
-        )
+def test_every_figure_loads_in_headless_chromium(report: Path, chromium: Any) -> None:
+    chromium.get((report / "report.html").resolve().as_uri())
+    state: dict[str, Any] = chromium.execute_script(
+        "return {title: document.title, ready: document.readyState,"
+        " injected: window.shadefit_injected === undefined ? null : 1,"
+        " images: Array.from(document.images).map(i => ({file: i.dataset.file,"
+        " complete: i.complete, width: i.naturalWidth, height: i.naturalHeight,"
+        " shown: i.getBoundingClientRect().width}))};"
+    )
     assert state["title"] == "shadefit report: tiny" and state["ready"] == "complete"
     assert state["injected"] is None
     images = state["images"]
