@@ -200,3 +200,26 @@ def test_gulbrandsen_notes_out_of_reach_f0() -> None:
     fit = fits.fit_models(fresnel.load_metal("Au"), ["gulbrandsen"])[0]
     assert fit.params["r"][0] == np.float32(fresnel.GULBRANDSEN_R_MAX)
     assert any("r clipped" in note for note in fit.notes)
+
+
+def test_spectral_exact_rgb_through_the_public_fit_model() -> None:
+    """Issue 10: this raised AssertionError ("handled by fit_models")."""
+    metal = fresnel.load_metal("Au")
+    t = fits.target(metal, "spectral")
+    fit = fits.fit_model(t, "exact_rgb")
+    sampled = metal.constants.resample(fresnel.ColourSettings().grid)
+    assert fit.method == fits.CLOSED_FORM and len(fit.channels) == len(sampled.n)
+    assert np.array_equal(fit.params["n"], np.float32(sampled.n).astype(np.float64))
+    assert fit.errors.worst < 1e-6  # float32 rounding of the measured n, k only
+
+
+def test_the_solver_outcome_is_recorded() -> None:
+    """Gold's red F0 lies above 1 in linear sRGB: no (n, k) reaches it, the solver runs
+    into the box and does not converge there; silver converges in every channel."""
+    gold = fits.fit_models(fresnel.load_metal("Au"), ["exact_rgb", "lazanyi"])
+    assert "converged in 2 of 3 channels" in str(gold[0].solver)
+    assert any("did not converge in channel(s) r" in note for note in gold[0].notes)
+    silver = fits.fit_models(fresnel.load_metal("Ag"), ["exact_rgb"])[0]
+    assert "converged in 3 of 3 channels" in str(silver.solver) and not silver.notes
+    assert str(gold[1].solver).startswith("optimistix LevenbergMarquardt")
+    assert fits.fit_models(fresnel.load_metal("Ag"), ["schlick"])[0].solver is None

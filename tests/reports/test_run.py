@@ -186,3 +186,33 @@ def test_progress_only_on_a_terminal(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
     assert reports.terminal_progress(quiet=True) is None
     assert callable(reports.terminal_progress(quiet=False))
+
+
+def test_the_output_folder_is_there_at_every_instant(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Issue 10: the swap renamed the old folder aside before renaming the new one in.
+    Every rename and delete during the replacement now finds the folder in place."""
+    from reports import _folders
+
+    folder = tmp_path / "out"
+    _folders.write_folder(folder, {"a.txt": "old"})
+    seen: list[bool] = []
+    real_rename, real_rmtree = Path.rename, _folders.shutil.rmtree
+
+    def rename(self: Path, target: str | Path) -> Path:
+        result = real_rename(self, target)
+        seen.append(folder.is_dir())
+        return result
+
+    def rmtree(path: str | Path, *args: object, **kwargs: object) -> None:
+        seen.append(folder.is_dir())
+        real_rmtree(path, *args, **kwargs)  # type: ignore[arg-type]
+        seen.append(folder.is_dir())
+
+    monkeypatch.setattr(Path, "rename", rename)
+    monkeypatch.setattr(_folders.shutil, "rmtree", rmtree)
+    _folders.write_folder(folder, {"a.txt": "new", "b/c.txt": "more"})
+    assert seen and all(seen)
+    assert (folder / "a.txt").read_text() == "new" and (folder / "b" / "c.txt").is_file()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging left
