@@ -1,14 +1,21 @@
-"""Benchmark: the cold main job, ``shadefit run`` on the shipped default scene (issue 5's
-target: under 60 s on a 2-core machine without a GPU).
+"""Benchmark: the main job, ``shadefit run`` on the shipped default scene, in two cases
+(issue 10's targets on a 2-core machine without a GPU: at most 20 s cold, 10 s warm).
 
     .venv/bin/python benchmarks/bench_run.py [--repeats 3] [--out FILE]
 
-Each repeat is the whole command in a fresh process with an empty shadefit cache (the
-refractiveindex.info database is extracted again): imports, JIT compilation, fits,
-SPIR-V, GPU checks, swatches, figures and the page. The phases come from a further fresh
-process that runs :func:`reports.run_scene` with a progress callback. Figures are
-medians of one run of this script (benchmarks/results_run.json). matplotlib's font cache
-is built once per machine before the first repeat and is not counted.
+cold
+    each repeat the whole command in a fresh process with an empty shadefit cache, as on
+    a fresh clone: the refractiveindex.info database is extracted again, every XLA
+    executable compiled, every SPIR-V cost measured.
+warm
+    each repeat the whole command in a fresh process with the caches an earlier run left
+    (the extraction cache, XLA's persistent compilation cache, the SPIR-V costs).
+
+The phases of each case come from a further fresh process that runs
+:func:`reports.run_scene` with a progress callback, as the command line sets it up.
+Figures are medians of one run of this script (benchmarks/results_run.json), both cases
+interleaved. matplotlib's font cache is built once per machine before the first repeat
+and is not counted.
 """
 
 from __future__ import annotations
@@ -32,8 +39,11 @@ SHADEFIT = Path(sys.executable).with_name("shadefit")
 def child(out: str) -> dict[str, float]:
     """Phase durations of one cold run (in this fresh process)."""
     start = time.perf_counter()
+    import fresnel
     import reports
     from shadefit import __version__
+
+    fresnel.enable_compilation_cache()  # as the command line does
 
     marks: list[tuple[str, float]] = [("imports", time.perf_counter())]
     scene = reports.load_scene()
@@ -43,6 +53,7 @@ def child(out: str) -> dict[str, float]:
         "bench_run",
         __version__,
         lambda message: marks.append((message.split(" ")[0], time.perf_counter())),
+        workers=reports.figure_workers(),  # as the command line does
     )
     marks.append(("end", time.perf_counter()))
     phases = {"imports": marks[0][1] - start}
@@ -75,42 +86,51 @@ def main() -> None:
     subprocess.run(  # matplotlib's one-time font cache, outside the timings
         [sys.executable, "-c", "import matplotlib.pyplot"], check=True
     )
-    walls = []
+    walls: dict[str, list[float]] = {"cold": [], "warm": []}
+    phases: dict[str, dict[str, float]] = {}
     with tempfile.TemporaryDirectory() as scratch:
-        for index in range(args.repeats):
-            cache = tempfile.mkdtemp(dir=scratch)
+
+        def run(cache: str, out: str) -> float:
             t0 = time.perf_counter()
             subprocess.run(
-                [str(SHADEFIT), "run", "--out", f"{scratch}/out{index}", "--quiet"],
+                [str(SHADEFIT), "run", "--out", out, "--quiet"],
                 check=True,
                 stdout=subprocess.DEVNULL,
                 env=_environment(cache),
             )
-            walls.append(time.perf_counter() - t0)
-        cache = tempfile.mkdtemp(dir=scratch)
-        phases = json.loads(
-            subprocess.run(
-                [sys.executable, __file__, "--child", f"{scratch}/phases"],
-                check=True,
-                capture_output=True,
-                text=True,
-                env=_environment(cache),
-            ).stdout
-        )
-        report = Path(scratch, "out0", "report.html").stat().st_size
+            return time.perf_counter() - t0
+
+        warm_cache = tempfile.mkdtemp(dir=scratch)
+        run(warm_cache, f"{scratch}/primed")  # the earlier run whose caches are reused
+        for index in range(args.repeats):  # interleaved, so load drift hits both alike
+            walls["cold"].append(run(tempfile.mkdtemp(dir=scratch), f"{scratch}/c{index}"))
+            walls["warm"].append(run(warm_cache, f"{scratch}/w{index}"))
+        for case, cache in (("cold", tempfile.mkdtemp(dir=scratch)), ("warm", warm_cache)):
+            phases[case] = json.loads(
+                subprocess.run(
+                    [sys.executable, __file__, "--child", f"{scratch}/phases_{case}"],
+                    check=True,
+                    capture_output=True,
+                    text=True,
+                    env=_environment(cache),
+                ).stdout
+            )
+        report = Path(scratch, "c0", "report.html").stat().st_size
     import glrun
 
     result = {
-        "what": "shadefit run on data/scene.toml, cold (fresh process, empty cache)",
+        "what": "shadefit run on data/scene.toml: cold (fresh process, empty cache) and "
+        "warm (fresh process, the caches of an earlier run)",
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, {platform.system()}",
         "gl": glrun.gl_context().info.describe(),
         "python": platform.python_version(),
         "repeats": args.repeats,
+        "cores": len(os.sched_getaffinity(0)),
         "wall_s": walls,
-        "wall_median_s": statistics.median(walls),
+        "wall_median_s": {case: statistics.median(v) for case, v in walls.items()},
         "phases_s": phases,
         "report_html_bytes": report,
-        "target_s": 60.0,
+        "target_s": {"cold": 20.0, "warm": 10.0},
     }
     Path(args.out).write_text(json.dumps(result, indent=1) + "\n")
     print(json.dumps(result, indent=1))

@@ -220,9 +220,17 @@ def _nk_solve(z0: jax.Array, c: jax.Array, values: jax.Array, sqrt_w: jax.Array)
     return solution.value, solution.result == optx.RESULTS.successful, solution.stats["num_steps"]
 
 
-#: One Levenberg–Marquardt problem per channel (rows of ``z0`` and ``values``), compiled
-#: once per sample and channel count.
-_nk_polish = jax.jit(jax.vmap(_nk_solve, in_axes=(0, None, 1, None)))
+_nk_solve_jit = jax.jit(_nk_solve)
+
+
+def _nk_polish(
+    z0: jax.Array, c: jax.Array, values: jax.Array, sqrt_w: jax.Array
+) -> tuple[jax.Array, jax.Array, jax.Array]:
+    """One Levenberg–Marquardt problem per channel (rows of ``z0``, columns of
+    ``values``), compiled once per sample count. A loop, not ``vmap``: batching
+    optimistix's while loop costs seconds of tracing for every new process."""
+    solved = [_nk_solve_jit(z0[j], c, values[:, j], sqrt_w) for j in range(z0.shape[0])]
+    return tuple(jnp.stack(parts) for parts in zip(*solved, strict=True))  # type: ignore[return-value]
 
 
 def _levenberg_marquardt(
@@ -235,13 +243,15 @@ def _levenberg_marquardt(
         (start - LOG_NK_LOW) / (LOG_NK_HIGH - LOG_NK_LOW), BOX_MARGIN, 1 - BOX_MARGIN
     )
     with float64():
-        z, converged, steps = _nk_polish(
+        solved = _nk_polish(
             jnp.asarray(np.log(fraction / (1 - fraction)), dtype=jnp.float64),
             jnp.asarray(t.cos, dtype=jnp.float64),
             jnp.asarray(t.values, dtype=jnp.float64),
             jnp.asarray(np.sqrt(t.weights), dtype=jnp.float64),
         )
-        z = np.asarray(z, dtype=np.float64)
+        z = np.asarray(solved[0], dtype=np.float64)
+    converged = np.asarray(solved[1], dtype=bool)
+    steps = np.asarray(solved[2])
     log_nk = LOG_NK_LOW + (LOG_NK_HIGH - LOG_NK_LOW) / (1 + np.exp(-z))
     solved_n, solved_k = np.exp(log_nk[:, 0]), np.exp(log_nk[:, 1])
 
@@ -250,8 +260,6 @@ def _levenberg_marquardt(
         return np.asarray(t.weights @ (error * error))
 
     keep = np.isfinite(log_nk).all(axis=1) & (cost(solved_n, solved_k) <= cost(n, k))
-    converged = np.asarray(converged, dtype=bool)
-    steps = np.asarray(steps)
     failed = [t.channels[j] for j in np.flatnonzero(~converged)]
     notes = []
     if failed:

@@ -194,7 +194,16 @@ def _polish_one(
 
 #: Levenberg–Marquardt on ``(a, log α)``, one problem per channel (rows of ``start`` and
 #: ``error``), compiled once per sample and channel count.
-_polish = jax.jit(jax.vmap(_polish_one, in_axes=(0, None, 0, None)))
+_polish_jit = jax.jit(_polish_one)
+
+
+def _polish(
+    start: jax.Array, c: jax.Array, error: jax.Array, sqrt_w: jax.Array
+) -> tuple[jax.Array, jax.Array]:
+    """:func:`_polish_one` for each channel (rows); a loop, not ``vmap``, whose batching of
+    optimistix's while loop costs seconds of tracing in every new process."""
+    solved = [_polish_jit(start[j], c, error[j], sqrt_w) for j in range(start.shape[0])]
+    return jnp.stack([v for v, _ in solved]), jnp.stack([ok for _, ok in solved])
 
 
 def _fit_lsq(

@@ -44,6 +44,7 @@ from ._optical_constants import OpticalConstants as OpticalConstants
 from ._optical_constants import SampledConstants as SampledConstants
 from ._optical_constants import Tabulated as Tabulated
 from ._optical_constants import WavelengthGrid as WavelengthGrid
+from ._precision import enable_compilation_cache as enable_compilation_cache
 from ._precision import float64 as float64
 from ._refractiveindex_formulas import evaluate_formula as evaluate_formula
 from ._registry import USER_FILE as USER_FILE

@@ -11,7 +11,9 @@ from collections.abc import Iterator
 
 import jax
 
-__all__ = ["float64"]
+from data.cache import cache_directory
+
+__all__ = ["enable_compilation_cache", "float64"]
 
 
 @contextlib.contextmanager
@@ -19,3 +21,15 @@ def float64() -> Iterator[None]:
     """Enable JAX's 64-bit mode for the duration of the ``with`` block only."""
     with jax.enable_x64(True):
         yield
+
+
+def enable_compilation_cache() -> str:
+    """Keep XLA's compiled executables under ``xla/`` of shadefit's cache folder
+    (data.cache), every one of them (JAX's defaults skip compilations under a second,
+    which is all of shadefit's), so a later process compiles nothing it compiled before.
+    Called by the command line; library users opt in. Returns the folder."""
+    folder = str(cache_directory("xla"))
+    jax.config.update("jax_compilation_cache_dir", folder)
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    jax.config.update("jax_persistent_cache_min_entry_size_bytes", -1)
+    return folder

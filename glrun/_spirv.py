@@ -305,11 +305,14 @@ def _cache_folder() -> Path:
 
 
 def _cache_key(source: str, tools: list[str]) -> str:
+    """The hash of the tools and of ``source`` without its comment lines (a provenance
+    header names the command and the date; the SPIR-V does not depend on them)."""
     digest = hashlib.sha256(f"layout {_CACHE_LAYOUT}\n".encode())
     for tool in tools:  # a changed tool (upgrade) is a changed key
         stat = os.stat(tool)
         digest.update(f"{tool} {stat.st_size} {stat.st_mtime_ns}\n".encode())
-    digest.update(source.encode("utf-8"))
+    code = [line for line in source.splitlines() if not line.lstrip().startswith("//")]
+    digest.update("\n".join(code).encode("utf-8"))
     return digest.hexdigest()
 
 

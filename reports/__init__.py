@@ -19,6 +19,7 @@ from ._gpu_checks import REPRODUCE_TOLERANCE as REPRODUCE_TOLERANCE
 from ._gpu_checks import GPUCheck as GPUCheck
 from ._gpu_checks import gpu_cosines as gpu_cosines
 from ._gpu_checks import run_gpu_checks as run_gpu_checks
+from ._plotting import figure_workers as figure_workers
 from ._results import EffectOutcome as EffectOutcome
 from ._results import RunResult as RunResult
 from ._run import SHADER_FILE as SHADER_FILE

@@ -20,6 +20,8 @@ from typing import TYPE_CHECKING, Any, Protocol
 from fits import ShaderPart
 from fresnel import ColourSettings
 
+from ._plotting import Plotter, _serial
+
 if TYPE_CHECKING:
     from ._schema import Node
 
@@ -46,6 +48,7 @@ class RunContext:
     settings: ColourSettings
     glsl: str  # the GLSL target of the shader file
     progress: Progress
+    plot: Plotter = _serial  # draws figures, in worker processes during a run
 
 
 @dataclass(frozen=True)

@@ -63,6 +63,23 @@ def _png(fig: Any) -> bytes:
     return buffer.getvalue()
 
 
+def _margins(
+    fig: Any, left: float, right: float, bottom: float, top: float, space: float = 0.0
+) -> None:
+    """Fixed margins in inches (and ``space`` between axes, as a fraction of their size):
+    the figures whose layout is known drawn without a layout engine, which took half of
+    their drawing time (constrained layout measures every text twice)."""
+    width, height = fig.get_size_inches()
+    fig.subplots_adjust(
+        left=left / width,
+        right=1 - right / width,
+        bottom=bottom / height,
+        top=1 - top / height,
+        wspace=space,
+        hspace=space,
+    )
+
+
 def _model_colour(model: str) -> str:
     return MODEL_COLOURS.get(model, "#17becf")
 
@@ -70,7 +87,8 @@ def _model_colour(model: str) -> str:
 def curves_png(title: str, data: MaterialData, emitted: str) -> bytes:
     """Reflectance over angle per channel: the spectral truth against every model."""
     plt = _pyplot()
-    fig, axes = plt.subplots(1, 3, figsize=(10.5, 3.4), sharey=True, layout="constrained")
+    fig, axes = plt.subplots(1, 3, figsize=(10.5, 3.4), sharey=True)
+    _margins(fig, left=0.65, right=0.12, bottom=0.5, top=0.55, space=0.05)
     for channel, ax in enumerate(axes):
         ax.plot(data.angles_deg, data.exact[:, channel], color="black", lw=2.2, label="exact")
         for model, values in data.models.items():
@@ -96,7 +114,8 @@ def errors_png(title: str, data: MaterialData, emitted: str, budget: float) -> b
     """|model − exact| over angle per channel (log scale), with the budget and the
     three-wavelength shortcut."""
     plt, ticker = _pyplot(), _ticker()
-    fig, axes = plt.subplots(1, 3, figsize=(10.5, 3.4), sharey=True, layout="constrained")
+    fig, axes = plt.subplots(1, 3, figsize=(10.5, 3.4), sharey=True)
+    _margins(fig, left=0.75, right=0.12, bottom=0.5, top=0.55, space=0.05)
     for channel, ax in enumerate(axes):
         for model, values in data.models.items():
             error = np.maximum(np.abs(values[:, channel] - data.exact[:, channel]), ERROR_FLOOR)
@@ -135,7 +154,8 @@ def optical_constants_png(title: str, data: MaterialData) -> bytes:
     from fresnel import THREE_WAVELENGTHS_NM
 
     plt = _pyplot()
-    fig, axes = plt.subplots(2, 1, figsize=(6.4, 4.6), sharex=True, layout="constrained")
+    fig, axes = plt.subplots(2, 1, figsize=(6.4, 4.6), sharex=True)
+    _margins(fig, left=0.6, right=0.15, bottom=0.5, top=0.75, space=0.08)
     for ax, values, name in ((axes[0], data.n, "n"), (axes[1], data.k, "k")):
         ax.plot(data.wavelengths_nm, values, color="black", lw=1.4)
         for wavelength, colour in zip(THREE_WAVELENGTHS_NM, CHANNEL_COLOURS, strict=True):
@@ -183,7 +203,8 @@ def f0_spread_png(
 def swatches_png(title: str, swatch: Swatch, model: str, settings: ColourSettings) -> bytes:
     """The sphere with the emitted shader, with the exact reflectance, and their ΔE2000."""
     plt = _pyplot()
-    fig, axes = plt.subplots(1, 3, figsize=(9.0, 3.3), layout="constrained")
+    fig, axes = plt.subplots(1, 3, figsize=(9.0, 3.3))
+    _margins(fig, left=0.1, right=0.1, bottom=0.1, top=0.6, space=0.1)
     axes[0].imshow(rgb_to_display(swatch.model, settings), interpolation="nearest")
     axes[0].set_title(f"emitted shader: {model}", fontsize=9)
     axes[1].imshow(rgb_to_display(swatch.exact, settings), interpolation="nearest")

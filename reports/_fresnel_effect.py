@@ -16,7 +16,7 @@ equals the fit's reported one), and the budget's ``max_abs`` and ``delta_e``.
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -287,55 +287,60 @@ class FresnelMeasured:
         return _section(self, glsl, rows, context)
 
 
+@dataclass(frozen=True)
+class _Pending:
+    """A figure being drawn (by :attr:`RunContext.plot`)."""
+
+    name: str
+    png: Callable[[], bytes]
+    caption: str
+    alt: str
+
+    def figure(self) -> Figure:
+        return Figure(self.name, self.png(), self.caption, self.alt)
+
+
 def _section(
     measured: FresnelMeasured, glsl: str, rows: Sequence[CheckRow], context: RunContext
 ) -> Section:
     """The figures, the tables and the numbers of the Fresnel section of the report."""
     settings = context.settings
+    plot = context.plot
     items = measured.setup.items
-    materials, numbers, figures = [], [], []
+    materials: list[dict[str, Any]] = []
+    numbers: list[dict[str, Any]] = []
+    figures: list[_Pending] = []
     data: list[MaterialData] = []
     for item, choice, fitted in zip(items, measured.choices, measured.fitted, strict=True):
         values = material_data(fitted, settings)
         data.append(values)
         emitted = next(f for f in fitted.fits if f.model == choice.emitted.knob)
-        swatch = render_swatch(
-            glsl, f"fresnel_{fitted.identifier}_{emitted.model}", fitted.metal, settings
-        )
         title = f"{item.name} ({item.label})"
         name = item.name
         own = [
-            Figure(
-                f"{name}_swatch.png",
-                swatches_png(title, swatch, emitted.model, settings),
-                f"A sphere of {name} in a grey studio: the emitted {emitted.model} shader "
-                "run on the GPU, the exact spectral reflectance at the same cos θ, and "
-                "the CIEDE2000 of the reflectance per pixel.",
-                f"sphere swatches of {name}",
-            ),
-            Figure(
+            _Pending(
                 f"{name}_curves.png",
-                curves_png(title, values, emitted.model),
+                plot(curves_png, title, values, emitted.model),
                 "Reflectance over the angle of incidence per channel: the spectral truth "
                 "(black) and every fitted model.",
                 f"reflectance curves of {name}",
             ),
-            Figure(
+            _Pending(
                 f"{name}_errors.png",
-                errors_png(title, values, emitted.model, item.budget["max_abs"]),
+                plot(errors_png, title, values, emitted.model, item.budget["max_abs"]),
                 "Absolute error against the spectral truth per channel (log scale), with "
                 "the max abs budget and the three-wavelength shortcut.",
                 f"error curves of {name}",
             ),
-            Figure(
+            _Pending(
                 f"{name}_nk.png",
-                optical_constants_png(title, values),
+                plot(optical_constants_png, title, values),
                 f"n and k of {item.label} over the visible wavelengths.",
                 f"optical constants of {name}",
             ),
-            Figure(
+            _Pending(
                 f"{name}_f0.png",
-                f0_spread_png(title, values, settings, emitted.errors.worst),
+                plot(f0_spread_png, title, values, settings, emitted.errors.worst),
                 f"F0 of every dataset of {fitted.metal.key} that covers the colour grid; "
                 "the one in use is highlighted.",
                 f"F0 across datasets of {name}",
@@ -349,14 +354,32 @@ def _section(
                 "reason": reason(choice),
                 "data": values,
                 "params": emitted.params,
+                "emitted": emitted,
                 "figures": own,
                 "candidates": sorted(
                     choice.candidates, key=lambda c: (c.cost, c.metrics["max_abs"])
                 ),
             }
         )
+    # The swatches render on the GPU here while the workers draw the figures above.
+    for material, fitted in zip(materials, measured.fitted, strict=True):
+        item, emitted, name = material["item"], material["emitted"], material["item"].name
+        title = f"{name} ({item.label})"
+        swatch = render_swatch(
+            glsl, f"fresnel_{fitted.identifier}_{emitted.model}", fitted.metal, settings
+        )
+        pending = _Pending(
+            f"{name}_swatch.png",
+            plot(swatches_png, title, swatch, emitted.model, settings),
+            f"A sphere of {name} in a grey studio: the emitted {emitted.model} shader "
+            "run on the GPU, the exact spectral reflectance at the same cos θ, and "
+            "the CIEDE2000 of the reflectance per pixel.",
+            f"sphere swatches of {name}",
+        )
+        material["figures"].insert(0, pending)
+        figures.append(pending)
         numbers.append(
-            values.as_dict()
+            material["data"].as_dict()
             | {
                 "swatch": {
                     "pixels": SWATCH_PIXELS,
@@ -367,9 +390,10 @@ def _section(
         )
     choices = measured.choices
     scene_figures = [
-        Figure(
+        _Pending(
             "pareto.png",
-            pareto_png(
+            plot(
+                pareto_png,
                 f"scene {context.name}",
                 [(item.name, c) for item, c in zip(items, choices, strict=True)],
             ),
@@ -377,9 +401,10 @@ def _section(
             "material; the line is each material's Pareto front, the star its choice.",
             "cost and error Pareto chart",
         ),
-        Figure(
+        _Pending(
             "three_wavelength.png",
-            shortcut_png(
+            plot(
+                shortcut_png,
                 "The three-wavelength RGB shortcut (n, k at 650, 550, 450 nm) against the "
                 "spectral truth",
                 [item.name for item in items],
@@ -400,6 +425,9 @@ def _section(
             "three-wavelength shortcut error",
         ),
     ]
+    resolved = {id(p): p.figure() for p in [*scene_figures, *figures]}
+    for material in materials:
+        material["figures"] = [resolved[id(p)] for p in material["figures"]]
     results = measured.results()
     for material, extra in zip(results["materials"], numbers, strict=True):
         material["report"] = extra
@@ -408,13 +436,13 @@ def _section(
         values={
             "setup": measured.setup,
             "materials": materials,
-            "scene_figures": scene_figures,
+            "scene_figures": [resolved[id(p)] for p in scene_figures],
             "checks": [r for r in rows if r.effect == measured.effect],
             "gpu_samples": measured.checks[0].samples if measured.checks else 0,
             "parity_tolerance": PARITY_TOLERANCE,
             "reproduce_tolerance": REPRODUCE_TOLERANCE,
         },
-        figures=(*scene_figures, *figures),
+        figures=tuple(resolved[id(p)] for p in [*scene_figures, *figures]),
         results=results,
     )
 

@@ -21,6 +21,7 @@ from fits import assemble_glsl
 from ._effect import RunContext
 from ._folders import write_folder
 from ._html import report_html
+from ._plotting import plotter
 from ._results import EffectOutcome, RunResult
 from ._scene import Scene
 
@@ -56,12 +57,29 @@ def run_scene(
     command: str,
     version: str,
     progress: Callable[[str], None] | None = None,
+    *,
+    workers: int = 0,
 ) -> RunResult:
-    """Measure, choose, emit, check on the GPU and write the outputs of ``scene``."""
-    context = RunContext(
-        scene.name, command, version, scene.settings, scene.glsl, progress or (lambda _: None)
-    )
+    """Measure, choose, emit, check on the GPU and write the outputs of ``scene``; the
+    figures are drawn by ``workers`` processes (:func:`reports.figure_workers` for
+    every core; 0 draws them here, see :mod:`reports._plotting`)."""
     gl = glrun.gl_context()  # fail early, before any fitting
+    with plotter(workers) as plot:  # workers start now and import while the fits run
+        context = RunContext(
+            scene.name,
+            command,
+            version,
+            scene.settings,
+            scene.glsl,
+            progress or (lambda _: None),
+            plot,
+        )
+        return _run(scene, folder, command, version, context, gl.info.describe())
+
+
+def _run(
+    scene: Scene, folder: Path, command: str, version: str, context: RunContext, device: str
+) -> RunResult:
     measured = [setup.measure(context) for setup in scene.setups]
     glsl = assemble_glsl(
         [m.shader(context) for m in measured],
@@ -74,7 +92,7 @@ def run_scene(
     for m in measured:
         rows = tuple(m.gpu_checks(glsl, context))
         outcomes.append(EffectOutcome(m, rows, m.section(glsl, rows, context)))
-    result = RunResult(scene, tuple(outcomes), gl.info.describe(), folder)
+    result = RunResult(scene, tuple(outcomes), device, folder)
     document: dict[str, Any] = {
         "schema": "shadefit.run/2",
         "shadefit_version": version,

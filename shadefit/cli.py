@@ -385,7 +385,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
     folder = Path(args.out) if args.out else Path("out") / scene.name
     try:
         result = reports.run_scene(
-            scene, folder, args.command_line, __version__, reports.terminal_progress(args.quiet)
+            scene,
+            folder,
+            args.command_line,
+            __version__,
+            reports.terminal_progress(args.quiet),
+            workers=reports.figure_workers(),
         )
     except glrun.GLUnavailableError as error:
         raise UsageError(f"cannot run the GPU checks: {error}") from None
@@ -563,9 +568,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     args.command_line = shlex.join(["shadefit", *argv])
-    from fresnel import UserError
+    from fresnel import UserError, enable_compilation_cache
     from glrun import GLUnavailableError, ToolMissingError
 
+    enable_compilation_cache()
     try:
         return int(args.run(args))
     except (UserError, UsageError, GLUnavailableError, ToolMissingError) as error:

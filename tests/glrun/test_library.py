@@ -88,3 +88,18 @@ def test_released_contexts_free_their_programs() -> None:
         "float sf_sq(float x) { return x * x; }", {"y": "vec3(sf_sq(x))"}, inputs
     )
     assert np.all(result["y"] == 1.0)
+
+
+def test_comment_lines_do_not_change_the_cached_cost(
+    glslang: None, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A provenance header differs between runs (the command); the SPIR-V does not."""
+    monkeypatch.setenv("SHADEFIT_CACHE_DIR", str(tmp_path))
+    library = "vec3 sf_u(float x) { return vec3(x + 0.5); }\n"
+    first = glrun.spirv_cost("// command: a\n" + library, "sf_u(x)", name="u")
+
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise AssertionError("a tool was started for a cached cost")
+
+    monkeypatch.setattr(subprocess, "run", refuse)
+    assert glrun.spirv_cost("// command: b --out elsewhere\n" + library, "sf_u(x)") == first
