@@ -15,8 +15,10 @@ equals the fit's reported one), and the budget's ``max_abs`` and ``delta_e``.
 
 from __future__ import annotations
 
+import os
 import re
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -50,6 +52,7 @@ from ._figures import (
     swatches_png,
 )
 from ._gpu_checks import PARITY_TOLERANCE, REPRODUCE_TOLERANCE, GPUCheck, run_gpu_checks
+from ._plotting import _serial
 from ._report_data import MaterialData, material_data
 from ._schema import Node
 from ._swatches import SWATCH_PIXELS, render_swatch
@@ -116,13 +119,24 @@ def _choices(
     items: Sequence[Item], fitted: Sequence[FittedMetal], provenance: Provenance
 ) -> list[Choice]:
     library = emit_glsl(fitted, provenance, "450")
+    jobs = [(metal, fit) for metal in fitted for fit in metal.fits]
+    # Each cost is three tool runs (compile, optimise, disassemble): threads keep every
+    # core busy while they run.
+    with ThreadPoolExecutor(max(1, len(os.sched_getaffinity(0)))) as pool:
+        costs = list(
+            pool.map(
+                lambda job: glrun.spirv_cost(
+                    library, f"fresnel_{job[0].identifier}_{job[1].model}(x)", name=job[1].model
+                ),
+                jobs,
+            )
+        )
+    by_job = {(id(metal), fit.model): cost for (metal, fit), cost in zip(jobs, costs, strict=True)}
     choices = []
     for item, metal in zip(items, fitted, strict=True):
         candidates = []
         for fit in metal.fits:
-            cost = glrun.spirv_cost(
-                library, f"fresnel_{metal.identifier}_{fit.model}(x)", name=fit.model
-            )
+            cost = by_job[(id(metal), fit.model)]
             candidates.append(
                 Candidate(
                     knob=fit.model,
@@ -361,7 +375,8 @@ def _section(
                 ),
             }
         )
-    # The swatches render on the GPU here while the workers draw the figures above.
+    # The swatches render on the GPU here, and their figures and the scene's are drawn
+    # here, while the workers draw the figures above.
     for material, fitted in zip(materials, measured.fitted, strict=True):
         item, emitted, name = material["item"], material["emitted"], material["item"].name
         title = f"{name} ({item.label})"
@@ -370,7 +385,7 @@ def _section(
         )
         pending = _Pending(
             f"{name}_swatch.png",
-            plot(swatches_png, title, swatch, emitted.model, settings),
+            _serial(swatches_png, title, swatch, emitted.model, settings),
             f"A sphere of {name} in a grey studio: the emitted {emitted.model} shader "
             "run on the GPU, the exact spectral reflectance at the same cos θ, and "
             "the CIEDE2000 of the reflectance per pixel.",
@@ -392,7 +407,7 @@ def _section(
     scene_figures = [
         _Pending(
             "pareto.png",
-            plot(
+            _serial(
                 pareto_png,
                 f"scene {context.name}",
                 [(item.name, c) for item, c in zip(items, choices, strict=True)],
@@ -403,7 +418,7 @@ def _section(
         ),
         _Pending(
             "three_wavelength.png",
-            plot(
+            _serial(
                 shortcut_png,
                 "The three-wavelength RGB shortcut (n, k at 650, 550, 450 nm) against the "
                 "spectral truth",

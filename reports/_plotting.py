@@ -16,14 +16,15 @@ import contextlib
 import multiprocessing
 import os
 from collections.abc import Callable, Iterator
-from concurrent.futures import Future, ProcessPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol
 
 __all__ = ["Plotter", "figure_workers", "plotter"]
 
 #: Worker processes at most (the run's own process is busy too).
 MAX_WORKERS = 4
+#: Seconds to wait for one figure before drawing it here instead: a figure takes well
+#: under one; a task whose worker died never completes (multiprocessing.Pool).
+FIGURE_TIMEOUT_S = 120.0
 
 
 class Plotter(Protocol):
@@ -59,46 +60,44 @@ def _warm() -> None:
 
 
 def figure_workers() -> int:
-    """Workers for figures: the cores this process may use, less its own, at most
-    :data:`MAX_WORKERS`; 0 on one core."""
+    """Workers for figures: the cores this process may use less its own (it renders the
+    swatches and draws the figures that need them), at most :data:`MAX_WORKERS`; 0 on
+    one core. Each worker costs its start-up (about 1.5 s of imports) on some core."""
     try:
         cores = len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux
         cores = os.cpu_count() or 1
-    return max(0, min(MAX_WORKERS, cores)) if cores > 1 else 0
+    return max(0, min(MAX_WORKERS, cores - 1))
 
 
 @contextlib.contextmanager
 def plotter(workers: int = 0) -> Iterator[Plotter]:
     """A :class:`Plotter` over ``workers`` processes (:func:`figure_workers` uses every
-    core), shut down on exit; serial with 0 workers or where none can be started."""
-    count = workers
-    if count < 1:
+    core), stopped on exit; serial with 0 workers or where none can be started."""
+    if workers < 1:
         yield _serial
         return
     try:
-        pool = ProcessPoolExecutor(count, multiprocessing.get_context("spawn"), initializer=_warm)
+        pool = multiprocessing.get_context("spawn").Pool(workers, initializer=_warm)
     except (OSError, NotImplementedError):  # no semaphores or processes here
         yield _serial
         return
     try:
 
         def submit(function: Callable[..., bytes], *args: Any) -> Callable[[], bytes]:
-            try:
-                future: Future[bytes] = pool.submit(function, *args)
-            except BrokenProcessPool:
-                return _serial(function, *args)
+            pending = pool.apply_async(function, args)
 
             def result() -> bytes:
                 try:
-                    return future.result()
-                except BrokenProcessPool:  # a worker died (killed, out of memory)
+                    return pending.get(timeout=FIGURE_TIMEOUT_S)
+                except multiprocessing.TimeoutError:  # a worker died (killed, no memory)
                     return function(*args)
 
             return result
 
         yield submit
     finally:
-        # Every figure has been collected (or the run failed): the workers' exit need not
-        # hold up the writing of the outputs; the interpreter joins them at its exit.
-        pool.shutdown(wait=False, cancel_futures=True)
+        # Every figure was collected (or the run failed): the workers hold nothing, so
+        # they are stopped at once instead of waiting for their interpreters to exit.
+        pool.terminate()
+        pool.join()
