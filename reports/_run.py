@@ -19,7 +19,7 @@ import glrun
 from fits import assemble_glsl
 
 from ._effect import RunContext
-from ._folders import write_folder
+from ._folders import Staging, check_output_folder
 from ._html import report_html
 from ._plotting import plotter
 from ._results import EffectOutcome, RunResult
@@ -59,27 +59,37 @@ def run_scene(
     progress: Callable[[str], None] | None = None,
     *,
     workers: int = 0,
+    replace: bool = False,
 ) -> RunResult:
-    """Measure, choose, emit, check on the GPU and write the outputs of ``scene``; the
-    figures are drawn by ``workers`` processes (:func:`reports.figure_workers` for
-    every core; 0 draws them here, see :mod:`reports._plotting`)."""
-    gl = glrun.gl_context()  # fail early, before any fitting
-    with plotter(workers) as plot:  # workers start now and import while the fits run
-        context = RunContext(
-            scene.name,
-            command,
-            version,
-            scene.settings,
-            scene.glsl,
-            progress or (lambda _: None),
-            plot,
-        )
-        return _run(scene, folder, command, version, context, gl.info.describe())
+    """Measure, choose, emit, check on the GPU and write the outputs of ``scene`` into
+    ``folder``, which must be new, empty or an earlier run's (``replace`` replaces any
+    folder; :mod:`reports._folders`): checked, and its staging folder made, before any
+    work. The figures are drawn by ``workers`` processes (:func:`reports.figure_workers`
+    for every core; 0 draws them here, see :mod:`reports._plotting`)."""
+    folder = check_output_folder(folder, replace)
+    staging = Staging.open(folder)
+    try:
+        gl = glrun.gl_context()  # fail early, before any fitting
+        with plotter(workers) as plot:  # workers start now and import while the fits run
+            context = RunContext(
+                scene.name,
+                command,
+                version,
+                scene.settings,
+                scene.glsl,
+                progress or (lambda _: None),
+                plot,
+            )
+            return _run(scene, staging, command, version, context, gl.info.describe())
+    except BaseException:
+        staging.discard()
+        raise
 
 
 def _run(
-    scene: Scene, folder: Path, command: str, version: str, context: RunContext, device: str
+    scene: Scene, staging: Staging, command: str, version: str, context: RunContext, device: str
 ) -> RunResult:
+    folder = staging.folder
     measured = [setup.measure(context) for setup in scene.setups]
     glsl = assemble_glsl(
         [m.shader(context) for m in measured],
@@ -109,8 +119,7 @@ def _run(
         "figures": sorted(f"figures/{f.name}" for o in outcomes for f in o.section.figures),
     }
     context.progress(f"writing {folder}")
-    write_folder(
-        folder,
+    staging.commit(
         {
             SHADER_FILE: glsl,
             "results.json": json.dumps(document, indent=1, allow_nan=False) + "\n",
@@ -118,6 +127,7 @@ def _run(
             "report.html": report_html(result, command, version),
             **{f"figures/{f.name}": f.png for o in outcomes for f in o.section.figures},
         },
+        version,
     )
     return result
 

@@ -4,8 +4,10 @@ Imports are lazy: ``shadefit --help`` answers without loading JAX, colour-scienc
 refractiveindex.info database. Exit status: 0 on success; 1 when a budget is breached
 (``run``, ``gate``); 2 for input shadefit checked and refused (unknown metal or model,
 bad file, bad option) or when a run cannot happen (no GL, a missing tool), with the
-reason on stderr and nothing written; 70 (EX_SOFTWARE) for anything else, which is a
-bug in shadefit: its traceback is printed.
+reason on stderr and nothing written; 130 on SIGINT (Ctrl-C) and 143 on SIGTERM, after
+removing what the run had begun to write (earlier outputs stay as they were); 70
+(EX_SOFTWARE) for anything else, which is a bug in shadefit: its traceback is printed.
+Every output path is checked before the work (shadefit/_outputs.py).
 """
 
 from __future__ import annotations
@@ -14,9 +16,11 @@ import argparse
 import io
 import json
 import shlex
+import signal
 import sys
 import traceback
 from collections.abc import Sequence
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from . import __version__
@@ -39,6 +43,9 @@ EXIT_OK = 0
 EXIT_BREACH = 1
 EXIT_BAD_INPUT = 2
 EXIT_CRASH = 70
+#: 128 + the signal's number, as shells report a process the signal ended.
+EXIT_INTERRUPTED = 128 + 2
+EXIT_TERMINATED = 128 + 15
 
 
 #: Upper bounds of the counts a user may ask for (memory and time grow with them).
@@ -79,17 +86,20 @@ def _settings(args: argparse.Namespace) -> fresnel.ColourSettings:
     )
 
 
-def _emit(text: str | bytes, out: str | None) -> None:
-    if out is None or out == "-":
-        if isinstance(text, bytes):
-            sys.stdout.buffer.write(text)
-        else:
-            sys.stdout.write(text)
-        return
-    from fresnel import write_atomically
+def _emit_all(pairs: Sequence[tuple[str | None, str | bytes]], option: str = "--out") -> None:
+    """Write each ``(path, content)`` (a None or ``-`` path: standard output), all or
+    none (shadefit/_outputs.py); the paths were checked before the work (main)."""
+    from ._outputs import Output, write_outputs
 
-    write_atomically(out, text)
-    print(f"wrote {out}", file=sys.stderr)
+    outputs = [(Output.check(path or "-", option), content) for path, content in pairs]
+    write_outputs(outputs)
+    for output, _ in outputs:
+        if output.given != "-":
+            print(f"wrote {output.given}", file=sys.stderr)
+
+
+def _emit(text: str | bytes, out: str | None) -> None:
+    _emit_all([(out, text)])
 
 
 def _format_rgb(rgb: Sequence[float]) -> str:
@@ -338,10 +348,13 @@ def _cmd_gate(args: argparse.Namespace) -> int:
         result = reports.run_gate(spec, args.command_line, __version__, _settings(args))
     except glrun.GLUnavailableError as error:
         raise UsageError(f"cannot run the GPU checks: {error}") from None
-    if args.junit:
-        _emit(result.as_junit(), args.junit)
-    if args.out:
-        _emit(result.as_json(), args.out)
+    _emit_all(
+        [
+            (path, content)
+            for path, content in ((args.junit, result.as_junit()), (args.out, result.as_json()))
+            if path
+        ]
+    )
     print(result.table(), end="")
     return EXIT_OK if result.passed else EXIT_BREACH
 
@@ -367,10 +380,13 @@ def _cmd_tradeoff(args: argparse.Namespace) -> int:
     except glrun.GLUnavailableError as error:
         raise UsageError(f"cannot time the shaders: {error}") from None
     folder = Path(args.out)
-    folder.mkdir(parents=True, exist_ok=True)
-    _emit(result.as_csv(), str(folder / "tradeoff.csv"))
-    _emit(result.as_json(), str(folder / "tradeoff.json"))
-    _emit(result.plot_png(), str(folder / "tradeoff.png"))
+    _emit_all(
+        [
+            (str(folder / "tradeoff.csv"), result.as_csv()),
+            (str(folder / "tradeoff.json"), result.as_json()),
+            (str(folder / "tradeoff.png"), result.plot_png()),
+        ]
+    )
     print(result.as_csv(), end="")
     return EXIT_OK
 
@@ -391,6 +407,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
             __version__,
             reports.terminal_progress(args.quiet),
             workers=reports.figure_workers(),
+            replace=args.replace,
         )
     except glrun.GLUnavailableError as error:
         raise UsageError(f"cannot run the GPU checks: {error}") from None
@@ -559,6 +576,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="scene TOML (default: the shipped data/scene.toml)",
     )
     run.add_argument("--out", metavar="DIR", help="output folder (default: out/<scene name>)")
+    run.add_argument(
+        "--replace",
+        action="store_true",
+        help="replace the output folder even if it holds files shadefit did not write "
+        "(by default only a new or empty folder, or an earlier run's, is written)",
+    )
     run.add_argument("--quiet", action="store_true", help="no progress on the terminal")
     run.set_defaults(run=_cmd_run)
     return parser
@@ -572,8 +595,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     from glrun import GLUnavailableError, ToolMissingError
 
     enable_compilation_cache()
+    previous = signal.signal(signal.SIGTERM, _terminated)
     try:
+        _check_outputs(args)
         return int(args.run(args))
+    except KeyboardInterrupt:
+        print(
+            f"shadefit {args.command}: interrupted; earlier outputs left as they were",
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED
+    except Terminated:
+        print(
+            f"shadefit {args.command}: terminated; earlier outputs left as they were",
+            file=sys.stderr,
+        )
+        return EXIT_TERMINATED
     except (UserError, UsageError, GLUnavailableError, ToolMissingError) as error:
         # Checked input (DataError, RangeError, UnknownNameError, bad options) and what
         # the machine lacks: the user's to fix, so a message and no traceback.
@@ -590,6 +627,37 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return EXIT_CRASH
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised where the process is so that every ``finally`` (staging folders,
+    temporary files, worker processes) runs before the exit."""
+
+
+def _terminated(signum: int, frame: object) -> None:
+    raise Terminated(signum)
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Every output path of the command, checked before any work (shadefit/_outputs.py;
+    run's folder is checked by reports.run_scene, before its work)."""
+    from ._outputs import Output, OutputError
+
+    if args.command == "tradeoff":
+        folder = Path(args.out)
+        if folder.exists() and not folder.is_dir():
+            raise OutputError(f"--out {args.out}: exists and is not a folder")
+        for name in ("tradeoff.csv", "tradeoff.json", "tradeoff.png"):
+            Output.check(str(folder / name))
+        return
+    if args.command == "run":
+        return
+    for option in ("out", "junit"):
+        path = getattr(args, option, None)
+        if path:
+            Output.check(path, f"--{option}")
 
 
 if __name__ == "__main__":  # pragma: no cover

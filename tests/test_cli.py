@@ -180,7 +180,7 @@ def test_glsl_writes_the_requested_file(
         (["--metals", ","], "needs at least one name"),
         (["--metals", "Au,Au@McPeak"], "both become the GLSL name 'au'"),
         (["--metals", "Au", "--samples", "3"], "must lie in [8, 65536], got 3"),
-            (["--metals", "Au", "--samples", "1000000000"], "must lie in [8, 65536]"),
+        (["--metals", "Au", "--samples", "1000000000"], "must lie in [8, 65536]"),
     ],
 )
 def test_glsl_bad_requests_write_nothing(
@@ -201,3 +201,94 @@ def test_glsl_json_and_materialx(capsys: pytest.CaptureFixture[str]) -> None:
     assert code == EXIT_OK and list(data["metals"][0]["models"]) == ["f82", "schlick"]
     code, out, _ = run(capsys, "glsl", "--metals", "Ag", "--format", "materialx")
     assert code == EXIT_OK and "<open_pbr_surface" in out and 'name="specular_color"' in out
+
+
+def test_output_links_are_written_through(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The reliability issue, 3: the file a link names is replaced; the link stays."""
+    target = tmp_path / "real.csv"
+    target.write_text("old\n")
+    link = tmp_path / "link.csv"
+    link.symlink_to(target)
+    assert run(capsys, "curve", "Au", "--angles", "3", "--out", str(link))[0] == EXIT_OK
+    assert link.is_symlink() and link.resolve() == target
+    assert target.read_text().startswith("# material: Au")
+
+
+def test_output_fifos_are_streamed_not_replaced(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import threading
+
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    received: list[bytes] = []
+    reader = threading.Thread(target=lambda: received.append(fifo.read_bytes()))
+    reader.start()
+    assert run(capsys, "curve", "Au", "--angles", "3", "--out", str(fifo))[0] == EXIT_OK
+    reader.join(timeout=60)
+    assert fifo.is_fifo() and received and received[0].startswith(b"# material: Au")
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["curve", "Au", "--out", "."], "--out .: names a folder"),
+        (["curve", "Au", "--out", "DIR"], "is a folder"),
+        (["curve", "Au", "--out", "FILE/x.csv"], "is not a folder"),
+        (["gate", "--junit", "j.xml", "--out", "FILE/g.json"], "--out FILE/g.json"),
+        (["tradeoff", "--out", "FILE"], "exists and is not a folder"),
+    ],
+)
+def test_output_paths_are_checked_before_the_work(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    argv: list[str],
+    message: str,
+) -> None:
+    """The reliability issue, 2 and 4: refused with exit 2 before any fitting or GPU
+    work, and nothing written (gate's j.xml included)."""
+    import fits
+
+    def no_work(*args: object, **kwargs: object) -> None:
+        raise AssertionError("the work started")
+
+    monkeypatch.setattr(fits, "fit_models", no_work)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "DIR").mkdir()
+    (tmp_path / "FILE").write_text("a user's file\n")
+    code, stdout, err = run(capsys, *argv)
+    assert code == EXIT_BAD_INPUT and message in err and stdout == ""
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["DIR", "FILE"]
+    assert (tmp_path / "FILE").read_text() == "a user's file\n"
+
+
+def test_sigterm_cleans_up_and_exits_143(tmp_path: Path) -> None:
+    """The reliability issue, 5: SIGTERM during a run leaves no staging folder, prints
+    one line (no traceback) and exits 128 + 15."""
+    import signal
+    import time
+
+    scene = tmp_path / "scene.toml"
+    scene.write_text(
+        'name = "t"\n[fresnel]\nbudget = { max_abs = 1, delta_e = 9 }\n'
+        '[materials.gold]\nmetal = "Au"\n',
+        encoding="utf-8",
+    )
+    process = subprocess.Popen(
+        [sys.executable, "-m", "shadefit", "run", str(scene), "--out", str(tmp_path / "o")],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 120
+    while not list(tmp_path.glob(".o.shadefit-staging-*")):  # the run has begun
+        assert time.monotonic() < deadline and process.poll() is None
+        time.sleep(0.05)
+    process.send_signal(signal.SIGTERM)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 143, err
+    assert "terminated" in err and "Traceback" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["scene.toml"]

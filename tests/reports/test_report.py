@@ -89,6 +89,7 @@ def _expected_figures() -> list[str]:
 @pytest.mark.gl
 def test_the_report_files(report: Path) -> None:
     assert sorted(p.name for p in report.iterdir()) == [
+        ".shadefit-run.json",
         "figures",
         "fresnel.glsl",
         "report.html",

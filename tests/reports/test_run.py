@@ -4,14 +4,14 @@ cheapest model within budget; atomic, reproducible outputs; the exit statuses.""
 from __future__ import annotations
 
 import json
-import shutil
+import os
 from pathlib import Path
 
 import pytest
 
 import reports
 from fresnel import DataError
-from shadefit.cli import EXIT_BAD_INPUT, EXIT_BREACH, EXIT_OK, main
+from shadefit.cli import EXIT_BAD_INPUT, EXIT_BREACH, EXIT_INTERRUPTED, EXIT_OK, main
 
 SCENE = """name = "tiny"
 glsl = "300es"
@@ -77,8 +77,7 @@ def test_shipped_scene() -> None:
         # Found by the review of issue 10 and the reliability issue: multi-line arrays,
         # '#' inside strings, infinite budgets, repeated models, unknown illuminants.
         (
-            "[fresnel]\nmodels = [\n  'schlick',\n  # a comment [with brackets]\n"
-            "  'schlick',\n]\n",
+            "[fresnel]\nmodels = [\n  'schlick',\n  # a comment [with brackets]\n  'schlick',\n]\n",
             r"line 5: `fresnel.models.1`: model 'schlick' is listed twice",
         ),
         (
@@ -112,12 +111,12 @@ def test_run_chooses_writes_and_exits_1_on_an_unmeetable_budget(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "out"
-    out.mkdir()
-    (out / "previous.txt").write_text("old run")
+    out.mkdir()  # empty: a run may write there
     code = main(["run", write(tmp_path, SCENE), "--out", str(out), "--quiet"])
     printed = capsys.readouterr().out
     assert code == EXIT_BREACH
     assert sorted(p.name for p in out.iterdir()) == [
+        ".shadefit-run.json",
         "figures",
         "fresnel.glsl",
         "report.html",
@@ -137,12 +136,16 @@ def test_run_chooses_writes_and_exits_1_on_an_unmeetable_budget(
     assert glsl.count("vec3 fresnel_ag_") == 1  # only what the scene uses
     report = (out / "report.html").read_text()
     assert "no model meets max abs 0.001" in report and 'class="verdict fail"' in report
-    # Same scene, same versions, same command: the same bytes, figures included.
+    # Same scene, same versions, same command: the same bytes, figures included; an
+    # earlier run's folder is replaced.
     first = _files(out)
-    shutil.rmtree(out)
     assert main(["run", write(tmp_path, SCENE), "--out", str(out), "--quiet"]) == EXIT_BREACH
     capsys.readouterr()
     assert _files(out) == first
+    manifest = json.loads((out / ".shadefit-run.json").read_text())
+    assert sorted(manifest["files"]) == sorted(
+        str(p) for p in first if p.name != ".shadefit-run.json"
+    )
 
 
 @pytest.mark.gl
@@ -170,12 +173,12 @@ def test_a_failed_run_keeps_the_previous_outputs(
         return real_write(self, data)
 
     monkeypatch.setattr(Path, "write_bytes", interrupted)
-    with pytest.raises(KeyboardInterrupt):
-        main(["run", scene, "--out", str(out), "--quiet"])
+    assert main(["run", scene, "--out", str(out), "--quiet"]) == EXIT_INTERRUPTED
     monkeypatch.undo()
     assert _files(out) == before
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out.")]
-    capsys.readouterr()
+    err = capsys.readouterr().err
+    assert "interrupted; earlier outputs left as they were" in err and "Traceback" not in err
 
 
 def test_progress_only_on_a_terminal(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -231,3 +234,95 @@ def test_the_command_runs_clean_in_its_own_process(tmp_path: Path) -> None:
     done = subprocess.run(command, capture_output=True, text=True, timeout=600, check=False)
     assert (done.returncode, done.stderr) == (EXIT_OK, "")
     assert "# shadefit run: tiny" in done.stdout
+
+
+def _untouched(path: Path) -> dict[str, bytes | str]:
+    """Every entry under ``path`` (links and FIFOs by what they are), to compare."""
+    entries: dict[str, bytes | str] = {}
+    for p in (
+        sorted([path, *path.rglob("*")]) if path.is_dir() and not path.is_symlink() else [path]
+    ):
+        if p.is_symlink():
+            entries[str(p)] = f"link to {p.readlink()}"
+        elif p.is_fifo():
+            entries[str(p)] = "fifo"
+        elif p.is_file():
+            entries[str(p)] = p.read_bytes()
+        else:
+            entries[str(p)] = "folder"
+    return entries
+
+
+@pytest.mark.parametrize("case", ["user_folder", "file", "link", "fifo", "foreign_file"])
+def test_run_refuses_what_it_did_not_write_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, case: str
+) -> None:
+    """The reliability issue, 1-4: a user's folder, an existing file, a link, a FIFO, or
+    an earlier run's folder with a file a user added are refused with exit 2 before any
+    fitting, and left as they were."""
+    import os
+
+    import fits
+
+    def no_work(*args: object, **kwargs: object) -> None:
+        raise AssertionError("the work started")
+
+    monkeypatch.setattr(fits, "fit_models", no_work)
+    monkeypatch.setattr(reports._fresnel_effect, "fit_models", no_work)
+    out = tmp_path / "out"
+    if case == "user_folder":
+        (out / "src").mkdir(parents=True)
+        (out / "src" / "engine.cpp").write_text("int main() {}\n")
+    elif case == "file":
+        out.write_text("a user's file\n")
+    elif case == "link":
+        (tmp_path / "real").mkdir()
+        out.symlink_to(tmp_path / "real")
+    elif case == "fifo":
+        os.mkfifo(out)
+    else:
+        out.mkdir()
+        (out / ".shadefit-run.json").write_text('{"files": ["summary.md"]}')
+        (out / "summary.md").write_text("a run's\n")
+        (out / "notes.txt").write_text("a user's notes\n")
+    before = _untouched(tmp_path)
+    code = main(["run", write(tmp_path, SCENE), "--out", str(out), "--quiet"])
+    assert code == EXIT_BAD_INPUT
+    assert str(out) in capsys.readouterr().err
+    (tmp_path / "scene.toml").unlink()
+    assert _untouched(tmp_path) == {k: v for k, v in before.items() if "scene.toml" not in k}
+
+
+def test_replace_asks_for_the_folder_to_be_replaced(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    (out / "src").mkdir(parents=True)
+    with pytest.raises(reports._folders.OutputFolderError, match="--replace"):
+        reports._folders.check_output_folder(out)
+    assert reports._folders.check_output_folder(out, replace=True) == out
+
+
+def test_stale_staging_folders_of_a_killed_run_are_removed(tmp_path: Path) -> None:
+    """The reliability issue, 5: SIGKILL leaves a staging folder; the next run removes
+    it (and leaves a live process's and anything not shadefit's)."""
+    import subprocess
+    import sys
+
+    from reports import _folders
+
+    dead = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    stale = tmp_path / ".out.shadefit-staging-abc"
+    stale.mkdir()
+    (stale / ".pid").write_text(dead.stdout.strip())
+    live = tmp_path / ".out.shadefit-staging-def"
+    live.mkdir()
+    (live / ".pid").write_text(str(os.getppid()))
+    other = tmp_path / ".out.something-else"
+    other.mkdir()
+    _folders.write_folder(tmp_path / "out", {"a.txt": "x"})
+    assert not stale.exists() and live.exists() and other.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["out", live.name, other.name])
