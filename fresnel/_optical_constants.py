@@ -137,10 +137,16 @@ class OpticalConstants:
         lo, hi = float(np.min(wl)), float(np.max(wl))
         if not self.covers(lo, hi):
             r0, r1 = self.range_nm
+            where = f"{self.source}: " if self.source else ""
+            hint = (
+                "; its wavelengths look like micrometres: name the column `wavelength_um`"
+                if r1 < 100 and lo >= 100
+                else ""
+            )
             raise RangeError(
-                f"dataset {self.name!r} covers {r0:g}-{r1:g} nm, but {lo:g}-{hi:g} nm is "
-                "needed; shadefit does not extrapolate: choose another dataset "
-                "(`shadefit metals --all-datasets`) or a narrower wavelength grid"
+                f"{where}dataset {self.name!r} covers {r0:g}-{r1:g} nm, but {lo:g}-{hi:g} nm "
+                "is needed; shadefit does not extrapolate: choose another dataset "
+                f"(`shadefit metals --all-datasets`) or a file that covers it{hint}"
             )
         n = np.asarray(self.n(wl), dtype=np.float64)
         k = np.zeros_like(n) if self.k is None else np.asarray(self.k(wl), dtype=np.float64)

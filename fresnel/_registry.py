@@ -14,7 +14,7 @@ from pathlib import Path
 import data
 
 from ._database import database_datasets
-from ._errors import DataError, unknown_name
+from ._errors import DataError, UnknownNameError, unknown_name
 from ._optical_constants import OpticalConstants
 from ._user_files import load_optical_constants
 
@@ -103,9 +103,14 @@ def load_metal(spec: str) -> Metal:
     Raises :class:`~fresnel.UnknownNameError` for an unknown metal or dataset, with the
     close matches.
     """
-    key, _, dataset = spec.partition("@")
+    key, at, dataset = spec.partition("@")
     entry = _entry(key.strip())
     datasets = metal_datasets(entry.key)
+    if at and not dataset.strip():
+        raise UnknownNameError(
+            f"{spec!r}: no dataset after '@'; give one (e.g. {entry.key}@{entry.dataset}, "
+            f"the default) or the key alone"
+        )
     chosen = dataset.strip() or entry.dataset
     if chosen not in datasets:
         folded = {d.lower(): d for d in datasets}

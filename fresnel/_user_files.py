@@ -30,6 +30,8 @@ from ._refractiveindex_formulas import FORMULAS
 
 __all__ = ["load_optical_constants", "parse_csv", "parse_refractiveindex_yaml", "strip_html"]
 
+#: Largest optical-constants file read (bytes): no measured table comes near it.
+MAX_FILE_BYTES = 16 * 2**20
 #: Wavelength units accepted in a CSV header, as nanometres per unit.
 WAVELENGTH_UNITS: dict[str, float] = {
     "nm": 1.0,
@@ -83,11 +85,15 @@ def parse_csv(text: str, path: str = "<csv>", name: str | None = None) -> Optica
     header: list[str] | None = None
     header_line = 0
     rows: list[tuple[int, list[str]]] = []
+    text = text.removeprefix("\ufeff")  # a byte-order mark, as spreadsheets write
+    separator = ","
     for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.strip()
         if not line or line.startswith("#"):
             continue
-        cells = [c.strip() for c in line.split(",")]
+        if header is None and "," not in line and ";" in line:
+            separator = ";"  # as spreadsheets in locales with a decimal comma write
+        cells = [c.strip() for c in line.split(separator)]
         if header is None:
             header, header_line = [c.lower() for c in cells], number
         else:
@@ -202,12 +208,36 @@ def _check_tags(node: yaml.Node | None, path: str) -> None:
             stack.extend(current.value)
 
 
+class _NoAliases(yaml.SafeLoader):
+    """The safe loader, refusing aliases (``*name``): data pages need none, and alias
+    graphs are how a small file becomes a cycle or an exponential blow-up (billion
+    laughs). Without them composing is linear in the file's size."""
+
+    def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node | None:
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise _AliasFound(event.start_mark.line + 1, str(event.anchor))
+        return super().compose_node(parent, index)
+
+
+class _AliasFound(Exception):
+    def __init__(self, line: int, anchor: str) -> None:
+        super().__init__(line, anchor)
+        self.line = line
+        self.anchor = anchor
+
+
 def parse_refractiveindex_yaml(
     text: str, path: str = "<yaml>", name: str | None = None
 ) -> OpticalConstants:
-    """Optical constants from a refractiveindex.info YAML page (safe loader only)."""
+    """Optical constants from a refractiveindex.info YAML page (safe loader, no aliases)."""
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        root = yaml.compose(text, Loader=_NoAliases)
+    except _AliasFound as alias:
+        raise DataError(
+            f"{path}, line {alias.line}: YAML alias *{alias.anchor}: aliases are not "
+            "accepted in data files (write the values out)"
+        ) from None
     except yaml.YAMLError as error:
         raise DataError(f"{path}: not valid YAML: {error}") from None
     _check_tags(root, path)
@@ -254,6 +284,12 @@ def parse_refractiveindex_yaml(
                     strict=True,
                 )
             )
+            for part in parts:
+                if (n if part == "n" else k) is not None:
+                    raise DataError(
+                        f"{path}, line {line}: `{label}` ({kind}) gives {part} again; "
+                        f"an earlier block of `DATA` already did (one block per quantity)"
+                    )
             n = parts.get("n", n)
             k = parts.get("k", k)
         elif kind.startswith("formula"):
@@ -284,6 +320,11 @@ def parse_refractiveindex_yaml(
                 )
             if len(bounds) != 2 or not 0 < bounds[0] < bounds[1]:
                 raise DataError(f"{where}: expected two increasing positive wavelengths in µm")
+            if n is not None:
+                raise DataError(
+                    f"{path}, line {line}: `{label}` ({kind}) gives n again; an earlier "
+                    "block of `DATA` already did (one block per quantity)"
+                )
             n = DispersionFormula(
                 int(number_text), np.asarray(coefficients), (bounds[0], bounds[1])
             )
@@ -320,6 +361,12 @@ def load_optical_constants(path: str | Path) -> OpticalConstants:
     if suffix not in (".yml", ".yaml", ".csv"):
         raise DataError(f"{p}: unknown file type {suffix!r}; expected .yml, .yaml or .csv")
     try:
+        size = p.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise DataError(
+                f"{p}: {size / 2**20:.0f} MiB; optical-constants files are read up to "
+                f"{MAX_FILE_BYTES // 2**20} MiB (refractiveindex.info's largest is under 1 MiB)"
+            )
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise DataError(f"{p}: no such file") from None

@@ -76,8 +76,10 @@ class Output:
 def write_outputs(outputs: Sequence[tuple[Output, str | bytes]]) -> None:
     """Write every output (see the module docstring): temporaries first, renames last."""
     staged: list[tuple[str, Path, Output]] = []
+    current = "output"
     try:
         for output, content in outputs:
+            current = output.given
             data = content.encode("utf-8") if isinstance(content, str) else content
             if output.target is None:
                 continue

@@ -286,3 +286,72 @@ def test_dispersion_formula_spot_values(
 ) -> None:
     n = fresnel.evaluate_formula(number, np.asarray(coefficients), np.asarray([wavelength_um]))
     assert n[0] == pytest.approx(expected, abs=2e-5)
+
+
+TABLE = "      0.4 0.5 2.0\n      0.5 0.4 2.5\n      0.8 0.2 4.0\n"
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("a: &a [*a]\nDATA: []\n", r"line 1: YAML alias \*a: aliases are not accepted"),
+        (
+            'a: &a ["lol","lol"]\nb: &b [*a,*a,*a,*a,*a,*a,*a,*a,*a]\n'
+            "c: &c [*b,*b,*b,*b,*b,*b,*b,*b,*b]\nd: [*c,*c,*c,*c,*c,*c,*c,*c,*c]\n",
+            r"line 2: YAML alias \*a",
+        ),
+        (
+            "DATA:\n  - type: tabulated nk\n    data: |\n"
+            + TABLE
+            + "  - type: tabulated k\n    data: |\n      0.4 1.0\n      0.8 2.0\n",
+            r"line 7: `DATA\[1\]` \(tabulated k\) gives k again",
+        ),
+    ],
+)
+def test_yaml_that_would_hang_or_mislead_is_refused(
+    tmp_path: Path, text: str, message: str
+) -> None:
+    """The reliability issue, 6 and 10: an alias cycle ran forever, nine levels of
+    billion laughs over a minute; two blocks for k took the last one silently."""
+    import time
+
+    path = write(tmp_path, "bad.yml", text)
+    start = time.perf_counter()
+    with pytest.raises(DataError, match=message):
+        fresnel.load_optical_constants(path)
+    assert time.perf_counter() - start < 5  # refused at once, not after expanding
+
+
+def test_spreadsheet_csvs_are_read(tmp_path: Path) -> None:
+    """A byte-order mark and semicolons (a decimal-comma locale's separator)."""
+    plain = write(tmp_path, "plain.csv", "wavelength_nm,n,k\n400,0.5,2\n800,0.2,4\n")
+    for name, text in (
+        ("bom.csv", "\ufeffwavelength_nm,n,k\n400,0.5,2\n800,0.2,4\n"),
+        ("semicolon.csv", "wavelength_nm;n;k\n400;0.5;2\n800;0.2;4\n"),
+    ):
+        path = write(tmp_path, name, text)
+        got = fresnel.load_optical_constants(path).evaluate(np.array([500.0, 700.0]))
+        want = fresnel.load_optical_constants(plain).evaluate(np.array([500.0, 700.0]))
+        assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+
+
+def test_micrometres_written_as_nanometres_say_so_with_the_path(tmp_path: Path) -> None:
+    path = write(tmp_path, "film.csv", "wavelength_nm,n,k\n0.35,0.5,2\n0.8,0.2,4\n")
+    constants = fresnel.load_optical_constants(path)
+    with pytest.raises(RangeError, match=r"film\.csv: .*look like micrometres: name the column"):
+        constants.evaluate(np.array([500.0]))
+
+
+def test_an_empty_dataset_after_the_at_sign_is_refused() -> None:
+    with pytest.raises(UnknownNameError, match=r"'Au@': no dataset after '@'"):
+        fresnel.load_metal("Au@")
+
+
+def test_huge_files_are_refused_before_reading(tmp_path: Path) -> None:
+    from fresnel._user_files import MAX_FILE_BYTES
+
+    path = tmp_path / "huge.csv"
+    with path.open("wb") as handle:
+        handle.truncate(MAX_FILE_BYTES + 1)  # sparse: no disk used
+    with pytest.raises(DataError, match=r"huge\.csv: 16 MiB; optical-constants files are read"):
+        fresnel.load_optical_constants(path)
