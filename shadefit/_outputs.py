@@ -96,9 +96,7 @@ def write_outputs(outputs: Sequence[tuple[Output, str | bytes]]) -> None:
     except OSError as error:
         for temporary, _, _ in staged:
             Path(temporary).unlink(missing_ok=True)
-        raise OutputError(
-            f"{staged[-1][2].given if staged else 'output'}: {error.strerror}"
-        ) from None
+        raise OutputError(f"{current}: cannot be written ({error.strerror})") from None
     except BaseException:
         for temporary, _, _ in staged:
             Path(temporary).unlink(missing_ok=True)
