@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from data.options import EVALUATION_SAMPLES
-from fresnel import ColourSettings, Metal, glsl_source
+from fresnel import ColourSettings, Metal, float64, glsl_source
 
 from ._glsl_text import comment, glsl_float, glsl_identifier, glsl_int
 from ._model_fits import ModelFit
@@ -45,6 +45,9 @@ EVALUATION = (
     f"{EVALUATION_SAMPLES} angles uniform in theta and {EVALUATION_SAMPLES} uniform in cos theta"
 )
 SCHEMA = "shadefit.fresnel-fits/1"
+#: MaterialX's names of the working spaces (its colour-management vocabulary): every
+#: colour of a document is in its ``colorspace``.
+MATERIALX_COLOUR_SPACES = {"srgb": "lin_rec709", "acescg": "acescg", "display-p3": "lin_displayp3"}
 
 
 @dataclass(frozen=True)
@@ -125,7 +128,35 @@ def _header(metals: Sequence[FittedMetal], provenance: Provenance) -> list[str]:
             lines.append(f"  source: {constants.source}")
         lines.extend(f"  {_errors_line(fit)}" for fit in item.fits)
         lines.extend(f"  note: {note}" for fit in item.fits for note in fit.notes)
+        lines.extend(f"  note: {note}" for fit in item.fits if (note := _range_note(fit)))
     return lines
+
+
+#: Cosines on which an emitted function's range is found (its extremes are at the ends
+#: or smooth in between).
+_RANGE_COSINES = np.linspace(0.0, 1.0, 1025)
+_CHANNEL_NAMES = {"r": "red", "g": "green", "b": "blue"}
+
+
+def _range_note(fit: ModelFit) -> str | None:
+    """Where a channel of the emitted function leaves [0, 1] (gold's red F0 above 1 in
+    linear sRGB, say): a renderer that assumes reflectances in [0, 1] must know."""
+    with float64():
+        values = np.asarray(MODELS[fit.model].evaluate(_RANGE_COSINES, fit.params), np.float64)
+    outside = []
+    for index, channel in enumerate(fit.channels):
+        low, high = float(values[:, index].min()), float(values[:, index].max())
+        name = _CHANNEL_NAMES.get(channel, channel)
+        if high > 1:
+            outside.append(f"up to {high:.5g} in {name}")
+        if low < 0:
+            outside.append(f"down to {low:.5g} in {name}")
+    if not outside:
+        return None
+    return (
+        f"{fit.model} returns {', '.join(outside)}: outside [0, 1] (the colour lies "
+        "outside the working space's gamut); clamp if the renderer needs [0, 1]"
+    )
 
 
 def constant_name(item: FittedMetal, model: str, parameter: str) -> str:
@@ -254,6 +285,7 @@ def emit_materialx(metals: Sequence[FittedMetal], provenance: Provenance) -> str
     root = ET.Element(
         "materialx",
         version="1.39",
+        colorspace=MATERIALX_COLOUR_SPACES[provenance.settings.space],
         doc=comment(
             f"shadefit {provenance.version}: OpenPBR metal parameters (F82-tint), "
             f"{colour['space_name']}, illuminant {colour['illuminant']}, {colour['observer']}; "

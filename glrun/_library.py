@@ -24,7 +24,9 @@ def _read(folder: Traversable, function: str) -> str:
 
 def glsl_library(functions: Sequence[str], folder: Traversable) -> str:
     """The GLSL of ``functions`` (files ``folder/<name>.glsl``) and everything they
-    require, each once, dependencies first, without the ``// requires:`` lines."""
+    require, each once, dependencies first, without the ``// requires:`` lines. Each is
+    guarded (``#ifndef SF_SCHLICK`` … ``#endif``), so several generated files that share
+    library functions can be included in one shader."""
     ordered: list[str] = []
     texts: dict[str, str] = {}
 
@@ -43,4 +45,9 @@ def glsl_library(functions: Sequence[str], folder: Traversable) -> str:
 
     for function in functions:
         visit(function, ())
-    return "\n\n".join(texts[name].strip("\n") for name in ordered) + "\n"
+    return "\n\n".join(_guarded(name, texts[name].strip("\n")) for name in ordered) + "\n"
+
+
+def _guarded(name: str, text: str) -> str:
+    guard = name.upper()
+    return f"#ifndef {guard}\n#define {guard}\n{text}\n#endif"

@@ -154,11 +154,19 @@ def test_names_from_files_cannot_inject_glsl(tmp_path: Path, glslang: None) -> N
     )
     text = fits.emit_glsl([item], provenance)
     assert item.identifier == "evil_define_x"
+    guards = {
+        f"#{d} {m.glsl_function.upper()}"
+        for d in ("ifndef", "define")
+        for m in fits.MODELS.values()
+    }
     for line in text.splitlines()[1:]:
-        assert line.startswith("//") or not line.startswith("#") or line.startswith("precision")
+        # The only directives: the library's own guards (#ifndef / #define SF_*, #endif).
+        assert not line.startswith("#") or line in guards or line == "#endif", line
         if line.startswith("//"):
             assert "\\" not in line and all(" " <= ch <= "~" for ch in line)
-    code = "\n".join(line for line in text.splitlines() if not line.startswith("//"))
+    code = "\n".join(
+        line for line in text.splitlines() if not line.startswith("//") and line not in guards
+    )
     assert "#define" not in code.replace("#version 330 core", "")
     validate_glsl(text, "frag", name="evil")
 
@@ -232,3 +240,44 @@ def test_materialx_openpbr(fitted: list) -> None:
     cu_inputs = {i.get("name"): i.get("value") for i in shaders[1].findall("input")}
     tint_cu = np.array([float(v) for v in cu_inputs["specular_color"].split(", ")])
     np.testing.assert_allclose(tint_cu, np.clip(f82.derived["tint"], 0, 1), rtol=1e-6)
+
+
+def test_two_emitted_files_combine_in_one_shader(fitted: list, glslang: None) -> None:
+    """The reliability issue, 13: both files define sf_schlick; the guards keep one."""
+    gold, copper = fitted
+    first = fits.emit_glsl([gold], PROVENANCE, "330")
+    second = fits.emit_glsl([copper], PROVENANCE, "330", version_line=False)
+    main = (
+        "out vec4 sf_out;\nvoid main() { sf_out = vec4(fresnel_au(0.5) + "
+        "fresnel_cu_johnson(0.5), 1.0); }\n"
+    )
+    assert first.count("vec3 sf_schlick(") == second.count("vec3 sf_schlick(") == 1
+    validate_glsl(first + second + main, "frag", name="combined")
+
+
+def test_the_header_says_where_a_channel_leaves_0_1(fitted: list) -> None:
+    """The reliability issue, 15: gold's red F0 is 1.0527 in linear sRGB."""
+    gold, copper = fitted
+    text = fits.emit_glsl([gold, copper], PROVENANCE, "330")
+    f0 = gold.fits[0].params["f0"][0]
+    assert f0 > 1
+    assert f"note: lazanyi returns up to {f0:.5g} in red: outside [0, 1]" in text
+    silver = fresnel.load_metal("Ag")
+    plain = fits.FittedMetal(silver, tuple(fits.fit_models(silver, ["schlick"])))
+    assert "outside [0, 1]" not in fits.emit_glsl([plain], PROVENANCE, "330")
+
+
+@pytest.mark.parametrize(
+    ("space", "name"),
+    [("srgb", "lin_rec709"), ("acescg", "acescg"), ("display-p3", "lin_displayp3")],
+)
+def test_materialx_names_its_colour_space(space: str, name: str) -> None:
+    """The reliability issue, 14: ACEScg numbers were unlabelled, read as Rec.709."""
+    import xml.etree.ElementTree as ET
+
+    settings = fresnel.ColourSettings(space=space)
+    metal = fresnel.load_metal("Cu")
+    item = fits.FittedMetal(metal, tuple(fits.fit_models(metal, ["f82"], settings=settings)))
+    provenance = fits.Provenance("t", settings, "lsq", "cos", 512, "0")
+    root = ET.fromstring(fits.emit_materialx([item], provenance).split("\n", 1)[1])
+    assert root.get("colorspace") == name
