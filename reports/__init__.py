@@ -24,7 +24,6 @@ from ._results import EffectOutcome as EffectOutcome
 from ._results import RunResult as RunResult
 from ._run import SHADER_FILE as SHADER_FILE
 from ._run import run_scene as run_scene
-from ._run import terminal_progress as terminal_progress
 from ._scene import EFFECTS as EFFECTS
 from ._scene import Scene as Scene
 from ._scene import load_scene as load_scene

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -136,7 +137,7 @@ def run_gate(
     command: str,
     version: str,
     settings: ColourSettings | None = None,
-    progress: Any = None,
+    progress: Callable[[str], None] | None = None,
 ) -> GateResult:
     """Emit and run on the GPU everything ``spec`` names; compare with its budgets.
 

@@ -10,7 +10,6 @@ leaves the previous outputs.
 from __future__ import annotations
 
 import json
-import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -25,7 +24,7 @@ from ._plotting import plotter
 from ._results import EffectOutcome, RunResult
 from ._scene import Scene
 
-__all__ = ["SHADER_FILE", "run_scene", "terminal_progress"]
+__all__ = ["SHADER_FILE", "run_scene"]
 
 #: The scene's one shader file (named for its first effect while Fresnel is the only one).
 SHADER_FILE = "fresnel.glsl"
@@ -130,10 +129,3 @@ def _run(
         version,
     )
     return result
-
-
-def terminal_progress(quiet: bool) -> Callable[[str], None] | None:
-    """Progress lines on stderr when it is a terminal and not ``quiet``."""
-    if quiet or not sys.stderr.isatty():
-        return None
-    return lambda message: print(f"shadefit run: {message}", file=sys.stderr, flush=True)

@@ -10,7 +10,7 @@ import io
 import json
 import statistics
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -210,8 +210,11 @@ def measure_tradeoff(
     models: Sequence[str] | None = None,
     settings: ColourSettings | None = None,
     repeats: int = 7,
+    progress: Callable[[str], None] | None = None,
 ) -> Tradeoff:
-    """Fit ``models`` to ``metals``, emit GLSL 450 and measure every model (see module)."""
+    """Fit ``models`` to ``metals``, emit GLSL 450 and measure every model (see module);
+    ``progress`` hears of each step."""
+    say = progress or (lambda _: None)
     context = glrun.gl_context()
     settings = settings or ColourSettings()
     names = list(models or MODELS)
@@ -219,6 +222,7 @@ def measure_tradeoff(
     timed = names if "schlick" in names else [*names, "schlick"]
     fitted = []
     for spec in metals:
+        say(f"fitting {len(timed)} models to {spec}")
         metal = load_metal(spec)
         fitted.append(FittedMetal(metal, tuple(fit_models(metal, timed, "lsq", "rgb", settings))))
     provenance = Provenance("shadefit tradeoff", settings, "lsq", "cos", FIT_SAMPLES, "")
@@ -227,7 +231,8 @@ def measure_tradeoff(
     x = np.random.default_rng(0).random(GPU_ELEMENTS).astype(np.float32)
     timings: dict[str, list[float]] = {name: [] for name in timed}
     clock = ""
-    for _ in range(repeats):  # interleaved rounds, so drift hits every model alike
+    for round_ in range(repeats):  # interleaved rounds, so drift hits every model alike
+        say(f"timing on the GPU, round {round_ + 1} of {repeats}")
         for name in timed:
             t = glrun.time_evaluation(
                 library,
@@ -243,6 +248,7 @@ def measure_tradeoff(
     base = gpu_ns["schlick"]
     rows = []
     for name in names:
+        say(f"SPIR-V costs and JAX throughput of {name}")
         fits_of = [next(f for f in item.fits if f.model == name) for item in fitted]
         costs = [
             glrun.spirv_cost(library, f"fresnel_{item.identifier}_{name}(x)", name=name)

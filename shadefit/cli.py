@@ -114,7 +114,9 @@ def _metals_rows(args: argparse.Namespace) -> dict[str, Any]:
     settings = _settings(args)
     grid = settings.grid
     metals = []
+    args.say("reading the refractiveindex.info database")
     for key, entry in fresnel.registry().items():
+        args.say(f"F0 of {key}")
         datasets = fresnel.metal_datasets(key)
         chosen = datasets[entry.dataset]
         f0 = fresnel.rgb_reflectance(chosen, 1.0, settings)
@@ -310,17 +312,13 @@ def _cmd_glsl(args: argparse.Namespace) -> int:
         names[identifier] = metal.label
     settings = _settings(args)
     wanted = models + (["f82"] if args.format == "materialx" and "f82" not in models else [])
-    fitted = [
-        fits.FittedMetal(
-            metal,
-            tuple(
-                fits.fit_models(
-                    metal, wanted, args.method, "rgb", settings, args.weighting, args.samples
-                )
-            ),
+    fitted = []
+    for metal in metals:
+        args.say(f"fitting {', '.join(wanted)} to {metal.label}")
+        fits_of = fits.fit_models(
+            metal, wanted, args.method, "rgb", settings, args.weighting, args.samples
         )
-        for metal in metals
-    ]
+        fitted.append(fits.FittedMetal(metal, tuple(fits_of)))
     provenance = fits.Provenance(
         command=args.command_line,
         settings=settings,
@@ -345,7 +343,9 @@ def _cmd_gate(args: argparse.Namespace) -> int:
 
     spec = reports.load_budgets(args.budget)
     try:
-        result = reports.run_gate(spec, args.command_line, __version__, _settings(args))
+        result = reports.run_gate(
+            spec, args.command_line, __version__, _settings(args), progress=args.say
+        )
     except glrun.GLUnavailableError as error:
         raise UsageError(f"cannot run the GPU checks: {error}") from None
     _emit_all(
@@ -376,7 +376,9 @@ def _cmd_tradeoff(args: argparse.Namespace) -> int:
     if not 1 <= args.repeats <= MAX_REPEATS:
         raise UsageError(f"`--repeats` must lie in [1, {MAX_REPEATS}], got {args.repeats}")
     try:
-        result = reports.measure_tradeoff(metals, models, _settings(args), args.repeats)
+        result = reports.measure_tradeoff(
+            metals, models, _settings(args), args.repeats, progress=args.say
+        )
     except glrun.GLUnavailableError as error:
         raise UsageError(f"cannot time the shaders: {error}") from None
     folder = Path(args.out)
@@ -405,7 +407,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
             folder,
             args.command_line,
             __version__,
-            reports.terminal_progress(args.quiet),
+            args.say,
             workers=reports.figure_workers(),
             replace=args.replace,
         )
@@ -413,6 +415,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
         raise UsageError(f"cannot run the GPU checks: {error}") from None
     print((folder / "summary.md").read_text(encoding="utf-8"), end="")
     return EXIT_OK if result.passed else EXIT_BREACH
+
+
+def _quiet_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--quiet",
+        action="store_true",
+        help="no progress on the terminal (there is none when stderr is not a terminal)",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -438,6 +448,7 @@ def build_parser() -> argparse.ArgumentParser:
     metals.add_argument("--format", choices=("table", "json"), default="table")
     metals.add_argument("--out", help="write to FILE (atomically) instead of stdout")
     _colour_options(metals)
+    _quiet_option(metals)
     metals.set_defaults(run=_cmd_metals)
 
     curve = commands.add_parser(
@@ -518,6 +529,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     glsl.add_argument("--out", help="write to FILE (atomically) instead of stdout")
     _colour_options(glsl)
+    _quiet_option(glsl)
     glsl.set_defaults(run=_cmd_glsl)
 
     gate = commands.add_parser(
@@ -534,6 +546,7 @@ def build_parser() -> argparse.ArgumentParser:
     gate.add_argument("--junit", metavar="FILE", help="also write JUnit XML for CI systems")
     gate.add_argument("--out", metavar="FILE", help="also write the results as JSON")
     _colour_options(gate)
+    _quiet_option(gate)
     gate.set_defaults(run=_cmd_gate)
 
     tradeoff = commands.add_parser(
@@ -556,6 +569,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--out", default="out/tradeoff", metavar="DIR", help="output folder (default: out/tradeoff)"
     )
     _colour_options(tradeoff)
+    _quiet_option(tradeoff)
     tradeoff.set_defaults(run=_cmd_tradeoff)
 
     run = commands.add_parser(
@@ -582,7 +596,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="replace the output folder even if it holds files shadefit did not write "
         "(by default only a new or empty folder, or an earlier run's, is written)",
     )
-    run.add_argument("--quiet", action="store_true", help="no progress on the terminal")
+    _quiet_option(run)
     run.set_defaults(run=_cmd_run)
     return parser
 
@@ -598,7 +612,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     previous = signal.signal(signal.SIGTERM, _terminated)
     try:
         _check_outputs(args)
-        return int(args.run(args))
+        from ._progress import progress
+
+        with progress(args.command, getattr(args, "quiet", False)) as say:
+            args.say = say
+            return int(args.run(args))
     except KeyboardInterrupt:
         print(
             f"shadefit {args.command}: interrupted; earlier outputs left as they were",

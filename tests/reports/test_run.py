@@ -182,13 +182,23 @@ def test_a_failed_run_keeps_the_previous_outputs(
 
 
 def test_progress_only_on_a_terminal(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The reliability issue, 16: a spinner with the step on a terminal; nothing on a
+    pipe or with --quiet."""
+    import io
     import sys
 
+    from shadefit._progress import progress
+
     monkeypatch.setattr(sys.stderr, "isatty", lambda: False)
-    assert reports.terminal_progress(quiet=False) is None
-    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
-    assert reports.terminal_progress(quiet=True) is None
-    assert callable(reports.terminal_progress(quiet=False))
+    with progress("run", quiet=False) as say:
+        say("fitting")
+    terminal = io.StringIO()
+    with progress("run", quiet=True, stream=terminal) as say:
+        say("fitting")
+    assert terminal.getvalue() == ""
+    with progress("gate", quiet=False, stream=terminal) as say:
+        say("running the emitted shaders on the GPU")
+    assert "shadefit gate: running the emitted shaders on the GPU" in terminal.getvalue()
 
 
 def test_the_output_folder_is_there_at_every_instant(

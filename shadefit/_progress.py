@@ -1,0 +1,42 @@
+"""Progress on a terminal for the commands that take more than a second: a spinner, the
+current step and the elapsed time on stderr (rich), erased when the command ends; off
+when stderr is not a terminal (a pipe, a log, CI) or with ``--quiet``."""
+
+from __future__ import annotations
+
+import contextlib
+import sys
+from collections.abc import Callable, Iterator
+from typing import IO
+
+__all__ = ["Say", "progress"]
+
+#: Takes one progress message (the current step).
+Say = Callable[[str], None]
+
+
+def _silent(message: str) -> None:
+    del message
+
+
+@contextlib.contextmanager
+def progress(command: str, quiet: bool, stream: IO[str] | None = None) -> Iterator[Say]:
+    """A :data:`Say` for the command ``command`` (see the module docstring); ``stream``
+    (default stderr) is written to as a terminal only when it is one."""
+    out = sys.stderr if stream is None else stream
+    if quiet or not (stream is not None or out.isatty()):
+        yield _silent
+        return
+    from rich.console import Console
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    console = Console(file=out, force_terminal=stream is not None or None)
+    with Progress(
+        SpinnerColumn(),
+        TextColumn(f"shadefit {command}: {{task.description}}"),
+        TimeElapsedColumn(),
+        console=console,
+        transient=True,
+    ) as bar:
+        task = bar.add_task("starting", total=None)
+        yield lambda message: bar.update(task, description=message)
