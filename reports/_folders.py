@@ -64,12 +64,33 @@ def _exchange(a: Path, b: Path) -> bool:
     return result == 0
 
 
+#: What the first runs wrote, before the manifest: their results.json names the figures.
+_FIRST_RUN_FILES = ("fresnel.glsl", "results.json", "summary.md", "report.html")
+
+
+def _first_run_files(folder: Path) -> list[str] | None:
+    """The files of a folder written by a run before manifests (results.json of schema
+    ``shadefit.run/1`` lists its figures), or None."""
+    try:
+        document = json.loads((folder / "results.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not isinstance(document, dict) or document.get("schema") != "shadefit.run/1":
+        return None
+    figures = document.get("figures", [])
+    if not isinstance(figures, list) or not all(isinstance(f, str) for f in figures):
+        return None
+    return [*_FIRST_RUN_FILES, *figures]
+
+
 def _listed(folder: Path) -> set[str] | None:
     """The paths :data:`MANIFEST` of ``folder`` lists (with their folders), or None."""
     try:
         files = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))["files"]
     except (OSError, ValueError, KeyError, TypeError):
-        return None
+        files = _first_run_files(folder)
+        if files is None:
+            return None
     if not isinstance(files, list) or not all(isinstance(f, str) for f in files):
         return None
     listed = {MANIFEST}

@@ -336,3 +336,19 @@ def test_stale_staging_folders_of_a_killed_run_are_removed(tmp_path: Path) -> No
     _folders.write_folder(tmp_path / "out", {"a.txt": "x"})
     assert not stale.exists() and live.exists() and other.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["out", live.name, other.name])
+
+
+def test_a_folder_from_the_first_runs_is_still_shadefit_s(tmp_path: Path) -> None:
+    """Runs before the manifest wrote results.json of schema shadefit.run/1, naming its
+    figures: such a folder is replaced, unless it holds anything else."""
+    from reports import _folders
+
+    out = tmp_path / "metals"
+    (out / "figures").mkdir(parents=True)
+    for name in ("fresnel.glsl", "summary.md", "report.html", "figures/a.png"):
+        (out / name).write_text("old")
+    (out / "results.json").write_text('{"schema": "shadefit.run/1", "figures": ["figures/a.png"]}')
+    assert _folders.check_output_folder(out) == out
+    (out / "figures" / "mine.png").write_text("a user's")
+    with pytest.raises(_folders.OutputFolderError, match=r"figures/mine\.png"):
+        _folders.check_output_folder(out)
