@@ -14,6 +14,7 @@ __all__ = [
     "FIT_SAMPLES",
     "GLSL_VERSIONS",
     "MAX_FIT_SAMPLES",
+    "MODEL_NAMES",
     "OBSERVER_NAMES",
     "WEIGHTINGS",
 ]
@@ -21,6 +22,9 @@ __all__ = [
 #: How the cheap models are fitted (DESIGN.md "I."): least squares, the thesis' boundary
 #: conditions, or the largest absolute error.
 FIT_METHODS = ("lsq", "boundary", "minimax")
+#: The Fresnel models, in fits.MODELS order (the command line's help names them without
+#: importing JAX; a test holds the two equal).
+MODEL_NAMES = ("schlick", "f82", "lazanyi_int", "lazanyi", "exact_rgb", "gulbrandsen")
 #: Sample weightings over the angle of incidence: uniform in cos θ, uniform in θ,
 #: cosine-weighted hemisphere.
 WEIGHTINGS = ("cos", "angle", "hemisphere")

@@ -35,6 +35,7 @@ from data.options import (
     FIT_SAMPLES,
     GLSL_VERSIONS,
     MAX_FIT_SAMPLES,
+    MODEL_NAMES,
     OBSERVER_NAMES,
     WEIGHTINGS,
 )
@@ -57,25 +58,27 @@ class UsageError(Exception):
     """A command-line value shadefit refuses (exit 2)."""
 
 
+def _choice_option(
+    parser: argparse.ArgumentParser | argparse._ArgumentGroup,
+    flag: str,
+    choices: tuple[str, ...],
+    what: str,
+) -> None:
+    """``flag`` taking one of ``choices`` (data.options), the first the default."""
+    parser.add_argument(
+        flag, choices=choices, default=choices[0], help=f"{what} (default: {choices[0]})"
+    )
+
+
 def _colour_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("colour")
-    group.add_argument(
-        "--space",
-        choices=COLOUR_SPACE_NAMES,
-        default=COLOUR_SPACE_NAMES[0],
-        help=f"linear RGB working space (default: {COLOUR_SPACE_NAMES[0]})",
-    )
+    _choice_option(group, "--space", COLOUR_SPACE_NAMES, "linear RGB working space")
     group.add_argument(
         "--illuminant",
         default=DEFAULT_ILLUMINANT,
         help=f"CIE illuminant (default: {DEFAULT_ILLUMINANT})",
     )
-    group.add_argument(
-        "--observer",
-        choices=OBSERVER_NAMES,
-        default=OBSERVER_NAMES[0],
-        help=f"colour-matching functions (default: {OBSERVER_NAMES[0]})",
-    )
+    _choice_option(group, "--observer", OBSERVER_NAMES, "colour-matching functions")
 
 
 def _settings(args: argparse.Namespace) -> fresnel.ColourSettings:
@@ -489,33 +492,18 @@ def build_parser() -> argparse.ArgumentParser:
         "--model",
         default="lazanyi",
         metavar="LIST",
-        help="comma-separated models: schlick, f82, lazanyi_int, lazanyi, exact_rgb, "
-        "gulbrandsen; fresnel_<metal> is the first (default: lazanyi)",
+        help=f"comma-separated models: {', '.join(MODEL_NAMES)}; fresnel_<metal> is the "
+        "first (default: lazanyi)",
     )
-    glsl.add_argument(
-        "--method",
-        choices=FIT_METHODS,
-        default=FIT_METHODS[0],
-        help=f"fit method (default: {FIT_METHODS[0]})",
-    )
-    glsl.add_argument(
-        "--weighting",
-        choices=WEIGHTINGS,
-        default=WEIGHTINGS[0],
-        help=f"sample weighting of the fit (default: {WEIGHTINGS[0]})",
-    )
+    _choice_option(glsl, "--method", FIT_METHODS, "fit method")
+    _choice_option(glsl, "--weighting", WEIGHTINGS, "sample weighting of the fit")
     glsl.add_argument(
         "--samples",
         type=int,
         default=FIT_SAMPLES,
         help=f"fit samples over [0, 1], at most {MAX_FIT_SAMPLES} (default: {FIT_SAMPLES})",
     )
-    glsl.add_argument(
-        "--glsl",
-        choices=GLSL_VERSIONS,
-        default=GLSL_VERSIONS[0],
-        help=f"GLSL target (default: {GLSL_VERSIONS[0]})",
-    )
+    _choice_option(glsl, "--glsl", GLSL_VERSIONS, "GLSL target")
     glsl.add_argument(
         "--format",
         choices=("glsl", "json", "materialx"),

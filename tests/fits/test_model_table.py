@@ -34,6 +34,15 @@ def test_every_record_is_complete(name: str) -> None:
     assert folder.joinpath(f"{spec.glsl_function}.glsl").is_file()
 
 
+def test_the_shared_name_lists_are_the_table_s() -> None:
+    from data import options
+
+    assert options.MODEL_NAMES == tuple(fits.MODELS)
+    assert options.FIT_METHODS == fits.METHODS and options.WEIGHTINGS == fits.WEIGHTINGS
+    assert options.GLSL_VERSIONS == tuple(fits.GLSL_TARGETS)
+    assert options.COLOUR_SPACE_NAMES == tuple(fresnel.COLOUR_SPACES)
+
+
 def test_records_do_not_share_colours_or_functions() -> None:
     colours = [m.colour for m in fits.MODELS.values()]
     functions = [m.glsl_function for m in fits.MODELS.values()]
