@@ -1,12 +1,14 @@
 """Geometry that theses II–IV share (DESIGN.md "Architecture", 2): exact ray–shape
-intersections and the closed forms their references use (solid angles, polygon
-irradiance). In JAX, float64 where the caller enables it (``fresnel.float64``); below
-``reflect``, ``clustering`` and ``vpl``, above nothing of shadefit's but ``data``.
+intersections in JAX (float64 where the caller enables it, ``fresnel.float64``), the
+closed forms their references use (solid angles, polygon irradiance), and Embree as a
+second, independent ray engine. Below ``reflect``, ``clustering`` and ``vpl``.
 
-This is the first part of the geometry issue: the scene schema, the Embree wrapper and the
-GPU renders are still to come.
+This is the first part of the geometry issue: the scene schema and the GPU renders are
+still to come.
 """
 
+from ._embree import EmbreeHits as EmbreeHits
+from ._embree import EmbreeTracer as EmbreeTracer
 from ._irradiance import clip_polygon as clip_polygon
 from ._irradiance import polygon_irradiance as polygon_irradiance
 from ._rays import MISS as MISS
