@@ -6,7 +6,11 @@ work, and a command's files written all or none.
 - A FIFO, a character device (``/dev/stdout``) or a socket is written to as a stream:
   nothing is renamed over it.
 - A regular file (new or existing) is written atomically: a temporary file beside it,
-  then ``os.replace``. When a command has several outputs, all temporaries are written
+  then ``os.replace``. An existing file is replaced only if shadefit wrote it (every
+  file shadefit writes names itself near its start: a provenance header or comment,
+  ``shadefit_version``, PNG metadata), is empty, or ``--replace`` is given; anything
+  else is refused before the work, so ``--out README.md`` loses nothing.
+  When a command has several outputs, all temporaries are written
   first and renamed last, so a failure leaves every earlier file as it was.
 - A folder, a path whose parent is not a folder, or a parent that cannot be written is
   refused before the work (:class:`OutputError`, exit 2), naming the path the user gave.
@@ -24,11 +28,26 @@ from pathlib import Path
 
 from fresnel import UserError
 
-__all__ = ["Output", "OutputError", "write_outputs"]
+__all__ = ["Output", "OutputError", "write_outputs", "written_by_shadefit"]
 
 
 class OutputError(UserError):
     """An output path shadefit will not write (exit 2, before any work)."""
+
+
+#: How far into a file its "written by shadefit" mark is looked for.
+MARK_BYTES = 1 << 16
+MARK = b"shadefit"
+
+
+def written_by_shadefit(path: Path) -> bool:
+    """Whether the existing regular file ``path`` is empty or carries shadefit's mark."""
+    try:
+        with open(path, "rb") as handle:
+            start = handle.read(MARK_BYTES)
+    except OSError:
+        return False
+    return not start or MARK in start
 
 
 @dataclass(frozen=True)
@@ -40,7 +59,7 @@ class Output:
     stream: Path | None  # a FIFO or device to write to in place
 
     @classmethod
-    def check(cls, given: str, option: str = "--out") -> Output:
+    def check(cls, given: str, option: str = "--out", replace: bool = False) -> Output:
         if given == "-":
             return cls(given, None, None)
         path = Path(given)
@@ -62,6 +81,11 @@ class Output:
             if not os.access(real, os.W_OK):
                 raise OutputError(f"{option} {given}: cannot be written")
             return cls(given, None, real)
+        if mode is not None and not replace and not written_by_shadefit(real):
+            raise OutputError(
+                f"{option} {given}: exists and was not written by shadefit; give another "
+                "path, or --replace to replace it"
+            )
         parent = real.parent
         if parent.exists() and not parent.is_dir():
             raise OutputError(f"{option} {given}: {parent} is not a folder")

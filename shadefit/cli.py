@@ -89,12 +89,13 @@ def _settings(args: argparse.Namespace) -> fresnel.ColourSettings:
     )
 
 
-def _emit_all(pairs: Sequence[tuple[str | None, str | bytes]], option: str = "--out") -> None:
+def _emit_all(pairs: Sequence[tuple[str | None, str | bytes]], replace: bool = True) -> None:
     """Write each ``(path, content)`` (a None or ``-`` path: standard output), all or
-    none (shadefit/_outputs.py); the paths were checked before the work (main)."""
+    none (shadefit/_outputs.py). The paths were checked before the work (main), the
+    ownership of existing files included; here they are resolved again."""
     from ._outputs import Output, write_outputs
 
-    outputs = [(Output.check(path or "-", option), content) for path, content in pairs]
+    outputs = [(Output.check(path or "-", replace=replace), content) for path, content in pairs]
     write_outputs(outputs)
     for output, _ in outputs:
         if output.given != "-":
@@ -152,7 +153,7 @@ def _metals_rows(args: argparse.Namespace) -> dict[str, Any]:
             row["f0_spread_rgb"] = (stack.max(axis=0) - stack.min(axis=0)).tolist()
             row["datasets_covering_grid"] = len(covered)
         metals.append(row)
-    return {"colour": settings.describe(), "metals": metals, "shadefit_version": __version__}
+    return {"shadefit_version": __version__, "colour": settings.describe(), "metals": metals}
 
 
 def _cmd_metals(args: argparse.Namespace) -> int:
@@ -163,7 +164,8 @@ def _cmd_metals(args: argparse.Namespace) -> int:
     out = io.StringIO()
     colour = table["colour"]
     print(
-        f"F0 = reflectance at normal incidence in {colour['space_name']}, {colour['illuminant']}, "
+        f"shadefit metals: F0 = reflectance at normal incidence in {colour['space_name']}, "
+        f"{colour['illuminant']}, "
         f"{colour['observer']}; * = out of gamut",
         file=out,
     )
@@ -420,6 +422,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return EXIT_OK if result.passed else EXIT_BREACH
 
 
+def _replace_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--replace",
+        action="store_true",
+        help="replace an existing output file even if shadefit did not write it",
+    )
+
+
 def _quiet_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--quiet",
@@ -452,6 +462,7 @@ def build_parser() -> argparse.ArgumentParser:
     metals.add_argument("--out", help="write to FILE (atomically) instead of stdout")
     _colour_options(metals)
     _quiet_option(metals)
+    _replace_option(metals)
     metals.set_defaults(run=_cmd_metals)
 
     curve = commands.add_parser(
@@ -472,6 +483,7 @@ def build_parser() -> argparse.ArgumentParser:
     curve.add_argument("--format", choices=("csv", "json", "png"), default="csv")
     curve.add_argument("--out", help="write to FILE (atomically) instead of stdout")
     _colour_options(curve)
+    _replace_option(curve)
     curve.set_defaults(run=_cmd_curve)
 
     glsl = commands.add_parser(
@@ -518,6 +530,7 @@ def build_parser() -> argparse.ArgumentParser:
     glsl.add_argument("--out", help="write to FILE (atomically) instead of stdout")
     _colour_options(glsl)
     _quiet_option(glsl)
+    _replace_option(glsl)
     glsl.set_defaults(run=_cmd_glsl)
 
     gate = commands.add_parser(
@@ -535,6 +548,7 @@ def build_parser() -> argparse.ArgumentParser:
     gate.add_argument("--out", metavar="FILE", help="also write the results as JSON")
     _colour_options(gate)
     _quiet_option(gate)
+    _replace_option(gate)
     gate.set_defaults(run=_cmd_gate)
 
     tradeoff = commands.add_parser(
@@ -558,6 +572,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _colour_options(tradeoff)
     _quiet_option(tradeoff)
+    _replace_option(tradeoff)
     tradeoff.set_defaults(run=_cmd_tradeoff)
 
     run = commands.add_parser(
@@ -649,21 +664,25 @@ def _terminated(signum: int, frame: object) -> None:
 def _check_outputs(args: argparse.Namespace) -> None:
     """Every output path of the command, checked before any work (shadefit/_outputs.py;
     run's folder is checked by reports.run_scene, before its work)."""
-    from ._outputs import Output, OutputError
+    from ._outputs import Output, OutputError, written_by_shadefit
 
+    if args.command == "run":
+        return
     if args.command == "tradeoff":
         folder = Path(args.out)
         if folder.exists() and not folder.is_dir():
             raise OutputError(f"--out {args.out}: exists and is not a folder")
+        # tradeoff.csv carries no mark of its own: an earlier tradeoff's JSON beside it
+        # vouches for the set.
+        earlier = folder / "tradeoff.json"
+        ours = args.replace or (earlier.is_file() and written_by_shadefit(earlier))
         for name in ("tradeoff.csv", "tradeoff.json", "tradeoff.png"):
-            Output.check(str(folder / name))
-        return
-    if args.command == "run":
+            Output.check(str(folder / name), replace=ours)
         return
     for option in ("out", "junit"):
         path = getattr(args, option, None)
         if path:
-            Output.check(path, f"--{option}")
+            Output.check(path, f"--{option}", replace=args.replace)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -187,10 +187,10 @@ def test_glsl_bad_requests_write_nothing(
     capsys: pytest.CaptureFixture[str], tmp_path: Path, argv: list[str], message: str
 ) -> None:
     out = tmp_path / "kept.glsl"
-    out.write_text("previous\n")
+    out.write_text("// shadefit: an earlier file\n")
     code, stdout, err = run(capsys, "glsl", *argv, "--out", str(out))
     assert code == EXIT_BAD_INPUT and message in err and stdout == ""
-    assert out.read_text() == "previous\n"
+    assert out.read_text() == "// shadefit: an earlier file\n"
 
 
 def test_glsl_json_and_materialx(capsys: pytest.CaptureFixture[str]) -> None:
@@ -208,7 +208,7 @@ def test_output_links_are_written_through(
 ) -> None:
     """The reliability issue, 3: the file a link names is replaced; the link stays."""
     target = tmp_path / "real.csv"
-    target.write_text("old\n")
+    target.write_text("# shadefit_version: an earlier curve\n")
     link = tmp_path / "link.csv"
     link.symlink_to(target)
     assert run(capsys, "curve", "Au", "--angles", "3", "--out", str(link))[0] == EXIT_OK
@@ -292,3 +292,41 @@ def test_sigterm_cleans_up_and_exits_143(tmp_path: Path) -> None:
     assert process.returncode == 143, err
     assert "terminated" in err and "Traceback" not in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["scene.toml"]
+
+
+def test_existing_files_shadefit_did_not_write_are_kept(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """--out replaces its own earlier output, never a user's file without --replace."""
+    import fresnel
+
+    mine = tmp_path / "notes.txt"
+    mine.write_text("a user's notes\n")
+    real = fresnel.rgb_reflectance
+
+    def no_work(*args: object, **kwargs: object) -> object:
+        raise AssertionError("the work started")
+
+    monkeypatch.setattr(fresnel, "rgb_reflectance", no_work)
+    code, _, err = run(capsys, "curve", "Au", "--angles", "3", "--out", str(mine))
+    assert code == EXIT_BAD_INPUT and "exists and was not written by shadefit" in err
+    assert mine.read_text() == "a user's notes\n"
+    monkeypatch.setattr(fresnel, "rgb_reflectance", real)
+    ours = tmp_path / "curve.csv"
+    for _ in range(2):  # its own output is replaced
+        assert run(capsys, "curve", "Au", "--angles", "3", "--out", str(ours))[0] == EXIT_OK
+    for argv in (["curve", "Au", "--angles", "3"], ["metals"], ["metals", "--format", "json"]):
+        assert run(capsys, *argv, "--out", str(ours))[0] == EXIT_OK  # each format is marked
+    argv = ["curve", "Au", "--angles", "3", "--format", "png", "--out", str(tmp_path / "c.png")]
+    assert run(capsys, *argv)[0] == EXIT_OK and run(capsys, *argv)[0] == EXIT_OK
+    assert run(capsys, "curve", "Au", "--out", str(mine), "--replace")[0] == EXIT_OK
+    assert mine.read_text().startswith("# material: Au")
+
+
+def test_tradeoff_keeps_a_users_file_in_its_folder(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    (tmp_path / "tradeoff.csv").write_text("model,price\n")
+    code, _, err = run(capsys, "tradeoff", "--metals", "Xx", "--out", str(tmp_path))
+    assert code == EXIT_BAD_INPUT and "tradeoff.csv: exists and was not written by shadefit" in err
+    assert (tmp_path / "tradeoff.csv").read_text() == "model,price\n"
