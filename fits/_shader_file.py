@@ -13,7 +13,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from data.options import GLSL_VERSIONS
 from fresnel import ColourSettings, unknown_name
 from glrun import es_header
 
@@ -21,14 +20,12 @@ from ._glsl_text import comment
 
 __all__ = ["GLSL_TARGETS", "ShaderPart", "assemble_glsl", "version_line"]
 
-#: GLSL targets: the version line of each.
+#: GLSL targets (data.options.GLSL_VERSIONS, a test holds them equal): the version line.
 GLSL_TARGETS: dict[str, str] = {
     "330": "#version 330 core",
     "300es": "#version 300 es",
     "450": "#version 450 core",
 }
-if tuple(GLSL_TARGETS) != GLSL_VERSIONS:  # pragma: no cover - one list, two views
-    raise AssertionError("GLSL_TARGETS and data.options.GLSL_VERSIONS differ")
 
 
 @dataclass(frozen=True)

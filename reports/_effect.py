@@ -17,7 +17,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
-from fits import ShaderPart
+from fits import ShaderPart, assemble_glsl
 from fresnel import ColourSettings
 
 from ._plotting import Plotter, _serial
@@ -33,6 +33,7 @@ __all__ = [
     "Measured",
     "RunContext",
     "Section",
+    "shader_file",
 ]
 
 Progress = Callable[[str], None]
@@ -160,3 +161,14 @@ class Effect(Protocol):
         """Validate its table of a gate file: every candidate to be emitted and checked
         against its own budget."""
         ...
+
+
+def shader_file(measured: Sequence[Measured], context: RunContext) -> str:
+    """The one shader file of a run or gate: every effect's part, one header."""
+    return assemble_glsl(
+        [m.shader(context) for m in measured],
+        version=context.version,
+        command=context.command,
+        settings=context.settings,
+        target=context.glsl,
+    )

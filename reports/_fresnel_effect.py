@@ -251,11 +251,14 @@ class FresnelMeasured:
         return lines
 
     def results(self) -> dict[str, Any]:
+        common: dict[str, Any] = {
+            "method": self.setup.method,
+            "weighting": self.setup.weighting,
+            "models": list(self.setup.models),
+        }
+        items: dict[str, Any]
         if self.setup.gate:
-            return {
-                "method": self.setup.method,
-                "weighting": self.setup.weighting,
-                "models": list(self.setup.models),
+            items = {
                 "metals": [
                     {
                         "metal": item.name,
@@ -264,37 +267,36 @@ class FresnelMeasured:
                         "fits": {f.model: f.as_dict() for f in fitted.fits},
                     }
                     for item, fitted in zip(self.setup.items, self.fitted, strict=True)
-                ],
-                "gpu_checks": [c.as_dict() for c in self.checks],
+                ]
             }
-        return {
-            "method": self.setup.method,
-            "weighting": self.setup.weighting,
-            "models": list(self.setup.models),
-            "materials": [
-                {
-                    "material": item.name,
-                    "metal": item.label,
-                    "budget": item.budget.as_dict(),
-                    "chosen": c.chosen.knob if c.chosen else None,
-                    "emitted": c.emitted.knob,
-                    "reason": reason(c),
-                    "candidates": [
-                        {
-                            "model": k.knob,
-                            **k.metrics,
-                            "spirv_instructions": k.details["spirv_instructions"],
-                            "spirv_weighted": k.cost,
-                            "meets": c.meets(k),
-                        }
-                        for k in c.candidates
-                    ],
-                    "fits": {f.model: f.as_dict() for f in fitted.fits},
-                }
-                for item, c, fitted in zip(self.setup.items, self.choices, self.fitted, strict=True)
-            ],
-            "gpu_checks": [c.as_dict() for c in self.checks],
-        }
+        else:
+            items = {
+                "materials": [
+                    {
+                        "material": item.name,
+                        "metal": item.label,
+                        "budget": item.budget.as_dict(),
+                        "chosen": c.chosen.knob if c.chosen else None,
+                        "emitted": c.emitted.knob,
+                        "reason": reason(c),
+                        "candidates": [
+                            {
+                                "model": k.knob,
+                                **k.metrics,
+                                "spirv_instructions": k.details["spirv_instructions"],
+                                "spirv_weighted": k.cost,
+                                "meets": c.meets(k),
+                            }
+                            for k in c.candidates
+                        ],
+                        "fits": {f.model: f.as_dict() for f in fitted.fits},
+                    }
+                    for item, c, fitted in zip(
+                        self.setup.items, self.choices, self.fitted, strict=True
+                    )
+                ]
+            }
+        return common | items | {"gpu_checks": [c.as_dict() for c in self.checks]}
 
     def section(self, glsl: str, rows: Sequence[CheckRow], context: RunContext) -> Section:
         context.progress("rendering swatches and plotting")

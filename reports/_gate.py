@@ -16,11 +16,10 @@ from dataclasses import dataclass
 from typing import Any
 
 import glrun
-from fits import assemble_glsl
 from fresnel import ColourSettings
 
 from ._budgets import GateSpec
-from ._effect import CheckRow, RunContext
+from ._effect import CheckRow, RunContext, shader_file
 from ._results import verdict
 
 __all__ = ["GateResult", "run_gate"]
@@ -149,13 +148,7 @@ def run_gate(
         spec.source, command, version, settings, spec.glsl, progress or (lambda _: None)
     )
     measured = [setup.measure(context) for setup in spec.setups]
-    glsl = assemble_glsl(
-        [m.shader(context) for m in measured],
-        version=version,
-        command=command,
-        settings=settings,
-        target=spec.glsl,
-    )
+    glsl = shader_file(measured, context)
     rows = [row for m in measured for row in m.gpu_checks(glsl, context)]
     return GateResult(
         spec=spec,

@@ -76,14 +76,18 @@ def render_section(template: str, values: dict[str, Any]) -> Markup:
 def report_html(result: RunResult, command: str, version: str) -> str:
     """The whole page (see the module docstring)."""
     scene = result.scene
-    return _environment().get_template("report.html.j2").render(
-        result=result,
-        scene=scene,
-        style=Markup(_STYLE),
-        colour=", ".join(f"{k} {v}" for k, v in scene.settings.describe().items()),
-        command=command,
-        version=version,
-        sections=[
-            render_section(o.section.template, o.section.values) for o in result.outcomes
-        ],
+    return (
+        _environment()
+        .get_template("report.html.j2")
+        .render(
+            result=result,
+            scene=scene,
+            style=Markup(_STYLE),
+            colour=", ".join(f"{k} {v}" for k, v in scene.settings.describe().items()),
+            command=command,
+            version=version,
+            sections=[
+                render_section(o.section.template, o.section.values) for o in result.outcomes
+            ],
+        )
     )

@@ -25,8 +25,7 @@ def verdict(failures: list[str], rows: tuple[CheckRow, ...], passed_text: str) -
     """One sentence: ``passed_text``, or every budget and GPU check that failed, each
     saying which check of which function it was."""
     failed = [
-        f"{r.item}: GPU check {r.check} of {r.function} failed ({r.measured:.3g} > "
-        f"{r.limit:.3g})"
+        f"{r.item}: GPU check {r.check} of {r.function} failed ({r.measured:.3g} > {r.limit:.3g})"
         for r in rows
         if not r.passed
     ]

@@ -15,9 +15,8 @@ from pathlib import Path
 from typing import Any
 
 import glrun
-from fits import assemble_glsl
 
-from ._effect import RunContext
+from ._effect import RunContext, shader_file
 from ._folders import Staging, check_output_folder
 from ._html import report_html
 from ._plotting import plotter
@@ -79,24 +78,16 @@ def run_scene(
                 progress or (lambda _: None),
                 plot,
             )
-            return _run(scene, staging, command, version, context, gl.info.describe())
+            return _run(scene, staging, context, gl.info.describe())
     except BaseException:
         staging.discard()
         raise
 
 
-def _run(
-    scene: Scene, staging: Staging, command: str, version: str, context: RunContext, device: str
-) -> RunResult:
-    folder = staging.folder
+def _run(scene: Scene, staging: Staging, context: RunContext, device: str) -> RunResult:
+    folder, command, version = staging.folder, context.command, context.version
     measured = [setup.measure(context) for setup in scene.setups]
-    glsl = assemble_glsl(
-        [m.shader(context) for m in measured],
-        version=version,
-        command=command,
-        settings=scene.settings,
-        target=scene.glsl,
-    )
+    glsl = shader_file(measured, context)
     outcomes = []
     for m in measured:
         rows = tuple(m.gpu_checks(glsl, context))
