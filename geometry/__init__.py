@@ -1,21 +1,54 @@
-"""Geometry that theses II–IV share (DESIGN.md "Architecture", 2): exact ray–shape
-intersections in JAX (float64 where the caller enables it, ``fresnel.float64``), the
-closed forms their references use (solid angles, polygon irradiance), and Embree as a
-second, independent ray engine. Below ``reflect``, ``clustering`` and ``vpl``.
-
-This is the first part of the geometry issue: the scene schema and the GPU renders are
-still to come.
+"""Geometry that theses II–IV share (DESIGN.md "Architecture", 2): scenes whose radiance
+is known in closed form everywhere (:class:`SceneGeometry`), the exact float64 JAX ray
+tracer (:func:`trace`, :func:`occluded`), Embree as a second, independent ray engine
+(:class:`EmbreeTracer`), the closed forms the references use (solid angles, polygon
+irradiance), the camera and cube-map views, and the same views rasterised on the GPU
+(:func:`gpu_images`, through ``glrun``) beside their traced references
+(:func:`traced_images`, :func:`compare_images`). Below ``reflect``, ``clustering`` and
+``vpl``; above ``glrun``.
 """
 
+from ._compare import Comparison as Comparison
+from ._compare import compare_images as compare_images
 from ._embree import EmbreeHits as EmbreeHits
 from ._embree import EmbreeTracer as EmbreeTracer
 from ._irradiance import clip_polygon as clip_polygon
 from ._irradiance import polygon_irradiance as polygon_irradiance
+from ._mesh import MAX_MESH_TRIANGLES as MAX_MESH_TRIANGLES
+from ._mesh import MeshError as MeshError
+from ._mesh import load_mesh as load_mesh
+from ._patterns import RADIANCE_GLSL as RADIANCE_GLSL
+from ._patterns import pattern_radiance as pattern_radiance
 from ._rays import MISS as MISS
 from ._rays import Hit as Hit
 from ._rays import intersect_box as intersect_box
 from ._rays import intersect_quad as intersect_quad
 from ._rays import intersect_sphere as intersect_sphere
 from ._rays import intersect_triangle as intersect_triangle
+from ._render import Images as Images
+from ._render import gpu_images as gpu_images
+from ._render import traced_images as traced_images
+from ._scene import ROOM_FACES as ROOM_FACES
+from ._scene import Camera as Camera
+from ._scene import CompiledScene as CompiledScene
+from ._scene import Light as Light
+from ._scene import Pattern as Pattern
+from ._scene import ReferencePoint as ReferencePoint
+from ._scene import SceneGeometry as SceneGeometry
+from ._scene import Shape as Shape
+from ._scene import Surface as Surface
+from ._scene import Transform as Transform
+from ._scene import shape_bounds as shape_bounds
+from ._scene import shape_contains as shape_contains
 from ._solid_angle import quad_solid_angle as quad_solid_angle
 from ._solid_angle import triangle_solid_angle as triangle_solid_angle
+from ._tracer import SceneArrays as SceneArrays
+from ._tracer import SceneHit as SceneHit
+from ._tracer import occluded as occluded
+from ._tracer import scene_arrays as scene_arrays
+from ._tracer import trace as trace
+from ._views import CUBE_FACES as CUBE_FACES
+from ._views import View as View
+from ._views import camera_view as camera_view
+from ._views import cube_directions as cube_directions
+from ._views import cube_views as cube_views

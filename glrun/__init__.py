@@ -23,3 +23,7 @@ from ._transform import SilentFailureError as SilentFailureError
 from ._transform import Timing as Timing
 from ._transform import evaluate as evaluate
 from ._transform import time_evaluation as time_evaluation
+from ._raster import GBuffer as GBuffer
+from ._raster import RasterScene as RasterScene
+from ._raster import RasterView as RasterView
+from ._raster import render_gbuffers as render_gbuffers

@@ -288,6 +288,41 @@ class Node:
             raise self.error(f"expected a finite positive number, got {value!r}")
         return float(value)
 
+    def real(self, low: float = -math.inf, high: float = math.inf) -> float:
+        """A finite number in ``[low, high]``."""
+        value = self.value
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise self.error(f"expected a number, got {_kind(value)} {value!r}")
+        if not math.isfinite(value):
+            raise self.error(f"expected a finite number, got {value!r}")
+        if not low <= value <= high:
+            raise self.error(f"expected a number in [{low:g}, {high:g}], got {value!r}")
+        return float(value)
+
+    def integer(self, low: int, high: int) -> int:
+        """A whole number in ``[low, high]``."""
+        value = self.value
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.error(f"expected a whole number, got {_kind(value)} {value!r}")
+        if not low <= value <= high:
+            raise self.error(f"expected a whole number in [{low}, {high}], got {value!r}")
+        return int(value)
+
+    def vector(self, length: int, low: float = -math.inf, high: float = math.inf) -> tuple[float, ...]:
+        """A list of ``length`` finite numbers, each in ``[low, high]``."""
+        if not isinstance(self.value, list) or len(self.value) != length:
+            raise self.error(
+                f"expected a list of {length} numbers, got {_kind(self.value)} {self.value!r}"
+            )
+        return tuple(self.child(str(i), v).real(low, high) for i, v in enumerate(self.value))
+
+    def elements(self) -> Iterator[Node]:
+        """The elements of a list (an array of tables included)."""
+        if not isinstance(self.value, list):
+            raise self.error(f"expected a list, got {_kind(self.value)}")
+        for index, value in enumerate(self.value):
+            yield self.child(str(index), value)
+
     def names(self, valid: Sequence[str] | None = None, what: str = "name") -> tuple[str, ...]:
         """A non-empty list of distinct texts, each one of ``valid`` when given."""
         if not isinstance(self.value, list) or not self.value:

@@ -1,0 +1,198 @@
+"""The exact reference ray tracer of a scene (float64, JAX): closest hits with the
+radiance there, and any-hit (shadow) queries, over a :class:`~geometry.CompiledScene`.
+
+Every ray is tested against every primitive (a ``lax.scan`` over the triangles, then
+over the spheres, keeping the closest so far): exact and simple, with memory linear in
+the rays, and a cost of rays × primitives, so meshes of many thousands of triangles are
+for Embree (:class:`~geometry.EmbreeTracer`), not this tracer. The triangle test is
+Möller–Trumbore, the sphere test that of Haines et al. 2019 (:mod:`._rays`). A ray that
+starts on a surface skips it with ``t_min``; a ray through a shared edge takes the first
+triangle in scene order; a ray in a triangle's plane misses it; a miss is ``t = +inf``,
+shape −1 and zero radiance: values, never NaN. Safe under ``jit`` and ``vmap``.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax import Array
+from jax.typing import ArrayLike
+
+from fresnel import float64
+
+from ._patterns import pattern_radiance
+from ._rays import _moller_trumbore, intersect_sphere
+from ._scene import CompiledScene
+
+__all__ = ["MAX_TRACE_RAYS", "SceneArrays", "SceneHit", "occluded", "scene_arrays", "trace"]
+
+#: Rays at most in one call (memory: about 300 bytes of float64 temporaries per ray).
+MAX_TRACE_RAYS = 1 << 24
+
+
+class SceneArrays(NamedTuple):
+    """A compiled scene as JAX arrays (a pytree, so it passes through ``jit``)."""
+
+    triangles: Array  # (M, 3, 3)
+    triangle_uvs: Array  # (M, 3, 2)
+    triangle_shape: Array  # (M,)
+    sphere_centre: Array  # (K, 3)
+    sphere_radius: Array  # (K,)
+    sphere_rotation: Array  # (K, 3, 3)
+    sphere_shape: Array  # (K,)
+    patterns: Array  # (S, 16)
+
+
+class SceneHit(NamedTuple):
+    """Closest hits of a batch of rays with a scene."""
+
+    t: Array  # (N,): +inf where the ray missed
+    point: Array  # (N, 3): zero where it missed
+    normal: Array  # (N, 3): the surface's unit normal (out of solids, into the room)
+    shape: Array  # (N,) int32: the shape id, −1 where it missed
+    primitive: Array  # (N,) int32: triangle index, or M + sphere index; −1 where it missed
+    uv: Array  # (N, 2): surface coordinates
+    radiance: Array  # (N, 3): the emitted radiance there
+
+    @property
+    def hit(self) -> Array:
+        return self.shape >= 0
+
+
+def scene_arrays(scene: CompiledScene) -> SceneArrays:
+    """The float64 arrays of ``scene`` (call inside ``fresnel.float64()``)."""
+    return SceneArrays(
+        jnp.asarray(scene.triangles, jnp.float64),
+        jnp.asarray(scene.triangle_uvs, jnp.float64),
+        jnp.asarray(scene.triangle_shape, jnp.int32),
+        jnp.asarray(scene.sphere_centre, jnp.float64),
+        jnp.asarray(scene.sphere_radius, jnp.float64),
+        jnp.asarray(scene.sphere_rotation, jnp.float64),
+        jnp.asarray(scene.sphere_shape, jnp.int32),
+        jnp.asarray(scene.patterns, jnp.float64),
+    )
+
+
+def _closest(s: SceneArrays, o: Array, d: Array, t_min: float) -> tuple[Array, Array]:
+    """Distance and primitive index (−1: none) of the closest hit of each ray."""
+    n = o.shape[0]
+    count = s.triangles.shape[0]
+
+    def triangle(carry: tuple[Array, Array], item: tuple[Array, Array]) -> tuple[tuple[Array, Array], None]:
+        best, index = carry
+        tri, i = item
+        t, u, v, crosses = _moller_trumbore(o, d, tri[0], tri[1] - tri[0], tri[2] - tri[0], t_min)
+        closer = crosses & (u >= 0) & (v >= 0) & (u + v <= 1) & (t < best)
+        return (jnp.where(closer, t, best), jnp.where(closer, i, index)), None
+
+    def sphere(carry: tuple[Array, Array], item: tuple[Array, Array, Array]) -> tuple[tuple[Array, Array], None]:
+        best, index = carry
+        centre, radius, i = item
+        hit = intersect_sphere(o, d, centre, radius, t_min)
+        closer = hit.hit & (hit.t < best)
+        return (jnp.where(closer, hit.t, best), jnp.where(closer, count + i, index)), None
+
+    carry = (jnp.full(n, jnp.inf, o.dtype), jnp.full(n, -1, jnp.int32))
+    if count:
+        carry, _ = jax.lax.scan(triangle, carry, (s.triangles, jnp.arange(count, dtype=jnp.int32)))
+    spheres = s.sphere_radius.shape[0]
+    if spheres:
+        carry, _ = jax.lax.scan(
+            sphere, carry, (s.sphere_centre, s.sphere_radius, jnp.arange(spheres, dtype=jnp.int32))
+        )
+    return carry
+
+
+@partial(jax.jit, static_argnames=("t_min",))
+def _trace(s: SceneArrays, o: Array, d: Array, t_min: float) -> SceneHit:
+    t, primitive = _closest(s, o, d, t_min)
+    hit = primitive >= 0
+    count = s.triangles.shape[0]
+    point = o + jnp.where(hit, t, 0.0)[:, None] * d
+    on_triangle = hit & (primitive < count)
+    # The winning triangle again, for its barycentrics, normal and surface coordinates.
+    tri = s.triangles[jnp.clip(primitive, 0, max(count - 1, 0))] if count else jnp.zeros((len(t), 3, 3))
+    edge_u, edge_v = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    _, u, v, _ = _moller_trumbore(o, d, tri[:, 0], edge_u, edge_v, t_min)
+    n_tri = jnp.cross(edge_u, edge_v)
+    n_tri = n_tri / jnp.maximum(jnp.linalg.norm(n_tri, axis=-1, keepdims=True), 1e-300)
+    if count:
+        tuv = s.triangle_uvs[jnp.clip(primitive, 0, count - 1)]
+        uv_tri = (1 - u - v)[:, None] * tuv[:, 0] + u[:, None] * tuv[:, 1] + v[:, None] * tuv[:, 2]
+        shape_tri = s.triangle_shape[jnp.clip(primitive, 0, count - 1)]
+    else:
+        uv_tri, shape_tri = jnp.zeros((len(t), 2)), jnp.full(len(t), -1, jnp.int32)
+    spheres = s.sphere_radius.shape[0]
+    if spheres:
+        k = jnp.clip(primitive - count, 0, spheres - 1)
+        centre, radius = s.sphere_centre[k], s.sphere_radius[k]
+        n_sph = (point - centre) / radius[:, None]
+        local = jnp.einsum("nij,nj->ni", s.sphere_rotation[k], n_sph)
+        longitude = jnp.mod(jnp.arctan2(local[:, 0], local[:, 2]), 2 * jnp.pi)
+        latitude = jnp.arccos(jnp.clip(-local[:, 1], -1.0, 1.0))
+        uv_sph = jnp.stack([longitude, latitude], axis=-1) * radius[:, None]
+        shape_sph = s.sphere_shape[k]
+    else:
+        n_sph, uv_sph, shape_sph = jnp.zeros_like(point), jnp.zeros((len(t), 2)), shape_tri
+    normal = jnp.where(on_triangle[:, None], n_tri, n_sph)
+    uv = jnp.where(on_triangle[:, None], uv_tri, uv_sph)
+    shape = jnp.where(hit, jnp.where(on_triangle, shape_tri, shape_sph), -1)
+    radiance = pattern_radiance(s.patterns[jnp.maximum(shape, 0)], point, uv)
+    zero = ~hit[:, None]
+    return SceneHit(
+        t=t,
+        point=jnp.where(zero, 0.0, point),
+        normal=jnp.where(zero, 0.0, normal),
+        shape=shape.astype(jnp.int32),
+        primitive=primitive,
+        uv=jnp.where(zero, 0.0, uv),
+        radiance=jnp.where(zero, 0.0, radiance),
+    )
+
+
+def _rays(origins: ArrayLike, directions: ArrayLike) -> tuple[Array, Array]:
+    o = jnp.asarray(origins, jnp.float64).reshape(-1, 3)
+    d = jnp.asarray(directions, jnp.float64).reshape(-1, 3)
+    o, d = jnp.broadcast_arrays(o, d)
+    if o.shape[0] > MAX_TRACE_RAYS:
+        raise ValueError(f"{o.shape[0]} rays in one call; at most {MAX_TRACE_RAYS}")
+    return o, d
+
+
+def trace(
+    scene: CompiledScene | SceneArrays,
+    origins: ArrayLike,
+    directions: ArrayLike,
+    t_min: float = 0.0,
+) -> SceneHit:
+    """Closest hits of rays ``origins + t·directions`` (``(N, 3)`` each, or one of them
+    ``(3,)``) at ``t ≥ t_min``, in float64, as NumPy-convertible JAX arrays."""
+    with float64():
+        arrays = scene if isinstance(scene, SceneArrays) else scene_arrays(scene)
+        o, d = _rays(origins, directions)
+        return _trace(arrays, o, d, float(t_min))
+
+
+@partial(jax.jit, static_argnames=("t_min",))
+def _occluded(s: SceneArrays, o: Array, d: Array, t_max: Array, t_min: float) -> Array:
+    t, _ = _closest(s, o, d, t_min)
+    return t < t_max
+
+
+def occluded(
+    scene: CompiledScene | SceneArrays,
+    origins: ArrayLike,
+    directions: ArrayLike,
+    t_max: ArrayLike,
+    t_min: float = 0.0,
+) -> np.ndarray:
+    """Whether anything lies on each ray at ``t_min ≤ t < t_max`` (shadow rays)."""
+    with float64():
+        arrays = scene if isinstance(scene, SceneArrays) else scene_arrays(scene)
+        o, d = _rays(origins, directions)
+        limit = jnp.broadcast_to(jnp.asarray(t_max, jnp.float64), o.shape[:1])
+        return np.asarray(_occluded(arrays, o, d, limit, float(t_min)))
