@@ -52,3 +52,15 @@ from ._views import View as View
 from ._views import camera_view as camera_view
 from ._views import cube_directions as cube_directions
 from ._views import cube_views as cube_views
+from ._compare import DISTANCE_TOLERANCE as DISTANCE_TOLERANCE
+from ._compare import EDGE_LIMIT as EDGE_LIMIT
+from ._compare import MISMATCH_LIMIT as MISMATCH_LIMIT
+from ._compare import NORMAL_TOLERANCE as NORMAL_TOLERANCE
+from ._compare import RADIANCE_TOLERANCE as RADIANCE_TOLERANCE
+from ._compare import summarise as summarise
+from ._render import ViewSet as ViewSet
+from ._render import gpu_set as gpu_set
+from ._render import scene_views as scene_views
+from ._render import traced_set as traced_set
+from ._render import view_set as view_set
+from ._compare import corner_hits as corner_hits

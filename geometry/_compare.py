@@ -13,18 +13,16 @@ distance, radiance, position and normal.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
-import jax.numpy as jnp
 import numpy as np
 from numpy.typing import NDArray
-
-from fresnel import float64
 
 from ._patterns import pattern_piece
 from ._render import Images
 from ._scene import CompiledScene
-from ._tracer import trace
+from ._tracer import SceneHit, trace
 from ._views import View
 
 __all__ = [
@@ -35,6 +33,8 @@ __all__ = [
     "MISMATCH_LIMIT",
     "Comparison",
     "compare_images",
+    "corner_hits",
+    "summarise",
 ]
 
 #: Relative distance error allowed of a float32 render (measured on the default room:
@@ -83,28 +83,42 @@ class Comparison:
 
 
 def _pieces(scene: CompiledScene, shape: NDArray[np.int32], uv: NDArray[np.float64]) -> NDArray[np.int32]:
-    with float64():
-        params = jnp.asarray(scene.patterns)[jnp.asarray(np.maximum(shape, 0))]
-        piece = np.asarray(pattern_piece(params, jnp.asarray(uv)))
+    piece = pattern_piece(scene.patterns[np.maximum(shape, 0)], uv, np)
     return np.where(shape >= 0, piece, -1)
 
 
-def compare_images(scene: CompiledScene, view: View, traced: Images, gpu: Images) -> Comparison:
+def corner_hits(scene: CompiledScene, views: Sequence[View]) -> list[SceneHit]:
+    """The traced rays through every pixel corner of ``views`` (sharing one eye), in one
+    batch."""
+    d = np.concatenate([v.corner_directions().reshape(-1, 3) for v in views])
+    hit = trace(scene, views[0].eye, d / np.linalg.norm(d, axis=1, keepdims=True))
+    out, start = [], 0
+    for v in views:
+        count = (v.size[0] + 1) * (v.size[1] + 1)
+        out.append(SceneHit(*(np.asarray(x)[start : start + count] for x in hit)))
+        start += count
+    return out
+
+
+def compare_images(
+    scene: CompiledScene, view: View, traced: Images, gpu: Images, corners: SceneHit | None = None
+) -> Comparison:
     """Compare the GPU's ``gpu`` images of ``view`` with the ``traced`` ones (of the
-    same ``scene``: the environment alone for a cube map)."""
+    same ``scene``: the environment alone for a cube map); ``corners`` are the view's
+    :func:`corner_hits` when traced already."""
     width, height = view.size
-    corners = view.corner_directions().reshape(-1, 3)
-    corners /= np.linalg.norm(corners, axis=1, keepdims=True)
-    hit = trace(scene, view.eye, corners)
+    hit = corners if corners is not None else corner_hits(scene, [view])[0]
     c_shape = np.asarray(hit.shape).reshape(height + 1, width + 1)
+    c_facet = np.asarray(hit.facet).reshape(height + 1, width + 1)
     c_piece = _pieces(scene, c_shape, np.asarray(hit.uv).reshape(height + 1, width + 1, 2))
     piece = _pieces(scene, traced.shape, traced.uv)
     edge = np.zeros((height, width), bool)
     for dy in (0, 1):
         for dx in (0, 1):
             s = c_shape[dy : dy + height, dx : dx + width]
+            f = c_facet[dy : dy + height, dx : dx + width]
             p = c_piece[dy : dy + height, dx : dx + width]
-            edge |= (s != traced.shape) | (p != piece)
+            edge |= (s != traced.shape) | (f != traced.facet) | (p != piece)
     mismatch = ~edge & (gpu.shape != traced.shape)
     gpu_piece = _pieces(scene, gpu.shape, gpu.uv)
     boundary = ~edge & ~mismatch & (gpu_piece != piece)
@@ -128,3 +142,20 @@ def compare_images(scene: CompiledScene, view: View, traced: Images, gpu: Images
         edge_mask=edge,
         difference=difference,
     )
+
+
+def summarise(parts: list[Comparison]) -> dict[str, float | int]:
+    """One view's figures from its images (a camera's one, a cube map's six faces)."""
+    total = {k: sum(int(getattr(p, k)) for p in parts) for k in ("pixels", "edge", "mismatch", "boundary")}
+    worst = {
+        k: max(float(getattr(p, k)) for p in parts)
+        for k in ("distance_error", "radiance_error", "normal_error")
+    }
+    compared = total["pixels"] - total["edge"] - total["mismatch"] - total["boundary"]
+    return {
+        **total,
+        "compared": compared,
+        "edge_fraction": total["edge"] / total["pixels"],
+        "mismatch_fraction": (total["mismatch"] + total["boundary"]) / total["pixels"],
+        **worst,
+    }

@@ -10,20 +10,23 @@ uniform arrays.
 
 from __future__ import annotations
 
+from typing import Any
+
 import jax.numpy as jnp
 from jax import Array
 
 __all__ = ["RADIANCE_GLSL", "pattern_piece", "pattern_radiance"]
 
 
-def _pieces(parameters: Array, uv: Array) -> tuple[Array, Array]:
-    """The checker square's parity (0 or 1) and whether a grid line is there."""
+def _pieces(parameters: Any, uv: Any, xp: Any = jnp) -> tuple[Any, Any]:
+    """The checker square's parity (0 or 1) and whether a grid line is there, in the
+    array module ``xp`` (jax.numpy, or NumPy)."""
     size, width = parameters[..., 7], parameters[..., 8]
-    safe = jnp.where(size > 0, size, 1.0)[..., None]
-    cells = jnp.floor(uv / safe)
-    parity = jnp.mod(cells[..., 0] + cells[..., 1], 2.0)
-    offset = jnp.abs(uv - safe * jnp.floor(uv / safe + 0.5))
-    return parity, jnp.any(offset < (width / 2)[..., None], axis=-1)
+    safe = xp.where(size > 0, size, 1.0)[..., None]
+    cells = xp.floor(uv / safe)
+    parity = xp.mod(cells[..., 0] + cells[..., 1], 2.0)
+    offset = xp.abs(uv - safe * xp.floor(uv / safe + 0.5))
+    return parity, xp.any(offset < (width / 2)[..., None], axis=-1)
 
 
 def pattern_radiance(parameters: Array, point: Array, uv: Array) -> Array:
@@ -44,14 +47,15 @@ def pattern_radiance(parameters: Array, point: Array, uv: Array) -> Array:
     return jnp.where(c == 1, checker, jnp.where(c == 2, grid, jnp.where(c == 3, gradient, a)))
 
 
-def pattern_piece(parameters: Array, uv: Array) -> Array:
+def pattern_piece(parameters: Any, uv: Any, xp: Any = jnp) -> Any:
     """Which constant piece of a piecewise-constant pattern a point is on (checker: the
     square's parity; grid: 1 on a line, 0 between): two points on different pieces
-    may differ in radiance by a whole step. 0 for the smooth patterns."""
+    may differ in radiance by a whole step. 0 for the smooth patterns. ``xp`` is the
+    array module (NumPy works too)."""
     code = parameters[..., 3]
-    parity, line = _pieces(parameters, uv)
-    return jnp.where(code == 1, parity, jnp.where(code == 2, line.astype(parity.dtype), 0.0)).astype(
-        jnp.int32
+    parity, line = _pieces(parameters, uv, xp)
+    return xp.where(code == 1, parity, xp.where(code == 2, line.astype(parity.dtype), 0.0)).astype(
+        xp.int32
     )
 
 

@@ -18,11 +18,21 @@ from numpy.typing import NDArray
 import glrun
 
 from ._patterns import RADIANCE_GLSL
-from ._scene import CompiledScene
-from ._tracer import SceneArrays, scene_arrays, trace
-from ._views import View
+from ._scene import CompiledScene, SceneGeometry
+from ._tracer import SceneArrays, SceneHit, scene_arrays, trace
+from ._views import View, camera_view, cube_views
 
-__all__ = ["Images", "clip_planes", "gpu_images", "traced_images"]
+__all__ = [
+    "Images",
+    "ViewSet",
+    "clip_planes",
+    "gpu_images",
+    "gpu_set",
+    "scene_views",
+    "traced_images",
+    "traced_set",
+    "view_set",
+]
 
 #: Near and far planes as fractions of the scene's bounding diagonal: the far plane
 #: lies beyond every point seen from inside the room, the near plane closer than any
@@ -43,6 +53,7 @@ class Images:
     normal: NDArray[np.float64]
     uv: NDArray[np.float64]
     shape: NDArray[np.int32]
+    facet: NDArray[np.int32] | None = None  # traced only: the flat piece (see SceneHit)
 
 
 def clip_planes(scene: CompiledScene) -> tuple[float, float]:
@@ -98,10 +109,12 @@ def gpu_images(scene: CompiledScene, views: Sequence[View]) -> list[Images]:
 
 def traced_images(scene: CompiledScene | SceneArrays, view: View) -> Images:
     """The view traced exactly: the ray through every pixel centre."""
-    width, height = view.size
     d = view.directions().reshape(-1, 3)
-    d = d / np.linalg.norm(d, axis=1, keepdims=True)
-    hit = trace(scene, view.eye, d)
+    return _images(trace(scene, view.eye, d / np.linalg.norm(d, axis=1, keepdims=True)), view)
+
+
+def _images(hit: SceneHit, view: View) -> Images:
+    width, height = view.size
     shape = (height, width)
     return Images(
         radiance=np.asarray(hit.radiance).reshape(*shape, 3),
@@ -110,11 +123,57 @@ def traced_images(scene: CompiledScene | SceneArrays, view: View) -> Images:
         normal=np.asarray(hit.normal).reshape(*shape, 3),
         uv=np.asarray(hit.uv).reshape(*shape, 2),
         shape=np.asarray(hit.shape).reshape(shape).astype(np.int32),
+        facet=np.asarray(hit.facet).reshape(shape).astype(np.int32),
     )
 
 
-def arrays(scene: CompiledScene) -> SceneArrays:
-    from fresnel import float64
+@dataclass(frozen=True)
+class ViewSet:
+    """A named view of a scene: ``camera`` (one image), or ``cube:POINT`` (six faces
+    from a reference point, of the environment alone: metals left out)."""
 
-    with float64():
-        return scene_arrays(scene)
+    name: str
+    views: tuple[View, ...]
+    scene: CompiledScene
+
+    @property
+    def cube(self) -> bool:
+        return len(self.views) == 6
+
+
+def view_set(geometry: SceneGeometry, compiled: CompiledScene, name: str) -> ViewSet:
+    """``camera`` or ``cube:POINT`` of ``geometry``; a ValueError names what exists."""
+    if name == "camera":
+        if geometry.camera is None:
+            raise ValueError("the scene has no [camera]")
+        return ViewSet(name, (camera_view(geometry.camera),), compiled)
+    kind, _, point = name.partition(":")
+    if kind != "cube" or not point:
+        raise ValueError(f"a view is `camera` or `cube:POINT`, got {name!r}")
+    try:
+        reference = geometry.point(point)
+    except KeyError as error:
+        raise ValueError(str(error.args[0])) from None
+    return ViewSet(name, tuple(cube_views(reference.position, reference.cube_size)), compiled.without_reflectors())
+
+
+def scene_views(geometry: SceneGeometry, compiled: CompiledScene) -> list[ViewSet]:
+    """Every view a scene defines: its camera, then a cube map per reference point."""
+    names = (["camera"] if geometry.camera else []) + [f"cube:{p.name}" for p in geometry.points]
+    return [view_set(geometry, compiled, name) for name in names]
+
+
+def traced_set(views: ViewSet) -> list[Images]:
+    """Every image of the set, traced in one batch of rays (they share one eye)."""
+    d = np.concatenate([v.directions().reshape(-1, 3) for v in views.views])
+    hit = trace(views.scene, views.views[0].eye, d / np.linalg.norm(d, axis=1, keepdims=True))
+    out, start = [], 0
+    for v in views.views:
+        count = v.size[0] * v.size[1]
+        out.append(_images(SceneHit(*(np.asarray(x)[start : start + count] for x in hit)), v))
+        start += count
+    return out
+
+
+def gpu_set(views: ViewSet) -> list[Images]:
+    return gpu_images(views.scene, views.views)

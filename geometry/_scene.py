@@ -207,6 +207,7 @@ class CompiledScene:
     triangles: F64  # (M, 3, 3)
     triangle_uvs: F64  # (M, 3, 2)
     triangle_shape: NDArray[np.int32]  # (M,)
+    triangle_facet: NDArray[np.int32]  # (M,): the flat piece it belongs to (a rectangle's two share one)
     sphere_centre: F64  # (K, 3)
     sphere_radius: F64  # (K,)
     sphere_rotation: F64  # (K, 3, 3): world to local
@@ -225,6 +226,7 @@ class CompiledScene:
             self.triangles[keep_t],
             self.triangle_uvs[keep_t],
             self.triangle_shape[keep_t],
+            self.triangle_facet[keep_t],
             self.sphere_centre[keep_s],
             self.sphere_radius[keep_s],
             self.sphere_rotation[keep_s],
@@ -337,6 +339,7 @@ class SceneGeometry:
         tris: list[F64] = []
         uvs: list[F64] = []
         ids: list[NDArray[np.int32]] = []
+        facets: list[NDArray[np.int32]] = []
         spheres: list[tuple[F64, float, F64, int]] = []
 
         def add(name: str, surface: str) -> int:
@@ -344,10 +347,12 @@ class SceneGeometry:
             surfaces.append(self.surfaces[surface])
             return len(names) - 1
 
-        def add_triangles(index: int, t: F64, uv: F64) -> None:
+        def add_triangles(index: int, t: F64, uv: F64, per_facet: int = 2) -> None:
+            first = sum(len(x) for x in tris)
             tris.append(t)
             uvs.append(uv)
             ids.append(np.full(len(t), index, np.int32))
+            facets.append((first + np.arange(len(t)) // per_facet * per_facet).astype(np.int32))
 
         low, high = np.asarray(self.room_min, float), np.asarray(self.room_max, float)
         for (face, corner, eu, ev), surface in zip(room_faces(low, high), self.room_surfaces):
@@ -368,7 +373,7 @@ class SceneGeometry:
             elif shape.kind == "mesh":
                 assert shape.triangles is not None  # scales are positive: winding kept
                 uv = shape.uvs if shape.uvs is not None else np.zeros((len(shape.triangles), 3, 2))
-                add_triangles(index, tf.apply(shape.triangles), uv)
+                add_triangles(index, tf.apply(shape.triangles), uv, per_facet=1)
             elif shape.kind == "sphere":
                 scale = shape.transform.scale[0]
                 rot = tf.rotation().T
@@ -383,6 +388,7 @@ class SceneGeometry:
             triangles=np.concatenate(tris),
             triangle_uvs=np.concatenate(uvs),
             triangle_shape=np.concatenate(ids),
+            triangle_facet=np.concatenate(facets),
             sphere_centre=np.array([s[0] for s in spheres]).reshape(-1, 3),
             sphere_radius=np.array([s[1] for s in spheres], dtype=np.float64),
             sphere_rotation=np.array([s[2] for s in spheres]).reshape(-1, 3, 3),

@@ -28,10 +28,14 @@ from ._patterns import pattern_radiance
 from ._rays import _moller_trumbore, intersect_sphere
 from ._scene import CompiledScene
 
-__all__ = ["MAX_TRACE_RAYS", "SceneArrays", "SceneHit", "occluded", "scene_arrays", "trace"]
+__all__ = ["BATCH", "MAX_TRACE_RAYS", "SceneArrays", "SceneHit", "occluded", "scene_arrays", "trace"]
 
-#: Rays at most in one call (memory: about 300 bytes of float64 temporaries per ray).
+#: Rays at most in one call.
 MAX_TRACE_RAYS = 1 << 24
+#: Rays are traced in batches of this many (the last one padded), so one compilation
+#: serves every call on a scene and memory stays bounded (about 300 bytes of float64
+#: temporaries per ray).
+BATCH = 1 << 16
 
 
 class SceneArrays(NamedTuple):
@@ -40,6 +44,7 @@ class SceneArrays(NamedTuple):
     triangles: Array  # (M, 3, 3)
     triangle_uvs: Array  # (M, 3, 2)
     triangle_shape: Array  # (M,)
+    triangle_facet: Array  # (M,)
     sphere_centre: Array  # (K, 3)
     sphere_radius: Array  # (K,)
     sphere_rotation: Array  # (K, 3, 3)
@@ -55,6 +60,7 @@ class SceneHit(NamedTuple):
     normal: Array  # (N, 3): the surface's unit normal (out of solids, into the room)
     shape: Array  # (N,) int32: the shape id, −1 where it missed
     primitive: Array  # (N,) int32: triangle index, or M + sphere index; −1 where it missed
+    facet: Array  # (N,) int32: the flat piece hit (a rectangle, a mesh triangle, a sphere); −1
     uv: Array  # (N, 2): surface coordinates
     radiance: Array  # (N, 3): the emitted radiance there
 
@@ -69,6 +75,7 @@ def scene_arrays(scene: CompiledScene) -> SceneArrays:
         jnp.asarray(scene.triangles, jnp.float64),
         jnp.asarray(scene.triangle_uvs, jnp.float64),
         jnp.asarray(scene.triangle_shape, jnp.int32),
+        jnp.asarray(scene.triangle_facet, jnp.int32),
         jnp.asarray(scene.sphere_centre, jnp.float64),
         jnp.asarray(scene.sphere_radius, jnp.float64),
         jnp.asarray(scene.sphere_rotation, jnp.float64),
@@ -124,8 +131,10 @@ def _trace(s: SceneArrays, o: Array, d: Array, t_min: float) -> SceneHit:
         tuv = s.triangle_uvs[jnp.clip(primitive, 0, count - 1)]
         uv_tri = (1 - u - v)[:, None] * tuv[:, 0] + u[:, None] * tuv[:, 1] + v[:, None] * tuv[:, 2]
         shape_tri = s.triangle_shape[jnp.clip(primitive, 0, count - 1)]
+        facet_tri = s.triangle_facet[jnp.clip(primitive, 0, count - 1)]
     else:
         uv_tri, shape_tri = jnp.zeros((len(t), 2)), jnp.full(len(t), -1, jnp.int32)
+        facet_tri = shape_tri
     spheres = s.sphere_radius.shape[0]
     if spheres:
         k = jnp.clip(primitive - count, 0, spheres - 1)
@@ -149,6 +158,7 @@ def _trace(s: SceneArrays, o: Array, d: Array, t_min: float) -> SceneHit:
         normal=jnp.where(zero, 0.0, normal),
         shape=shape.astype(jnp.int32),
         primitive=primitive,
+        facet=jnp.where(hit, jnp.where(on_triangle, facet_tri, primitive), -1),
         uv=jnp.where(zero, 0.0, uv),
         radiance=jnp.where(zero, 0.0, radiance),
     )
@@ -163,6 +173,18 @@ def _rays(origins: ArrayLike, directions: ArrayLike) -> tuple[Array, Array]:
     return o, d
 
 
+def _batches(o: Array, d: Array) -> list[tuple[Array, Array, int]]:
+    """``(origins, directions, valid)`` in batches of :data:`BATCH`, the last padded
+    with null rays (zero direction: they hit nothing)."""
+    out = []
+    for start in range(0, max(o.shape[0], 1), BATCH):
+        part_o, part_d = o[start : start + BATCH], d[start : start + BATCH]
+        valid = part_o.shape[0]
+        pad = BATCH - valid
+        out.append((jnp.pad(part_o, ((0, pad), (0, 0))), jnp.pad(part_d, ((0, pad), (0, 0))), valid))
+    return out
+
+
 def trace(
     scene: CompiledScene | SceneArrays,
     origins: ArrayLike,
@@ -170,11 +192,15 @@ def trace(
     t_min: float = 0.0,
 ) -> SceneHit:
     """Closest hits of rays ``origins + t·directions`` (``(N, 3)`` each, or one of them
-    ``(3,)``) at ``t ≥ t_min``, in float64, as NumPy-convertible JAX arrays."""
+    ``(3,)``) at ``t ≥ t_min``, in float64, as NumPy arrays."""
     with float64():
         arrays = scene if isinstance(scene, SceneArrays) else scene_arrays(scene)
         o, d = _rays(origins, directions)
-        return _trace(arrays, o, d, float(t_min))
+        parts = [
+            [np.asarray(x)[:valid] for x in _trace(arrays, bo, bd, float(t_min))]
+            for bo, bd, valid in _batches(o, d)
+        ]
+        return SceneHit(*(np.concatenate(column) for column in zip(*parts, strict=True)))
 
 
 @partial(jax.jit, static_argnames=("t_min",))
@@ -194,5 +220,10 @@ def occluded(
     with float64():
         arrays = scene if isinstance(scene, SceneArrays) else scene_arrays(scene)
         o, d = _rays(origins, directions)
-        limit = jnp.broadcast_to(jnp.asarray(t_max, jnp.float64), o.shape[:1])
-        return np.asarray(_occluded(arrays, o, d, limit, float(t_min)))
+        limit = np.broadcast_to(np.asarray(t_max, np.float64), o.shape[:1])
+        parts = []
+        for index, (bo, bd, valid) in enumerate(_batches(o, d)):
+            part = limit[index * BATCH : index * BATCH + valid]
+            padded = jnp.pad(jnp.asarray(part), (0, BATCH - valid))
+            parts.append(np.asarray(_occluded(arrays, bo, bd, padded, float(t_min)))[:valid])
+        return np.concatenate(parts)

@@ -116,8 +116,9 @@ class Measured(Protocol):
         """``"gold: no model meets ..."`` for each budget no candidate met."""
         ...
 
-    def shader(self, context: RunContext) -> ShaderPart:
-        """Its share of the scene's shader file: only what was chosen."""
+    def shader(self, context: RunContext) -> ShaderPart | None:
+        """Its share of the scene's shader file: only what was chosen (None: it emits
+        nothing, as the scene geometry's checks)."""
         ...
 
     def gpu_checks(self, glsl: str, context: RunContext) -> list[CheckRow]:
@@ -166,7 +167,7 @@ class Effect(Protocol):
 def shader_file(measured: Sequence[Measured], context: RunContext) -> str:
     """The one shader file of a run or gate: every effect's part, one header."""
     return assemble_glsl(
-        [m.shader(context) for m in measured],
+        [part for m in measured if (part := m.shader(context)) is not None],
         version=context.version,
         command=context.command,
         settings=context.settings,

@@ -10,9 +10,12 @@ from pathlib import Path
 
 from data.options import COLOUR_SPACE_NAMES, DEFAULT_ILLUMINANT, GLSL_VERSIONS, OBSERVER_NAMES
 from fresnel import ColourSettings, UnknownNameError, rgb_weights
+from geometry import SceneGeometry
 
 from ._effect import Effect, EffectSetup
 from ._fresnel_effect import FRESNEL
+from ._geometry_effect import GeometrySetup
+from ._geometry_scene import GEOMETRY_TABLES, read_geometry
 from ._schema import Node, read_toml
 
 __all__ = ["DEFAULT_SCENE", "EFFECTS", "PLANNED_EFFECTS", "Scene", "colour_settings", "load_scene"]
@@ -33,7 +36,8 @@ class Scene:
     glsl: str
     effects: tuple[str, ...]
     settings: ColourSettings
-    setups: tuple[EffectSetup, ...]  # one per effect, in the order of `effects`
+    setups: tuple[EffectSetup, ...]  # the geometry's checks (with a room), then each effect
+    geometry: SceneGeometry | None = None
 
 
 def colour_settings(node: Node) -> ColourSettings:
@@ -71,15 +75,21 @@ def load_scene(path: str | Path | None = None) -> Scene:
     """Read and validate a scene (default: the shipped ``data/scene.toml``)."""
     root = read_toml(path, DEFAULT_SCENE)
     effects = effect_names(root.table().get("effects", ["fresnel"]))
-    root.table((*_HEADER, *(t for e in effects for t in EFFECTS[e].scene_tables)))
+    root.table((*_HEADER, *GEOMETRY_TABLES, *(t for e in effects for t in EFFECTS[e].scene_tables)))
     name = root.get("name", Path(root.source).stem)
     if not _NAME.match(name.text()):
         raise name.error(f"expected [a-z0-9_-] (a folder name), got {name.value!r}")
+    setups = tuple(EFFECTS[e].read_scene(root) for e in effects)
+    materials = tuple(root.get("materials", {}).table().value) if "fresnel" in effects else ()
+    scene_geometry = read_geometry(root, materials)
+    if scene_geometry is not None:
+        setups = (GeometrySetup(scene_geometry), *setups)
     return Scene(
         source=root.source,
         name=name.value,
         glsl=root.get("glsl", GLSL_VERSIONS[0]).text(GLSL_VERSIONS),
         effects=effects,
         settings=colour_settings(root.get("colour", {})),
-        setups=tuple(EFFECTS[e].read_scene(root) for e in effects),
+        setups=setups,
+        geometry=scene_geometry,
     )
