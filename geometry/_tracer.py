@@ -28,7 +28,7 @@ from ._patterns import pattern_radiance
 from ._rays import _moller_trumbore, intersect_sphere
 from ._scene import CompiledScene
 
-__all__ = ["BATCH", "MAX_TRACE_RAYS", "SceneArrays", "SceneHit", "occluded", "scene_arrays", "trace"]
+__all__ = ["BATCH", "MAX_TRACE_RAYS", "SceneArrays", "SceneHit", "occluded", "scene_arrays", "trace", "trace_rays"]
 
 #: Rays at most in one call.
 MAX_TRACE_RAYS = 1 << 24
@@ -115,7 +115,9 @@ def _closest(s: SceneArrays, o: Array, d: Array, t_min: float) -> tuple[Array, A
 
 
 @partial(jax.jit, static_argnames=("t_min",))
-def _trace(s: SceneArrays, o: Array, d: Array, t_min: float) -> SceneHit:
+def trace_rays(s: SceneArrays, o: Array, d: Array, t_min: float = 0.0) -> SceneHit:
+    """Closest hits of rays ``o + t·d`` (``(N, 3)`` JAX arrays) at ``t ≥ t_min``: the
+    pure JAX function (jit-compiled, safe under ``vmap``) that :func:`trace` batches."""
     t, primitive = _closest(s, o, d, t_min)
     hit = primitive >= 0
     count = s.triangles.shape[0]
@@ -197,7 +199,7 @@ def trace(
         arrays = scene if isinstance(scene, SceneArrays) else scene_arrays(scene)
         o, d = _rays(origins, directions)
         parts = [
-            [np.asarray(x)[:valid] for x in _trace(arrays, bo, bd, float(t_min))]
+            [np.asarray(x)[:valid] for x in trace_rays(arrays, bo, bd, float(t_min))]
             for bo, bd, valid in _batches(o, d)
         ]
         return SceneHit(*(np.concatenate(column) for column in zip(*parts, strict=True)))

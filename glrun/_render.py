@@ -4,6 +4,7 @@ faces, G-buffers): one fragment shader, a float32 RGBA target, float32 back."""
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -11,7 +12,26 @@ from numpy.typing import NDArray
 from ._context import gl_context
 from ._source import compile_error, es_header, split_version
 
-__all__ = ["render_fullscreen"]
+__all__ = ["TEXTURE_CUBE_MAP_SEAMLESS", "cube_texture", "render_fullscreen"]
+
+#: GL_TEXTURE_CUBE_MAP_SEAMLESS (not among moderngl's flags; enabled directly).
+TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
+
+
+def cube_texture(ctx: Any, faces: NDArray[np.float32]) -> Any:
+    """A float ``texture_cube`` from six faces ``(6, n, n, c)``: each face written in
+    turn (moderngl cannot attach a cube face to a framebuffer, so faces are rendered
+    into 2-D textures and written here)."""
+    data = np.ascontiguousarray(faces, dtype=np.float32)
+    if data.ndim == 3:
+        data = data[..., None]
+    if data.shape[0] != 6 or data.shape[1] != data.shape[2]:
+        raise ValueError(f"a cube map is (6, n, n, c); got {data.shape}")
+    size, components = data.shape[1], data.shape[3]
+    cube = ctx.texture_cube((size, size), components, dtype="f4")
+    for face in range(6):
+        cube.write(face, data[face].tobytes())
+    return cube
 
 #: One triangle covering the viewport; ``uv`` runs over [0, 1]² at the pixel centres'
 #: interpolation points.
@@ -31,12 +51,21 @@ def render_fullscreen(
     uniforms: Mapping[str, float | tuple[float, ...]] | None = None,
     textures: Mapping[str, NDArray[np.float32]] | None = None,
     *,
+    cubes: Mapping[str, NDArray[np.float32]] | None = None,
+    storage: Mapping[int, NDArray[np.float32]] | None = None,
+    linear: bool = False,
     name: str = "pass",
 ) -> NDArray[np.float32]:
     """Render ``fragment`` (GLSL with ``in vec2 uv;`` and one ``vec4`` output) over a
     ``size = (width, height)`` float32 RGBA target; returns ``(height, width, 4)``, row 0
-    at the bottom (GL's convention). ``textures`` are 2-D float arrays ``(h, w, c)``
-    bound as ``sampler2D`` uniforms of those names (nearest filtering)."""
+    at the bottom (GL's convention).
+
+    ``textures`` are 2-D float arrays ``(h, w, c)`` bound as ``sampler2D`` uniforms of
+    those names; ``cubes`` are cube maps ``(6, n, n, c)`` (faces +X, −X, +Y, −Y, +Z, −Z,
+    texel row 0 at t = 0) bound as ``samplerCube``, with seamless filtering across faces
+    on; both filter nearest, or bilinearly when ``linear``. ``storage`` are float32
+    arrays bound as shader storage buffers at those bindings (GLSL 4.30 and later:
+    ``layout(std430, binding = N) buffer ...``), for inputs of thousands of elements."""
     width, height = size
     if width < 1 or height < 1:
         raise ValueError(f"`size` must be positive; got {size}")
@@ -54,17 +83,33 @@ def render_fullscreen(
     try:
         for key, value in (uniforms or {}).items():
             program[key].value = value
-        for unit, (key, array) in enumerate((textures or {}).items()):
+        mode = (ctx.LINEAR, ctx.LINEAR) if linear else (ctx.NEAREST, ctx.NEAREST)
+        unit = 0
+        for key, array in (textures or {}).items():
             data = np.ascontiguousarray(array, dtype=np.float32)
             if data.ndim == 2:
                 data = data[..., None]
             texture = ctx.texture(
                 (data.shape[1], data.shape[0]), data.shape[2], data.tobytes(), dtype="f4"
             )
-            texture.filter = (ctx.NEAREST, ctx.NEAREST)
+            texture.filter = mode
             texture.use(unit)
             program[key].value = unit
             resources.append(texture)
+            unit += 1
+        if cubes:
+            ctx.enable_direct(TEXTURE_CUBE_MAP_SEAMLESS)
+        for key, faces in (cubes or {}).items():
+            cube = cube_texture(ctx, faces)
+            cube.filter = mode
+            cube.use(unit)
+            program[key].value = unit
+            resources.append(cube)
+            unit += 1
+        for binding, array in (storage or {}).items():
+            buffer = ctx.buffer(np.ascontiguousarray(array, dtype=np.float32).tobytes())
+            buffer.bind_to_storage_buffer(binding)
+            resources.append(buffer)
         target = ctx.texture((width, height), 4, dtype="f4")
         framebuffer = ctx.framebuffer(color_attachments=[target])
         vao = ctx.vertex_array(program, [])

@@ -139,7 +139,7 @@ def _transform(node: Node) -> Transform:
     rotate = node.get("rotate", [0.0, 0.0, 0.0]).vector(3, -360.0, 360.0)
     scale_node = node.get("scale", 1.0)
     if isinstance(scale_node.value, list):
-        scale = scale_node.vector(3, 0.0, MAX_COORDINATE)
+        scale = scale_node.vector(3, -MAX_COORDINATE, MAX_COORDINATE)
     else:
         scale = (scale_node.number(),) * 3
     if not all(s > 0 for s in scale):
