@@ -422,6 +422,31 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return EXIT_OK if result.passed else EXIT_BREACH
 
 
+def _cmd_render(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    import glrun
+    import reports
+
+    scene = reports.load_scene(args.scene)
+    folder = Path(args.out) if args.out else reports.default_render_folder(scene, args.view)
+    try:
+        result = reports.render_view(
+            scene, args.view, folder, args.command_line, __version__, args.say, replace=args.replace
+        )
+    except glrun.GLUnavailableError as error:
+        raise UsageError(f"cannot render on the GPU: {error}") from None
+    s = result.summary
+    print(
+        f"{result.view} ({s['size']}): {s['compared']} of {s['pixels']} pixels compared, "
+        f"{s['edge']} on edges, {s['mismatch'] + s['boundary']} mismatched; largest errors: "
+        f"distance {s['distance_error']:.2g}, radiance {s['radiance_error']:.2g}, "
+        f"normal {s['normal_error']:.2g}; {'passed' if result.passed else 'FAILED'}; "
+        f"written to {result.folder}"
+    )
+    return EXIT_OK if result.passed else EXIT_BREACH
+
+
 def _replace_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--replace",
@@ -601,6 +626,34 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _quiet_option(run)
     run.set_defaults(run=_cmd_run)
+
+    render = commands.add_parser(
+        "render",
+        help="one view of a scene traced exactly and rendered on the GPU, as EXR and PNG",
+        description="Trace one view of the scene's geometry exactly (float64) and rasterise "
+        "it on the GPU (float32): the camera, or the cube map from a reference point "
+        "(metals left out). Writes reference.exr, gpu.exr, difference.exr (float32; "
+        "channels R, G, B, Z = distance, id = shape id + 1), their PNGs, comparison.png "
+        "and render.json into the output folder (replaced only when complete). Exit 1 "
+        "when the GPU disagrees with the tracer beyond the tolerances (docs/scenes.md).",
+    )
+    render.add_argument("scene", nargs="?", metavar="SCENE", help="scene TOML (default: the shipped data/scene.toml)")
+    render.add_argument(
+        "--view",
+        default="camera",
+        metavar="VIEW",
+        help="camera (default) or cube:POINT, a reference point of the scene's [points]",
+    )
+    render.add_argument(
+        "--out", metavar="DIR", help="output folder (default: out/<scene name>-render-<view>)"
+    )
+    render.add_argument(
+        "--replace",
+        action="store_true",
+        help="replace the output folder even if it holds files shadefit did not write",
+    )
+    _quiet_option(render)
+    render.set_defaults(run=_cmd_render)
     return parser
 
 
@@ -666,7 +719,7 @@ def _check_outputs(args: argparse.Namespace) -> None:
     run's folder is checked by reports.run_scene, before its work)."""
     from ._outputs import Output, OutputError, written_by_shadefit
 
-    if args.command == "run":
+    if args.command in ("run", "render"):
         return
     if args.command == "tradeoff":
         folder = Path(args.out)
