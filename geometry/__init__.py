@@ -8,8 +8,15 @@ irradiance), the camera and cube-map views, and the same views rasterised on the
 ``vpl``; above ``glrun``.
 """
 
+from ._compare import DISTANCE_TOLERANCE as DISTANCE_TOLERANCE
+from ._compare import EDGE_LIMIT as EDGE_LIMIT
+from ._compare import MISMATCH_LIMIT as MISMATCH_LIMIT
+from ._compare import NORMAL_TOLERANCE as NORMAL_TOLERANCE
+from ._compare import RADIANCE_TOLERANCE as RADIANCE_TOLERANCE
 from ._compare import Comparison as Comparison
 from ._compare import compare_images as compare_images
+from ._compare import corner_hits as corner_hits
+from ._compare import summarise as summarise
 from ._embree import EmbreeHits as EmbreeHits
 from ._embree import EmbreeTracer as EmbreeTracer
 from ._irradiance import clip_polygon as clip_polygon
@@ -26,8 +33,13 @@ from ._rays import intersect_quad as intersect_quad
 from ._rays import intersect_sphere as intersect_sphere
 from ._rays import intersect_triangle as intersect_triangle
 from ._render import Images as Images
+from ._render import ViewSet as ViewSet
 from ._render import gpu_images as gpu_images
+from ._render import gpu_set as gpu_set
+from ._render import scene_views as scene_views
 from ._render import traced_images as traced_images
+from ._render import traced_set as traced_set
+from ._render import view_set as view_set
 from ._scene import ROOM_FACES as ROOM_FACES
 from ._scene import Camera as Camera
 from ._scene import CompiledScene as CompiledScene
@@ -53,15 +65,3 @@ from ._views import View as View
 from ._views import camera_view as camera_view
 from ._views import cube_directions as cube_directions
 from ._views import cube_views as cube_views
-from ._compare import DISTANCE_TOLERANCE as DISTANCE_TOLERANCE
-from ._compare import EDGE_LIMIT as EDGE_LIMIT
-from ._compare import MISMATCH_LIMIT as MISMATCH_LIMIT
-from ._compare import NORMAL_TOLERANCE as NORMAL_TOLERANCE
-from ._compare import RADIANCE_TOLERANCE as RADIANCE_TOLERANCE
-from ._compare import summarise as summarise
-from ._render import ViewSet as ViewSet
-from ._render import gpu_set as gpu_set
-from ._render import scene_views as scene_views
-from ._render import traced_set as traced_set
-from ._render import view_set as view_set
-from ._compare import corner_hits as corner_hits

@@ -27,10 +27,10 @@ from ._views import View
 
 __all__ = [
     "DISTANCE_TOLERANCE",
-    "NORMAL_TOLERANCE",
-    "RADIANCE_TOLERANCE",
     "EDGE_LIMIT",
     "MISMATCH_LIMIT",
+    "NORMAL_TOLERANCE",
+    "RADIANCE_TOLERANCE",
     "Comparison",
     "compare_images",
     "corner_hits",
@@ -82,7 +82,9 @@ class Comparison:
         }
 
 
-def _pieces(scene: CompiledScene, shape: NDArray[np.int32], uv: NDArray[np.float64]) -> NDArray[np.int32]:
+def _pieces(
+    scene: CompiledScene, shape: NDArray[np.int32], uv: NDArray[np.float64]
+) -> NDArray[np.int32]:
     piece = pattern_piece(scene.patterns[np.maximum(shape, 0)], uv, np)
     return np.where(shape >= 0, piece, -1)
 
@@ -146,7 +148,10 @@ def compare_images(
 
 def summarise(parts: list[Comparison]) -> dict[str, float | int]:
     """One view's figures from its images (a camera's one, a cube map's six faces)."""
-    total = {k: sum(int(getattr(p, k)) for p in parts) for k in ("pixels", "edge", "mismatch", "boundary")}
+    total = {
+        k: sum(int(getattr(p, k)) for p in parts)
+        for k in ("pixels", "edge", "mismatch", "boundary")
+    }
     worst = {
         k: max(float(getattr(p, k)) for p in parts)
         for k in ("distance_error", "radiance_error", "normal_error")

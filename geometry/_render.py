@@ -19,7 +19,7 @@ import glrun
 
 from ._patterns import RADIANCE_GLSL
 from ._scene import CompiledScene, SceneGeometry
-from ._tracer import SceneArrays, SceneHit, scene_arrays, trace
+from ._tracer import SceneArrays, SceneHit, trace
 from ._views import View, camera_view, cube_views
 
 __all__ = [
@@ -154,7 +154,11 @@ def view_set(geometry: SceneGeometry, compiled: CompiledScene, name: str) -> Vie
         reference = geometry.point(point)
     except KeyError as error:
         raise ValueError(str(error.args[0])) from None
-    return ViewSet(name, tuple(cube_views(reference.position, reference.cube_size)), compiled.without_reflectors())
+    return ViewSet(
+        name,
+        tuple(cube_views(reference.position, reference.cube_size)),
+        compiled.without_reflectors(),
+    )
 
 
 def scene_views(geometry: SceneGeometry, compiled: CompiledScene) -> list[ViewSet]:

@@ -21,11 +21,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = [
+    "ROOM_FACES",
     "Camera",
     "CompiledScene",
     "Light",
     "Pattern",
-    "ROOM_FACES",
     "SceneGeometry",
     "Shape",
     "Surface",
@@ -109,7 +109,12 @@ class Transform:
     def rotation(self) -> F64:
         rx, ry, rz = (math.radians(a) for a in self.rotate)
         cx, sx, cy, sy, cz, sz = (
-            math.cos(rx), math.sin(rx), math.cos(ry), math.sin(ry), math.cos(rz), math.sin(rz)
+            math.cos(rx),
+            math.sin(rx),
+            math.cos(ry),
+            math.sin(ry),
+            math.cos(rz),
+            math.sin(rz),
         )
         x = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
         y = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
@@ -172,7 +177,9 @@ class Camera:
 
     def basis(self) -> tuple[F64, F64, F64]:
         """Right, up and backward unit vectors (the camera looks along −backward)."""
-        eye, target, up = (np.asarray(v, dtype=np.float64) for v in (self.position, self.look_at, self.up))
+        eye, target, up = (
+            np.asarray(v, dtype=np.float64) for v in (self.position, self.look_at, self.up)
+        )
         back = eye - target
         back /= np.linalg.norm(back)
         right = np.cross(up, back)
@@ -207,7 +214,9 @@ class CompiledScene:
     triangles: F64  # (M, 3, 3)
     triangle_uvs: F64  # (M, 3, 2)
     triangle_shape: NDArray[np.int32]  # (M,)
-    triangle_facet: NDArray[np.int32]  # (M,): the flat piece it belongs to (a rectangle's two share one)
+    triangle_facet: NDArray[
+        np.int32
+    ]  # (M,): the flat piece it belongs to (a rectangle's two share one)
     sphere_centre: F64  # (K, 3)
     sphere_radius: F64  # (K,)
     sphere_rotation: F64  # (K, 3, 3): world to local
@@ -239,9 +248,13 @@ class CompiledScene:
         which traces triangles only)."""
         tris, ids = [self.triangles], [self.triangle_shape]
         if sphere_segments > 0:
-            for c, r, rot, s in zip(
-                self.sphere_centre, self.sphere_radius, self.sphere_rotation, self.sphere_shape
-            ):
+            spheres = (
+                self.sphere_centre,
+                self.sphere_radius,
+                self.sphere_rotation,
+                self.sphere_shape,
+            )
+            for c, r, rot, s in zip(*spheres, strict=True):
                 local = _uv_sphere(sphere_segments)
                 tris.append(local * r @ rot + c)  # rot is world → local; its transpose back
                 ids.append(np.full(len(local), s, np.int32))
@@ -355,7 +368,8 @@ class SceneGeometry:
             facets.append((first + np.arange(len(t)) // per_facet * per_facet).astype(np.int32))
 
         low, high = np.asarray(self.room_min, float), np.asarray(self.room_max, float)
-        for (face, corner, eu, ev), surface in zip(room_faces(low, high), self.room_surfaces):
+        faces = zip(room_faces(low, high), self.room_surfaces, strict=True)
+        for (face, corner, eu, ev), surface in faces:
             add_triangles(add(f"room.{face}", surface), *_rectangle(corner, eu, ev))
         for shape in self.shapes:
             index = add(shape.name, shape.surface)
@@ -363,7 +377,9 @@ class SceneGeometry:
             if shape.kind == "box":
                 parts = [_rectangle(*face) for face in box_faces(shape.size, tf)]
                 add_triangles(
-                    index, np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+                    index,
+                    np.concatenate([p[0] for p in parts]),
+                    np.concatenate([p[1] for p in parts]),
                 )
             elif shape.kind == "quad":
                 w, h = shape.size
@@ -420,7 +436,9 @@ def _watertight(triangles: F64) -> bool:
     """Every edge shared by exactly two triangles (by vertex position)."""
     _, index = np.unique(triangles.reshape(-1, 3), axis=0, return_inverse=True)
     corners = index.reshape(-1, 3)
-    edges = np.sort(np.stack([corners, np.roll(corners, -1, axis=1)], axis=-1).reshape(-1, 2), axis=1)
+    edges = np.sort(
+        np.stack([corners, np.roll(corners, -1, axis=1)], axis=-1).reshape(-1, 2), axis=1
+    )
     _, counts = np.unique(edges, axis=0, return_counts=True)
     return bool(np.all(counts == 2))
 

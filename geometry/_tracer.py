@@ -14,7 +14,7 @@ shape −1 and zero radiance: values, never NaN. Safe under ``jit`` and ``vmap``
 from __future__ import annotations
 
 from functools import partial
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -28,7 +28,16 @@ from ._patterns import pattern_radiance
 from ._rays import _moller_trumbore, intersect_sphere
 from ._scene import CompiledScene
 
-__all__ = ["BATCH", "MAX_TRACE_RAYS", "SceneArrays", "SceneHit", "occluded", "scene_arrays", "trace", "trace_rays"]
+__all__ = [
+    "BATCH",
+    "MAX_TRACE_RAYS",
+    "SceneArrays",
+    "SceneHit",
+    "occluded",
+    "scene_arrays",
+    "trace",
+    "trace_rays",
+]
 
 #: Rays at most in one call.
 MAX_TRACE_RAYS = 1 << 24
@@ -53,16 +62,17 @@ class SceneArrays(NamedTuple):
 
 
 class SceneHit(NamedTuple):
-    """Closest hits of a batch of rays with a scene."""
+    """Closest hits of a batch of rays with a scene: JAX arrays from
+    :func:`trace_rays`, NumPy arrays from :func:`trace`."""
 
-    t: Array  # (N,): +inf where the ray missed
-    point: Array  # (N, 3): zero where it missed
-    normal: Array  # (N, 3): the surface's unit normal (out of solids, into the room)
-    shape: Array  # (N,) int32: the shape id, −1 where it missed
-    primitive: Array  # (N,) int32: triangle index, or M + sphere index; −1 where it missed
-    facet: Array  # (N,) int32: the flat piece hit (a rectangle, a mesh triangle, a sphere); −1
-    uv: Array  # (N, 2): surface coordinates
-    radiance: Array  # (N, 3): the emitted radiance there
+    t: Any  # (N,): +inf where the ray missed
+    point: Any  # (N, 3): zero where it missed
+    normal: Any  # (N, 3): the surface's unit normal (out of solids, into the room)
+    shape: Any  # (N,) int32: the shape id, −1 where it missed
+    primitive: Any  # (N,) int32: triangle index, or M + sphere index; −1 where it missed
+    facet: Any  # (N,) int32: the flat piece hit (a rectangle, a mesh triangle, a sphere); −1
+    uv: Any  # (N, 2): surface coordinates
+    radiance: Any  # (N, 3): the emitted radiance there
 
     @property
     def hit(self) -> Array:
@@ -89,14 +99,18 @@ def _closest(s: SceneArrays, o: Array, d: Array, t_min: float) -> tuple[Array, A
     n = o.shape[0]
     count = s.triangles.shape[0]
 
-    def triangle(carry: tuple[Array, Array], item: tuple[Array, Array]) -> tuple[tuple[Array, Array], None]:
+    def triangle(
+        carry: tuple[Array, Array], item: tuple[Array, Array]
+    ) -> tuple[tuple[Array, Array], None]:
         best, index = carry
         tri, i = item
         t, u, v, crosses = _moller_trumbore(o, d, tri[0], tri[1] - tri[0], tri[2] - tri[0], t_min)
         closer = crosses & (u >= 0) & (v >= 0) & (u + v <= 1) & (t < best)
         return (jnp.where(closer, t, best), jnp.where(closer, i, index)), None
 
-    def sphere(carry: tuple[Array, Array], item: tuple[Array, Array, Array]) -> tuple[tuple[Array, Array], None]:
+    def sphere(
+        carry: tuple[Array, Array], item: tuple[Array, Array, Array]
+    ) -> tuple[tuple[Array, Array], None]:
         best, index = carry
         centre, radius, i = item
         hit = intersect_sphere(o, d, centre, radius, t_min)
@@ -124,7 +138,11 @@ def trace_rays(s: SceneArrays, o: Array, d: Array, t_min: float = 0.0) -> SceneH
     point = o + jnp.where(hit, t, 0.0)[:, None] * d
     on_triangle = hit & (primitive < count)
     # The winning triangle again, for its barycentrics, normal and surface coordinates.
-    tri = s.triangles[jnp.clip(primitive, 0, max(count - 1, 0))] if count else jnp.zeros((len(t), 3, 3))
+    tri = (
+        s.triangles[jnp.clip(primitive, 0, max(count - 1, 0))]
+        if count
+        else jnp.zeros((len(t), 3, 3))
+    )
     edge_u, edge_v = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
     _, u, v, _ = _moller_trumbore(o, d, tri[:, 0], edge_u, edge_v, t_min)
     n_tri = jnp.cross(edge_u, edge_v)
@@ -183,7 +201,9 @@ def _batches(o: Array, d: Array) -> list[tuple[Array, Array, int]]:
         part_o, part_d = o[start : start + BATCH], d[start : start + BATCH]
         valid = part_o.shape[0]
         pad = BATCH - valid
-        out.append((jnp.pad(part_o, ((0, pad), (0, 0))), jnp.pad(part_d, ((0, pad), (0, 0))), valid))
+        out.append(
+            (jnp.pad(part_o, ((0, pad), (0, 0))), jnp.pad(part_d, ((0, pad), (0, 0))), valid)
+        )
     return out
 
 

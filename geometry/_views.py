@@ -70,7 +70,9 @@ class View:
     def corner_directions(self) -> F64:
         """Directions ``(height + 1, width + 1, 3)`` through the pixels' corners."""
         width, height = self.size
-        return self._through(2 * np.arange(width + 1) / width - 1, 2 * np.arange(height + 1) / height - 1)
+        return self._through(
+            2 * np.arange(width + 1) / width - 1, 2 * np.arange(height + 1) / height - 1
+        )
 
     def matrix(self, near: float, far: float) -> F64:
         """The 4×4 view-projection matrix (column vectors) that maps the world onto
@@ -97,7 +99,9 @@ def camera_view(camera: Camera, size: tuple[int, int] | None = None) -> View:
 def cube_views(origin: tuple[float, float, float], size: int) -> list[View]:
     """The six faces of a cube map at ``origin``, ``size`` texels a side."""
     eye = np.asarray(origin, np.float64)
-    return [View(f"cube{face}", eye, _FACE_BASIS[i], (size, size)) for i, face in enumerate(CUBE_FACES)]
+    return [
+        View(f"cube{face}", eye, _FACE_BASIS[i], (size, size)) for i, face in enumerate(CUBE_FACES)
+    ]
 
 
 def cube_directions(size: int) -> F64:

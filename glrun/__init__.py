@@ -13,6 +13,10 @@ from ._errors import ToolMissingError as ToolMissingError
 from ._glslang import STAGES as STAGES
 from ._glslang import validate_glsl as validate_glsl
 from ._library import glsl_library as glsl_library
+from ._raster import GBuffer as GBuffer
+from ._raster import RasterScene as RasterScene
+from ._raster import RasterView as RasterView
+from ._raster import render_gbuffers as render_gbuffers
 from ._render import render_fullscreen as render_fullscreen
 from ._source import es_header as es_header
 from ._source import numbered as numbered
@@ -23,7 +27,3 @@ from ._transform import SilentFailureError as SilentFailureError
 from ._transform import Timing as Timing
 from ._transform import evaluate as evaluate
 from ._transform import time_evaluation as time_evaluation
-from ._raster import GBuffer as GBuffer
-from ._raster import RasterScene as RasterScene
-from ._raster import RasterView as RasterView
-from ._raster import render_gbuffers as render_gbuffers

@@ -180,7 +180,9 @@ def _program(context: GLContext, name: str, vertex: str, fragment: str) -> Any:
     key = (vertex + fragment, ("raster",))
     if key not in context.programs:
         try:
-            context.programs[key] = context.ctx.program(vertex_shader=vertex, fragment_shader=fragment)
+            context.programs[key] = context.ctx.program(
+                vertex_shader=vertex, fragment_shader=fragment
+            )
         except Exception as error:  # moderngl.Error carries the compiler log
             raise compile_error(name, context.info.renderer, error, fragment) from None
     return context.programs[key]
@@ -249,12 +251,22 @@ def render_gbuffers(
         if spheres:
             instances = np.zeros(
                 spheres,
-                dtype=[("c", "f4", 4), ("r0", "f4", 3), ("r1", "f4", 3), ("r2", "f4", 3), ("s", "i4")],
+                dtype=[
+                    ("c", "f4", 4),
+                    ("r0", "f4", 3),
+                    ("r1", "f4", 3),
+                    ("r2", "f4", 3),
+                    ("s", "i4"),
+                ],
             )
             instances["c"][:, :3] = scene.sphere_centre
             instances["c"][:, 3] = scene.sphere_radius
             rotation = np.asarray(scene.sphere_rotation, np.float32)
-            instances["r0"], instances["r1"], instances["r2"] = rotation[:, 0], rotation[:, 1], rotation[:, 2]
+            instances["r0"], instances["r1"], instances["r2"] = (
+                rotation[:, 0],
+                rotation[:, 1],
+                rotation[:, 2],
+            )
             instances["s"] = scene.sphere_shape
             cube = ctx.buffer(_unit_cube().tobytes())
             per_sphere = ctx.buffer(instances.tobytes())
@@ -263,7 +275,15 @@ def render_gbuffers(
                 sphere_program,
                 [
                     (cube, "3f", "in_corner"),
-                    (per_sphere, "4f 3f 3f 3f 1i/i", "in_sphere", "in_rot0", "in_rot1", "in_rot2", "in_shape"),
+                    (
+                        per_sphere,
+                        "4f 3f 3f 3f 1i/i",
+                        "in_sphere",
+                        "in_rot0",
+                        "in_rot1",
+                        "in_rot2",
+                        "in_shape",
+                    ),
                 ],
             )
             resources.append(vao)

@@ -33,6 +33,7 @@ def cube_texture(ctx: Any, faces: NDArray[np.float32]) -> Any:
         cube.write(face, data[face].tobytes())
     return cube
 
+
 #: One triangle covering the viewport; ``uv`` runs over [0, 1]² at the pixel centres'
 #: interpolation points.
 _VERTEX = """

@@ -20,11 +20,11 @@ from ._gpu_checks import GPUCheck as GPUCheck
 from ._gpu_checks import gpu_cosines as gpu_cosines
 from ._gpu_checks import run_gpu_checks as run_gpu_checks
 from ._plotting import figure_workers as figure_workers
-from ._results import EffectOutcome as EffectOutcome
-from ._results import RunResult as RunResult
 from ._render_view import RenderResult as RenderResult
 from ._render_view import default_render_folder as default_render_folder
 from ._render_view import render_view as render_view
+from ._results import EffectOutcome as EffectOutcome
+from ._results import RunResult as RunResult
 from ._run import SHADER_FILE as SHADER_FILE
 from ._run import run_scene as run_scene
 from ._scene import EFFECTS as EFFECTS

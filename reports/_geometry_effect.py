@@ -33,7 +33,7 @@ def view_label(views: geometry.ViewSet) -> str:
     return f"6 × {width}²" if views.cube else f"{width}×{height}"
 
 
-def _checks(summary: dict[str, float | int]) -> list[tuple[str, float, float]]:
+def _checks(summary: dict[str, Any]) -> list[tuple[str, float, float]]:
     return [
         ("edge_fraction", float(summary["edge_fraction"]), geometry.EDGE_LIMIT),
         ("mismatch_fraction", float(summary["mismatch_fraction"]), geometry.MISMATCH_LIMIT),
@@ -105,7 +105,17 @@ class GeometryMeasured:
             summary = geometry.summarise(parts)
             self.summaries.append({"view": views.name, "size": view_label(views), **summary})
             for check, measured, limit in _checks(summary):
-                rows.append(CheckRow(self.effect, views.name, view_label(views), _RASTERISER, check, measured, limit))
+                rows.append(
+                    CheckRow(
+                        self.effect,
+                        views.name,
+                        view_label(views),
+                        _RASTERISER,
+                        check,
+                        measured,
+                        limit,
+                    )
+                )
             self.figures.append(
                 Figure(
                     f"geometry_{views.name.replace(':', '_')}.png",
@@ -126,7 +136,8 @@ class GeometryMeasured:
         ]
         for s in self.summaries:
             lines.append(
-                f"| {s['view']} | {s['size']} | {s['edge_fraction']:.1%} | {s['mismatch'] + s['boundary']} "
+                f"| {s['view']} | {s['size']} | {s['edge_fraction']:.1%} "
+                f"| {s['mismatch'] + s['boundary']} "
                 f"| {s['distance_error']:.2g} | {s['radiance_error']:.2g} |"
             )
         return lines
@@ -148,8 +159,19 @@ class GeometryMeasured:
         }
 
     def section(self, glsl: str, rows: Sequence[CheckRow], context: RunContext) -> Section:
-        head = ["view", "size", "pixels", "edge", "mismatched", "compared", "distance", "radiance", "normal", "verdict"]
-        verdict = {}
+        head = [
+            "view",
+            "size",
+            "pixels",
+            "edge",
+            "mismatched",
+            "compared",
+            "distance",
+            "radiance",
+            "normal",
+            "verdict",
+        ]
+        verdict: dict[str, bool] = {}
         for row in rows:
             verdict[row.item] = verdict.get(row.item, True) and row.passed
         table = [
@@ -183,8 +205,13 @@ class GeometryMeasured:
         ]
         return Section(
             "table.html.j2",
-            {"title": "Scene geometry: GPU renders against the exact tracer", "paragraphs": paragraphs,
-             "head": head, "rows": table, "figures": self.figures},
+            {
+                "title": "Scene geometry: GPU renders against the exact tracer",
+                "paragraphs": paragraphs,
+                "head": head,
+                "rows": table,
+                "figures": self.figures,
+            },
             tuple(self.figures),
             self.results(),
         )
@@ -200,4 +227,3 @@ class GeometrySetup:
         compiled = self.scene.compile()
         views = geometry.scene_views(self.scene, compiled)
         return GeometryMeasured(self, compiled, views, [geometry.traced_set(v) for v in views])
-

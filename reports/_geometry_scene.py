@@ -77,21 +77,30 @@ def _pattern(node: Node) -> Pattern:
         return Pattern(kind, (_colour(node.require("colour", "an RGB radiance")),))
     colours_node = node.require("colours", "two RGB radiances")
     if not isinstance(colours_node.value, list) or len(colours_node.value) != 2:
-        raise colours_node.error(f"expected a list of two RGB radiances, got {colours_node.value!r}")
+        raise colours_node.error(
+            f"expected a list of two RGB radiances, got {colours_node.value!r}"
+        )
     colours = tuple(_colour(c) for c in colours_node.elements())
     if kind == "checker":
         node.table(("pattern", "colours", "size"))
-        return Pattern(kind, colours, size=node.require("size", "the square's side, metres").number())
+        return Pattern(
+            kind, colours, size=node.require("size", "the square's side, metres").number()
+        )
     if kind == "grid":
         node.table(("pattern", "colours", "spacing", "width"))
         spacing = node.require("spacing", "the distance between lines, metres").number()
         width_node = node.require("width", "the line width, metres")
         width = width_node.number()
         if width >= spacing:
-            raise width_node.error(f"the line width {width:g} must be below the spacing {spacing:g}")
+            raise width_node.error(
+                f"the line width {width:g} must be below the spacing {spacing:g}"
+            )
         return Pattern(kind, colours, size=spacing, width=width)
     node.table(("pattern", "colours", "start", "end"))
-    start, end = _point(node.require("start", "a world point")), _point(node.require("end", "a world point"))
+    start, end = (
+        _point(node.require("start", "a world point")),
+        _point(node.require("end", "a world point")),
+    )
     if start == end:
         raise node.get("end").error("the gradient's end must differ from its start")
     return Pattern(kind, colours, start=start, end=end)
@@ -105,11 +114,17 @@ def _surfaces(root: Node, materials: tuple[str, ...] | None) -> dict[str, Surfac
         kind = node.require("kind", f"one of {', '.join(SURFACE_KINDS)}").text(SURFACE_KINDS)
         if kind == "emitter":
             node.table(("kind", "radiance"))
-            out[name] = Surface(name, kind, emission=_pattern(node.require("radiance", "a pattern")))
+            out[name] = Surface(
+                name, kind, emission=_pattern(node.require("radiance", "a pattern"))
+            )
         elif kind == "diffuse":
             node.table(("kind", "albedo", "radiance"))
             r, g, b = node.require("albedo", "an RGB albedo in [0, 1]").vector(3, 0.0, 1.0)
-            emission = _pattern(node.get("radiance")) if node.has("radiance") else Surface(name, kind).emission
+            emission = (
+                _pattern(node.get("radiance"))
+                if node.has("radiance")
+                else Surface(name, kind).emission
+            )
             out[name] = Surface(name, kind, emission=emission, albedo=(r, g, b))
         else:
             node.table(("kind", "material"))
@@ -143,7 +158,9 @@ def _transform(node: Node) -> Transform:
     else:
         scale = (scale_node.number(),) * 3
     if not all(s > 0 for s in scale):
-        raise scale_node.error(f"every scale must be positive (a transform may not mirror), got {scale}")
+        raise scale_node.error(
+            f"every scale must be positive (a transform may not mirror), got {scale}"
+        )
     return Transform(translate, (rotate[0], rotate[1], rotate[2]), (scale[0], scale[1], scale[2]))
 
 
@@ -162,15 +179,27 @@ def _shape(node: Node, index: int, surfaces: dict[str, Surface], folder: Path) -
     surface = _surface_ref(node.require("surface", "a surface name"), surfaces)
     transform = _transform(node.get("transform", {}))
     if kind == "box":
-        return Shape(name, kind, surface, transform, size=_size(node.require("size", "[x, y, z], metres"), 3))
+        return Shape(
+            name, kind, surface, transform, size=_size(node.require("size", "[x, y, z], metres"), 3)
+        )
     if kind == "quad":
-        return Shape(name, kind, surface, transform, size=_size(node.require("size", "[width, height], metres"), 2))
+        return Shape(
+            name,
+            kind,
+            surface,
+            transform,
+            size=_size(node.require("size", "[width, height], metres"), 2),
+        )
     if kind == "sphere":
         if len(set(transform.scale)) != 1:
-            raise node.get("transform").child("scale", None).error(
-                "a sphere takes one uniform scale, not three"
+            raise (
+                node.get("transform")
+                .child("scale", None)
+                .error("a sphere takes one uniform scale, not three")
             )
-        return Shape(name, kind, surface, transform, radius=node.require("radius", "metres").number())
+        return Shape(
+            name, kind, surface, transform, radius=node.require("radius", "metres").number()
+        )
     file_node = node.require("file", "an OBJ or PLY file, relative to the scene file")
     path = (folder / file_node.text()).resolve()
     try:
@@ -186,8 +215,15 @@ def _inside_room(low: np.ndarray, high: np.ndarray, p: np.ndarray) -> bool:
     return bool(np.all(p > low) and np.all(p < high))
 
 
-def _free(node: Node, where: str, p: tuple[float, float, float], low: np.ndarray, high: np.ndarray,
-          shapes: tuple[Shape, ...], surfaces: dict[str, Surface]) -> None:
+def _free(
+    node: Node,
+    where: str,
+    p: tuple[float, float, float],
+    low: np.ndarray,
+    high: np.ndarray,
+    shapes: tuple[Shape, ...],
+    surfaces: dict[str, Surface],
+) -> None:
     point = np.asarray(p)
     if not _inside_room(low, high, point):
         raise node.error(f"{where} {list(p)} is not inside the room {low.tolist()}–{high.tolist()}")
@@ -235,7 +271,10 @@ def read_geometry(root: Node, materials: tuple[str, ...] | None) -> SceneGeometr
     high_node = room.require("max", "the room's highest corner")
     high = np.asarray(_point(high_node))
     if not np.all(high > low):
-        raise high_node.error(f"a degenerate room: `max` {high.tolist()} must exceed `min` {low.tolist()} on every axis")
+        raise high_node.error(
+            f"a degenerate room: `max` {high.tolist()} must exceed `min` {low.tolist()} "
+            "on every axis"
+        )
     default = room.get("surface")
     faces = []
     for face, _, _ in ROOM_FACES:
@@ -266,7 +305,7 @@ def read_geometry(root: Node, materials: tuple[str, ...] | None) -> SceneGeometr
             if triangles > MAX_MESH_TRIANGLES:
                 raise node.error(f"the scene's meshes hold over {MAX_MESH_TRIANGLES} triangles")
         shapes.append(shape)
-    lights = []
+    lights: list[Light] = []
     lights_node = root.get("lights", [])
     for index, node in enumerate(lights_node.elements()):
         if index >= MAX_LIGHTS:
@@ -287,13 +326,29 @@ def read_geometry(root: Node, materials: tuple[str, ...] | None) -> SceneGeometr
             node.table(("name", "kind", "power", "size", "transform"))
             w, h = _size(node.require("size", "[width, height], metres"), 2)
             transform = _transform(node.get("transform", {}))
-            _free(node.get("transform"), "the light's centre", transform.translate, low, high, tuple(shapes), surfaces)
+            _free(
+                node.get("transform"),
+                "the light's centre",
+                transform.translate,
+                low,
+                high,
+                tuple(shapes),
+                surfaces,
+            )
             lights.append(Light(name, kind, rgb, size=(w, h), transform=transform))
     camera = None
     if root.has("camera"):
         camera = _camera(root.get("camera"))
-        _free(root.get("camera").get("position"), "the camera", camera.position, low, high, tuple(shapes), surfaces)
-    points = []
+        _free(
+            root.get("camera").get("position"),
+            "the camera",
+            camera.position,
+            low,
+            high,
+            tuple(shapes),
+            surfaces,
+        )
+    points: list[ReferencePoint] = []
     points_node = root.get("points", {})
     for key, node in points_node.items():
         if len(points) >= MAX_POINTS:
@@ -301,17 +356,27 @@ def read_geometry(root: Node, materials: tuple[str, ...] | None) -> SceneGeometr
         name = _name(points_node.child(key, key), "reference point")
         node.table(("position", "cube_size"))
         position = _point(node.require("position", "a world point"))
-        _free(node.get("position"), "the reference point", position, low, high, tuple(shapes), surfaces)
+        _free(
+            node.get("position"),
+            "the reference point",
+            position,
+            low,
+            high,
+            tuple(shapes),
+            surfaces,
+        )
         cube = node.get("cube_size", 128).integer(*CUBE_SIZES)
         points.append(ReferencePoint(name, position, cube))
-    for face, surface in zip(ROOM_FACES, faces):
+    for (face_name, _, _), surface in zip(ROOM_FACES, faces, strict=True):
         if surfaces[surface].reflector:
-            raise room.error(f"the room's {face[0]} cannot be a metal (cube maps leave metals out)")
+            raise room.error(
+                f"the room's {face_name} cannot be a metal (cube maps leave metals out)"
+            )
     if not math.isfinite(float(np.prod(high - low))):
         raise high_node.error("the room's volume is not finite")
     return SceneGeometry(
-        tuple(low.tolist()),  # type: ignore[arg-type]
-        tuple(high.tolist()),  # type: ignore[arg-type]
+        (float(low[0]), float(low[1]), float(low[2])),
+        (float(high[0]), float(high[1]), float(high[2])),
         tuple(faces),
         surfaces,
         tuple(shapes),

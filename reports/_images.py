@@ -61,7 +61,9 @@ def _heat(values: NDArray[np.float64], limit: float) -> NDArray[np.uint8]:
     return np.round(rgb * 255).astype(np.uint8)
 
 
-def heat_png(values: NDArray[np.float64], limit: float, mask: NDArray[np.bool_] | None = None) -> bytes:
+def heat_png(
+    values: NDArray[np.float64], limit: float, mask: NDArray[np.bool_] | None = None
+) -> bytes:
     """Non-negative values ``(h, w)`` as a heat map saturating at ``limit``; pixels of
     ``mask`` (edges, not compared) in blue."""
     rgb = _heat(values, limit)
@@ -70,9 +72,7 @@ def heat_png(values: NDArray[np.float64], limit: float, mask: NDArray[np.bool_] 
     return _png(rgb)
 
 
-def side_by_side(
-    panels: Sequence[NDArray[np.uint8]], gap: int = 4
-) -> NDArray[np.uint8]:
+def side_by_side(panels: Sequence[NDArray[np.uint8]], gap: int = 4) -> NDArray[np.uint8]:
     """Images ``(h, w, 3)`` of one height in a row, with a white gap."""
     height = panels[0].shape[0]
     parts: list[NDArray[np.uint8]] = []

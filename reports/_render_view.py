@@ -116,7 +116,12 @@ def render_view(
             "reference.exr": _exr(views, traced, comments),
             "gpu.exr": _exr(views, gpu, comments),
             "difference.exr": exr_bytes(
-                {"R": diff[..., 0], "G": diff[..., 1], "B": diff[..., 2], "edge": _stack(views, edges)},
+                {
+                    "R": diff[..., 0],
+                    "G": diff[..., 1],
+                    "B": diff[..., 2],
+                    "edge": _stack(views, edges),
+                },
                 comments,
             ),
             "reference.png": radiance_png(display(views, [t.radiance for t in traced])),

@@ -308,7 +308,9 @@ class Node:
             raise self.error(f"expected a whole number in [{low}, {high}], got {value!r}")
         return int(value)
 
-    def vector(self, length: int, low: float = -math.inf, high: float = math.inf) -> tuple[float, ...]:
+    def vector(
+        self, length: int, low: float = -math.inf, high: float = math.inf
+    ) -> tuple[float, ...]:
         """A list of ``length`` finite numbers, each in ``[low, high]``."""
         if not isinstance(self.value, list) or len(self.value) != length:
             raise self.error(

@@ -637,7 +637,12 @@ def build_parser() -> argparse.ArgumentParser:
         "and render.json into the output folder (replaced only when complete). Exit 1 "
         "when the GPU disagrees with the tracer beyond the tolerances (docs/scenes.md).",
     )
-    render.add_argument("scene", nargs="?", metavar="SCENE", help="scene TOML (default: the shipped data/scene.toml)")
+    render.add_argument(
+        "scene",
+        nargs="?",
+        metavar="SCENE",
+        help="scene TOML (default: the shipped data/scene.toml)",
+    )
     render.add_argument(
         "--view",
         default="camera",

@@ -28,7 +28,9 @@ def small_room() -> geometry.SceneGeometry:
     return dataclasses.replace(scene, camera=camera, points=points)
 
 
-def _compare(views: geometry.ViewSet) -> tuple[list[geometry.Images], list[geometry.Images], dict[str, float | int]]:
+def _compare(
+    views: geometry.ViewSet,
+) -> tuple[list[geometry.Images], list[geometry.Images], dict[str, float | int]]:
     traced, gpu = geometry.traced_set(views), geometry.gpu_set(views)
     corners = geometry.corner_hits(views.scene, views.views)
     parts = [
@@ -38,7 +40,9 @@ def _compare(views: geometry.ViewSet) -> tuple[list[geometry.Images], list[geome
     return traced, gpu, geometry.summarise(parts)
 
 
-def test_camera_gbuffer_agrees_with_the_tracer(gl: glrun.GLContext, small_room: geometry.SceneGeometry) -> None:
+def test_camera_gbuffer_agrees_with_the_tracer(
+    gl: glrun.GLContext, small_room: geometry.SceneGeometry
+) -> None:
     compiled = small_room.compile()
     views = geometry.view_set(small_room, compiled, "camera")
     traced, gpu, summary = _compare(views)
@@ -58,10 +62,12 @@ def test_camera_gbuffer_agrees_with_the_tracer(gl: glrun.GLContext, small_room: 
 
 
 @pytest.mark.parametrize("point", ["centre", "gold"])
-def test_cube_maps_agree_with_the_tracer(gl: glrun.GLContext, small_room: geometry.SceneGeometry, point: str) -> None:
+def test_cube_maps_agree_with_the_tracer(
+    gl: glrun.GLContext, small_room: geometry.SceneGeometry, point: str
+) -> None:
     compiled = small_room.compile()
     views = geometry.view_set(small_room, compiled, f"cube:{point}")
-    traced, gpu, summary = _compare(views)
+    _traced, gpu, summary = _compare(views)
     assert summary["pixels"] == 6 * 48 * 48
     for key, limit in (
         ("distance_error", geometry.DISTANCE_TOLERANCE),
@@ -89,16 +95,23 @@ void main() {
 """
 
 
-def test_a_cube_map_samples_back_by_direction(gl: glrun.GLContext, small_room: geometry.SceneGeometry) -> None:
+def test_a_cube_map_samples_back_by_direction(
+    gl: glrun.GLContext, small_room: geometry.SceneGeometry
+) -> None:
     compiled = small_room.compile()
     views = geometry.view_set(small_room, compiled, "cube:centre")
     faces = np.stack(
-        [np.concatenate([g.radiance, g.distance[..., None]], axis=-1) for g in geometry.gpu_set(views)]
+        [
+            np.concatenate([g.radiance, g.distance[..., None]], axis=-1)
+            for g in geometry.gpu_set(views)
+        ]
     ).astype(np.float32)
     n = faces.shape[1]
     directions = geometry.cube_directions(n)  # (6, n, n, 3): GL's convention, per texel centre
     rows = directions.reshape(6 * n, n, 3)
-    sampled = render_fullscreen(_SAMPLE, (n, 6 * n), textures={"directions": rows}, cubes={"cube": faces})
+    sampled = render_fullscreen(
+        _SAMPLE, (n, 6 * n), textures={"directions": rows}, cubes={"cube": faces}
+    )
     np.testing.assert_array_equal(sampled.reshape(6, n, n, 4), faces)
 
 
@@ -108,9 +121,13 @@ def test_cube_filtering_is_seamless_across_faces(gl: glrun.GLContext) -> None:
     (llvmpipe filters cube maps seamlessly even without GL_TEXTURE_CUBE_MAP_SEAMLESS,
     which glrun enables for the drivers that need it; this checks the result.)"""
     n = 8
-    faces = np.broadcast_to(np.arange(6, dtype=np.float32)[:, None, None, None], (6, n, n, 4)).copy()
+    faces = np.broadcast_to(
+        np.arange(6, dtype=np.float32)[:, None, None, None], (6, n, n, 4)
+    ).copy()
     edge = np.array([[[1.0, 0.1, 1.0]]], dtype=np.float32)
-    sampled = render_fullscreen(_SAMPLE, (1, 1), textures={"directions": edge}, cubes={"cube": faces}, linear=True)
+    sampled = render_fullscreen(
+        _SAMPLE, (1, 1), textures={"directions": edge}, cubes={"cube": faces}, linear=True
+    )
     np.testing.assert_allclose(sampled[0, 0], 2.0, atol=1e-3)
 
 

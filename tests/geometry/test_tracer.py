@@ -66,7 +66,7 @@ def test_spheres_against_the_quadratic_formula_in_mpmath(room: geometry.SceneGeo
         oc = [mpmath.mpf(float(o[k])) - mpmath.mpf(float(centre[k])) for k in range(3)]
         dd = [mpmath.mpf(float(x)) for x in d[i]]
         a = sum(x * x for x in dd)
-        b = 2 * sum(x * y for x, y in zip(oc, dd))
+        b = 2 * sum(x * y for x, y in zip(oc, dd, strict=False))
         c = sum(x * x for x in oc) - mpmath.mpf(float(radius)) ** 2
         t = (-b - mpmath.sqrt(b * b - 4 * a * c)) / (2 * a)
         # Nothing lies between the camera and a sphere in front of it here.
@@ -74,7 +74,9 @@ def test_spheres_against_the_quadratic_formula_in_mpmath(room: geometry.SceneGeo
             assert abs(float(t) - hit.t[i]) <= 1e-12 * float(t)
 
 
-def test_radiance_of_the_checker_and_grid_by_integer_arithmetic(room: geometry.SceneGeometry) -> None:
+def test_radiance_of_the_checker_and_grid_by_integer_arithmetic(
+    room: geometry.SceneGeometry,
+) -> None:
     scene = room.compile()
     rng = np.random.default_rng(SEED + 2)
     # Straight down onto the floor (a grid of lines 0.04 wide every 0.5 m), from inside.
@@ -88,14 +90,17 @@ def test_radiance_of_the_checker_and_grid_by_integer_arithmetic(room: geometry.S
     # Surface coordinates on the floor: metres from the room's corner along z then x.
     np.testing.assert_allclose(u, o[on_floor, 2] + 2.25, atol=1e-12)
     np.testing.assert_allclose(v, o[on_floor, 0] + 2.5, atol=1e-12)
+
     def near_line(x: float) -> bool:  # within half the width of a multiple of 0.5
         return abs(x - 0.5 * round(x / 0.5)) < 0.02
 
-    line = np.array([near_line(a) or near_line(b) for a, b in zip(u, v)])
+    line = np.array([near_line(a) or near_line(b) for a, b in zip(u, v, strict=False)])
     expected = np.where(line[:, None], [0.90, 0.85, 0.60], [0.35, 0.30, 0.25])
     np.testing.assert_allclose(hit.radiance[on_floor], expected, atol=0)
     # A checker wall: the square's parity from integer cell indices.
-    o = np.stack([np.full(2000, 0.0), rng.uniform(0.05, 2.95, 2000), rng.uniform(-2.2, 2.2, 2000)], 1)
+    o = np.stack(
+        [np.full(2000, 0.0), rng.uniform(0.05, 2.95, 2000), rng.uniform(-2.2, 2.2, 2000)], 1
+    )
     hit = geometry.trace(scene, o, np.array([-1.0, 0.0, 0.0]))
     left = hit.shape == scene.shape_names.index("room.left")
     cells = np.floor(hit.uv[left] / 0.5).astype(int)
@@ -133,7 +138,9 @@ def test_trace_rays_works_under_jit_and_vmap(room: geometry.SceneGeometry) -> No
     with float64():
         arrays = geometry.scene_arrays(scene)
         batched = jax.jit(geometry.trace_rays)(arrays, jnp.asarray(o), jnp.asarray(d))
-        one = jax.vmap(lambda a, b: geometry.trace_rays(arrays, a[None], b[None]))(jnp.asarray(o), jnp.asarray(d))
+        one = jax.vmap(lambda a, b: geometry.trace_rays(arrays, a[None], b[None]))(
+            jnp.asarray(o), jnp.asarray(d)
+        )
     np.testing.assert_allclose(np.asarray(one.t)[:, 0], np.asarray(batched.t), rtol=1e-14)
     np.testing.assert_allclose(np.asarray(batched.t), geometry.trace(scene, o, d).t, rtol=1e-14)
 
@@ -156,7 +163,12 @@ def test_embree_agrees_on_the_default_room(room: geometry.SceneGeometry) -> None
     tracer = geometry.EmbreeTracer(triangles)
     rng = np.random.default_rng(SEED + 5)
     o = rng.uniform([-2.4, 0.05, -2.2], [2.4, 2.95, 2.2], (50_000, 3))
-    free = ~np.array([any(geometry.shape_contains(s, p) for s in room.shapes if s.kind == "box") for p in o[:2000]])
+    free = ~np.array(
+        [
+            any(geometry.shape_contains(s, p) for s in room.shapes if s.kind == "box")
+            for p in o[:2000]
+        ]
+    )
     o, d = o[:2000][free], rng.normal(size=(int(free.sum()), 3))
     jax_hit = geometry.trace(scene, o, d)
     embree = tracer.closest(o, d)

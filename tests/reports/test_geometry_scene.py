@@ -77,20 +77,102 @@ def _error(tmp_path: Path, extra: str) -> str:
 @pytest.mark.parametrize(
     ("extra", "line", "field", "message"),
     [
-        ('[[shapes]]\nkind = "box"\nsize = [1.0, 0.0, 1.0]\nsurface = "wall"\n', 18, "shapes.0.size", "degenerate"),
-        ('[[shapes]]\nkind = "sphere"\nradius = nan\nsurface = "wall"\n', 18, "shapes.0.radius", "finite"),
-        ('[[shapes]]\nkind = "quad"\nsize = [1.0, 1.0]\nsurface = "wall"\ntransform = { translate = [0.0, inf, 0.0] }\n', 20, "shapes.0.transform.translate.1", "finite"),
-        ('[[shapes]]\nkind = "cone"\nsurface = "wall"\n', 17, "shapes.0.kind", "box, sphere, quad, mesh"),
-        ('[[shapes]]\nkind = "box"\nsize = [1.0, 1.0, 1.0]\nsurface = "paint"\n', 19, "shapes.0.surface", "unknown surface 'paint'"),
+        (
+            '[[shapes]]\nkind = "box"\nsize = [1.0, 0.0, 1.0]\nsurface = "wall"\n',
+            18,
+            "shapes.0.size",
+            "degenerate",
+        ),
+        (
+            '[[shapes]]\nkind = "sphere"\nradius = nan\nsurface = "wall"\n',
+            18,
+            "shapes.0.radius",
+            "finite",
+        ),
+        (
+            "[[shapes]]\n"
+            'kind = "quad"\n'
+            "size = [1.0, 1.0]\n"
+            'surface = "wall"\n'
+            "transform = { translate = [0.0, inf, 0.0] }\n",
+            20,
+            "shapes.0.transform.translate.1",
+            "finite",
+        ),
+        (
+            '[[shapes]]\nkind = "cone"\nsurface = "wall"\n',
+            17,
+            "shapes.0.kind",
+            "box, sphere, quad, mesh",
+        ),
+        (
+            '[[shapes]]\nkind = "box"\nsize = [1.0, 1.0, 1.0]\nsurface = "paint"\n',
+            19,
+            "shapes.0.surface",
+            "unknown surface 'paint'",
+        ),
         ('[surfaces.glow]\nkind = "neon"\n', 17, "surfaces.glow.kind", "emitter, diffuse, metal"),
-        ('[surfaces.tin]\nkind = "metal"\nmaterial = "tin"\n', 18, "surfaces.tin.material", "unknown material 'tin'"),
-        ('[points.out]\nposition = [0.0, 5.0, 0.0]\n', 17, "points.out.position", "not inside the room"),
-        ('[[shapes]]\nkind = "box"\nsize = [1.0, 1.0, 1.0]\nsurface = "wall"\ntransform = { translate = [0.0, 1.0, 0.0] }\n[points.inside]\nposition = [0.1, 1.1, 0.0]\n', 22, "points.inside.position", "inside the solid shape 'box_0'"),
-        ('[[shapes]]\nkind = "sphere"\nradius = 3.0\nsurface = "wall"\n', 16, "shapes.0", "reaches outside the room"),
-        ('[camera]\nposition = [0.0, 1.0, 0.0]\nlook_at = [0.0, 1.0, 0.0]\n', 18, "camera.look_at", "its own position"),
-        ('[camera]\nposition = [0.0, 1.0, 0.0]\nlook_at = [0.0, 1.0, -1.0]\nresolution = [100000, 10]\n', 19, "camera.resolution.0", "[1, 8192]"),
-        ('[[shapes]]\nkind = "box"\nsize = [1.0, 1.0, 1.0]\nsurface = "wall"\ntransform = { scale = [1.0, -1.0, 1.0] }\n', 20, "shapes.0.transform.scale", "positive"),
-        ('[[lights]]\nkind = "point"\nposition = [0.0, 1.0, 0.0]\npower = [0.0, 0.0, 0.0]\n', 19, "lights.0.power", "some power"),
+        (
+            '[surfaces.tin]\nkind = "metal"\nmaterial = "tin"\n',
+            18,
+            "surfaces.tin.material",
+            "unknown material 'tin'",
+        ),
+        (
+            "[points.out]\nposition = [0.0, 5.0, 0.0]\n",
+            17,
+            "points.out.position",
+            "not inside the room",
+        ),
+        (
+            "[[shapes]]\n"
+            'kind = "box"\n'
+            "size = [1.0, 1.0, 1.0]\n"
+            'surface = "wall"\n'
+            "transform = { translate = [0.0, 1.0, 0.0] }\n"
+            "[points.inside]\n"
+            "position = [0.1, 1.1, 0.0]\n",
+            22,
+            "points.inside.position",
+            "inside the solid shape 'box_0'",
+        ),
+        (
+            '[[shapes]]\nkind = "sphere"\nradius = 3.0\nsurface = "wall"\n',
+            16,
+            "shapes.0",
+            "reaches outside the room",
+        ),
+        (
+            "[camera]\nposition = [0.0, 1.0, 0.0]\nlook_at = [0.0, 1.0, 0.0]\n",
+            18,
+            "camera.look_at",
+            "its own position",
+        ),
+        (
+            "[camera]\n"
+            "position = [0.0, 1.0, 0.0]\n"
+            "look_at = [0.0, 1.0, -1.0]\n"
+            "resolution = [100000, 10]\n",
+            19,
+            "camera.resolution.0",
+            "[1, 8192]",
+        ),
+        (
+            "[[shapes]]\n"
+            'kind = "box"\n'
+            "size = [1.0, 1.0, 1.0]\n"
+            'surface = "wall"\n'
+            "transform = { scale = [1.0, -1.0, 1.0] }\n",
+            20,
+            "shapes.0.transform.scale",
+            "positive",
+        ),
+        (
+            '[[lights]]\nkind = "point"\nposition = [0.0, 1.0, 0.0]\npower = [0.0, 0.0, 0.0]\n',
+            19,
+            "lights.0.power",
+            "some power",
+        ),
     ],
 )
 def test_bad_geometry_names_file_line_and_field(
@@ -103,7 +185,15 @@ def test_bad_geometry_names_file_line_and_field(
 
 def test_geometry_needs_a_room(tmp_path: Path) -> None:
     path = tmp_path / "scene.toml"
-    path.write_text('[materials.gold]\nmetal = "Au"\n[fresnel]\nbudget = { max_abs = 0.1, delta_e = 5.0 }\n[camera]\nposition = [0.0, 1.0, 0.0]\n', encoding="utf-8")
+    path.write_text(
+        "[materials.gold]\n"
+        'metal = "Au"\n'
+        "[fresnel]\n"
+        "budget = { max_abs = 0.1, delta_e = 5.0 }\n"
+        "[camera]\n"
+        "position = [0.0, 1.0, 0.0]\n",
+        encoding="utf-8",
+    )
     with pytest.raises(DataError, match="needs a `\\[room\\]`"):
         load_scene(path)
 
@@ -131,17 +221,17 @@ def test_obj_and_ply_meshes_are_read_placed_and_traced(tmp_path: Path) -> None:
     text = _error(
         tmp_path,
         '[[shapes]]\nname = "tetra"\nkind = "mesh"\nfile = "tetra.obj"\nsurface = "wall"\n'
-        'transform = { translate = [0.0, 1.0, 0.0], scale = 0.5 }\n'
-        '[points.inside]\nposition = [0.05, 1.05, 0.05]\n',
+        "transform = { translate = [0.0, 1.0, 0.0], scale = 0.5 }\n"
+        "[points.inside]\nposition = [0.05, 1.05, 0.05]\n",
     )
     assert "inside the solid shape 'tetra'" in text
     scene = load_scene(
         _scene(
             tmp_path,
             '[[shapes]]\nname = "tetra"\nkind = "mesh"\nfile = "tetra.obj"\nsurface = "wall"\n'
-            'transform = { translate = [0.0, 1.0, 0.0], scale = 0.5 }\n'
+            "transform = { translate = [0.0, 1.0, 0.0], scale = 0.5 }\n"
             '[[shapes]]\nname = "square"\nkind = "mesh"\nfile = "square.ply"\nsurface = "gold"\n'
-            'transform = { translate = [1.0, 2.0, 1.0], rotate = [90.0, 0.0, 0.0] }\n',
+            "transform = { translate = [1.0, 2.0, 1.0], rotate = [90.0, 0.0, 0.0] }\n",
         )
     )
     assert scene.geometry is not None

@@ -19,7 +19,9 @@ pytestmark = pytest.mark.gl
 def _small_scene(tmp_path: Path) -> Path:
     """The default scene at a small camera resolution and cube size."""
     text = (Path(__file__).parents[2] / "data" / "scene.toml").read_text(encoding="utf-8")
-    text = text.replace("resolution = [480, 270]", "resolution = [96, 54]").replace("cube_size = 128", "cube_size = 24")
+    text = text.replace("resolution = [480, 270]", "resolution = [96, 54]").replace(
+        "cube_size = 128", "cube_size = 24"
+    )
     path = tmp_path / "scene.toml"
     path.write_text(text, encoding="utf-8")
     return path
@@ -38,7 +40,15 @@ def test_camera_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
     assert main(["render", str(scene), "--out", str(out), "--quiet"]) == 0
     assert "passed" in capsys.readouterr().out
     names = {p.name for p in out.iterdir()}
-    assert {"reference.exr", "gpu.exr", "difference.exr", "reference.png", "gpu.png", "difference.png", "render.json"} <= names
+    assert {
+        "reference.exr",
+        "gpu.exr",
+        "difference.exr",
+        "reference.png",
+        "gpu.png",
+        "difference.png",
+        "render.json",
+    } <= names
     reference = _exr(out / "reference.exr")
     assert set(reference) == {"R", "G", "B", "Z", "id"}
     assert reference["R"].shape == (54, 96) and reference["R"].dtype == np.float32
@@ -50,9 +60,13 @@ def test_camera_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
     np.testing.assert_array_equal(reference["id"], (traced.shape + 1)[::-1])
     gpu = _exr(out / "gpu.exr")
     edge = _exr(out / "difference.exr")["edge"] > 0.5
-    np.testing.assert_allclose(gpu["Z"][~edge], reference["Z"][~edge], rtol=geometry.DISTANCE_TOLERANCE)
+    np.testing.assert_allclose(
+        gpu["Z"][~edge], reference["Z"][~edge], rtol=geometry.DISTANCE_TOLERANCE
+    )
     document = json.loads((out / "render.json").read_text(encoding="utf-8"))
-    assert document["schema"] == "shadefit.render/1" and all(c["passed"] for c in document["checks"])
+    assert document["schema"] == "shadefit.render/1" and all(
+        c["passed"] for c in document["checks"]
+    )
 
 
 def test_cube_map_files_stack_the_faces(tmp_path: Path) -> None:
@@ -68,7 +82,9 @@ def test_cube_map_files_stack_the_faces(tmp_path: Path) -> None:
     assert np.all(z[: 2 * 24] > up.min())  # ±X look at walls 2.5 m away
 
 
-def test_bad_views_and_foreign_folders_exit_2_before_any_work(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_bad_views_and_foreign_folders_exit_2_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     scene = _small_scene(tmp_path)
     assert main(["render", str(scene), "--view", "cube:attic", "--out", str(tmp_path / "x")]) == 2
     assert "no reference point 'attic' (the scene has: centre, gold)" in capsys.readouterr().err
