@@ -80,7 +80,12 @@ class SceneHit(NamedTuple):
 
 
 def scene_arrays(scene: CompiledScene) -> SceneArrays:
-    """The float64 arrays of ``scene`` (call inside ``fresnel.float64()``)."""
+    """The float64 arrays of ``scene``, made once for many :func:`trace` calls."""
+    with float64():
+        return _arrays(scene)
+
+
+def _arrays(scene: CompiledScene) -> SceneArrays:
     return SceneArrays(
         jnp.asarray(scene.triangles, jnp.float64),
         jnp.asarray(scene.triangle_uvs, jnp.float64),

@@ -79,6 +79,8 @@ def load_scene(path: str | Path | None = None) -> Scene:
     name = root.get("name", Path(root.source).stem)
     if not _NAME.match(name.text()):
         raise name.error(f"expected [a-z0-9_-] (a folder name), got {name.value!r}")
+    glsl = root.get("glsl", GLSL_VERSIONS[0]).text(GLSL_VERSIONS)
+    settings = colour_settings(root.get("colour", {}))
     setups = tuple(EFFECTS[e].read_scene(root) for e in effects)
     materials = tuple(root.get("materials", {}).table().value) if "fresnel" in effects else ()
     scene_geometry = read_geometry(root, materials)
@@ -87,9 +89,9 @@ def load_scene(path: str | Path | None = None) -> Scene:
     return Scene(
         source=root.source,
         name=name.value,
-        glsl=root.get("glsl", GLSL_VERSIONS[0]).text(GLSL_VERSIONS),
+        glsl=glsl,
         effects=effects,
-        settings=colour_settings(root.get("colour", {})),
+        settings=settings,
         setups=setups,
         geometry=scene_geometry,
     )

@@ -605,7 +605,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="the main job: a scene's cheapest shaders that meet its budgets",
         description="For each material of the scene fit every model, choose the cheapest "
         "(by weighted SPIR-V cost) that meets the material's budget, emit one GLSL file "
-        "with only those, run it through the GPU checks and write fresnel.glsl, "
+        "with only those, run it through the GPU checks (a scene with a room also has its "
+        "views traced and checked against the GPU's renders) and write fresnel.glsl, "
         "results.json, summary.md, report.html (self-contained) and figures/*.png to the "
         "output folder (replaced only when complete). Exit 1 when a material has no model "
         "within budget or a GPU check fails (the outputs are still written), 2 when the "

@@ -41,7 +41,9 @@ def _files(folder: Path) -> dict[Path, bytes]:
 def test_shipped_scene() -> None:
     scene = reports.load_scene()
     assert scene.name == "metals" and scene.effects == ("fresnel",)
-    (fresnel,) = scene.setups
+    scene_geometry, fresnel = scene.setups  # the room's checks first, then Fresnel
+    assert scene_geometry.effect == "geometry" and scene.geometry is not None
+    assert {p.name for p in scene.geometry.points} == {"centre", "gold"}
     assert [m.metal for m in fresnel.items] == ["Au", "Ag", "Cu", "Al", "Fe", "Cr"]
     assert fresnel.items[1].budget["max_abs"] == 0.005
 
