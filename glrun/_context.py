@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ._errors import GLUnavailableError
+from ._source import compile_error
 
 __all__ = ["DEBIAN_GL_PACKAGES", "GLContext", "GLInfo", "gl_context", "release_gl_context"]
 
@@ -56,10 +57,26 @@ class GLContext:
             version_code=int(ctx.version_code),
         )
         #: Compiled programs of this context (glrun's passes reuse them), freed with it.
-        self.programs: dict[tuple[str, tuple[str, ...]], Any] = {}
+        self.programs: dict[tuple[str, str | None, tuple[str, ...]], Any] = {}
         self.anchor = ctx.simple_framebuffer((1, 1), components=4, dtype="f4")
         self.anchor.use()
         self.check("creating the context")
+
+    def program(
+        self, name: str, vertex: str, fragment: str | None = None, varyings: tuple[str, ...] = ()
+    ) -> Any:
+        """The program of these sources, compiled on first use and kept with the context;
+        a driver's refusal is a :class:`ShaderCompileError` naming ``name``."""
+        key = (vertex, fragment, varyings)
+        if key not in self.programs:
+            try:
+                self.programs[key] = self.ctx.program(
+                    vertex_shader=vertex, fragment_shader=fragment, varyings=list(varyings)
+                )
+            except Exception as error:  # moderngl.Error carries the compiler log
+                shown = fragment if fragment is not None else vertex
+                raise compile_error(name, self.info.renderer, error, shown) from None
+        return self.programs[key]
 
     def check(self, where: str) -> None:
         """Raise if the GL error flag is set (and clear it)."""

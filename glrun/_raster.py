@@ -23,7 +23,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._context import GLContext, gl_context
-from ._source import compile_error
 
 __all__ = ["GBuffer", "RasterScene", "RasterView", "render_gbuffers"]
 
@@ -176,18 +175,6 @@ class GBuffer:
     shape: NDArray[np.int32]  # (h, w)
 
 
-def _program(context: GLContext, name: str, vertex: str, fragment: str) -> Any:
-    key = (vertex + fragment, ("raster",))
-    if key not in context.programs:
-        try:
-            context.programs[key] = context.ctx.program(
-                vertex_shader=vertex, fragment_shader=fragment
-            )
-        except Exception as error:  # moderngl.Error carries the compiler log
-            raise compile_error(name, context.info.renderer, error, fragment) from None
-    return context.programs[key]
-
-
 def _unit_cube() -> F32:
     corners = np.array(
         [[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=np.float32
@@ -210,14 +197,12 @@ def render_gbuffers(
     context = gl_context()
     ctx = context.ctx
     shading = scene.shading
-    tri_program = _program(
-        context,
+    tri_program = context.program(
         f"{name} triangles",
         _HEADER + _TRIANGLE_VERTEX,
         _HEADER + shading + _OUTPUTS + _TRIANGLE_FRAGMENT,
     )
-    sphere_program = _program(
-        context,
+    sphere_program = context.program(
         f"{name} spheres",
         _HEADER + f"#define MARGIN {_IMPOSTOR_MARGIN}\n" + _SPHERE_VERTEX,
         _HEADER + shading + _OUTPUTS + _SPHERE_FRAGMENT,

@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._context import gl_context
-from ._source import compile_error, es_header, split_version
+from ._source import es_header, split_version
 
 __all__ = ["TEXTURE_CUBE_MAP_SEAMLESS", "cube_texture", "render_fullscreen"]
 
@@ -76,11 +76,8 @@ def render_fullscreen(
     head = "\n".join(es_header(version))
     vertex = head + "\n" + _VERTEX
     fragment_source = head + "\n" + body
-    try:
-        program = ctx.program(vertex_shader=vertex, fragment_shader=fragment_source)
-    except Exception as error:  # moderngl.Error carries the compiler log
-        raise compile_error(name, context.info.renderer, error, fragment_source) from None
-    resources: list[object] = [program]
+    program = context.program(name, vertex, fragment_source)
+    resources: list[Any] = []
     try:
         for key, value in (uniforms or {}).items():
             program[key].value = value
@@ -125,4 +122,4 @@ def render_fullscreen(
     finally:
         context.reset()
         for resource in reversed(resources):
-            resource.release()  # type: ignore[attr-defined]
+            resource.release()

@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._context import gl_context
-from ._source import compile_error, es_header, split_version
+from ._source import es_header, split_version
 
 __all__ = ["SilentFailureError", "Timing", "evaluate", "time_evaluation"]
 
@@ -42,17 +42,6 @@ def _program_source(
         for name, expression in outputs.items()
     ]
     return "\n".join([*head, body, "", *declarations, "void main() {", *assignments, "}", ""])
-
-
-def _compile(source: str, varyings: list[str], name: str) -> object:
-    context = gl_context()
-    key = (source, tuple(varyings))
-    if key not in context.programs:
-        try:
-            context.programs[key] = context.ctx.program(vertex_shader=source, varyings=varyings)
-        except Exception as error:  # moderngl.Error carries the compiler log
-            raise compile_error(name, context.info.renderer, error, source) from None
-    return context.programs[key]
 
 
 def evaluate(
@@ -83,7 +72,7 @@ def evaluate(
     context = gl_context()
     ctx = context.ctx
     source = _program_source(library, outputs, {k: 1 for k in arrays}, output_type)
-    program = _compile(source, list(outputs), name)
+    program = context.program(name, source, varyings=tuple(outputs))
     buffers = [ctx.buffer(a.tobytes()) for a in arrays.values()]
     out = ctx.buffer(reserve=count * 16 * len(outputs))
     try:
@@ -163,7 +152,7 @@ def time_evaluation(
     context = gl_context()
     ctx = context.ctx
     source = _program_source(timed_library, {"sf_value": call}, {k: 1 for k in arrays}, "vec3")
-    program = _compile(source, ["sf_value"], name)
+    program = context.program(name, source, varyings=("sf_value",))
     buffers = [ctx.buffer(a.tobytes()) for a in arrays.values()]
     out = ctx.buffer(reserve=count * 16)
     vao = ctx.vertex_array(program, [(b, "f", n) for b, n in zip(buffers, arrays, strict=True)])
