@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from ._patterns import pattern_piece
 from ._render import Images
 from ._scene import CompiledScene
-from ._tracer import SceneHit, trace
+from ._tracer import SceneHit, trace_each
 from ._views import View
 
 __all__ = [
@@ -92,14 +92,7 @@ def _pieces(
 def corner_hits(scene: CompiledScene, views: Sequence[View]) -> list[SceneHit]:
     """The traced rays through every pixel corner of ``views`` (sharing one eye), in one
     batch."""
-    d = np.concatenate([v.corner_directions().reshape(-1, 3) for v in views])
-    hit = trace(scene, views[0].eye, d / np.linalg.norm(d, axis=1, keepdims=True))
-    out, start = [], 0
-    for v in views:
-        count = (v.size[0] + 1) * (v.size[1] + 1)
-        out.append(SceneHit(*(np.asarray(x)[start : start + count] for x in hit)))
-        start += count
-    return out
+    return trace_each(scene, views[0].eye, [v.corner_directions() for v in views])
 
 
 def compare_images(
@@ -125,7 +118,7 @@ def compare_images(
     gpu_piece = _pieces(scene, gpu.shape, gpu.uv)
     boundary = ~edge & ~mismatch & (gpu_piece != piece)
     compared = ~edge & ~mismatch & ~boundary & (traced.shape >= 0)
-    scale = max(float(np.max(scene.patterns[:, [0, 1, 2, 4, 5, 6]])), 1e-30)
+    scale = scene.brightest()
     difference = np.abs(gpu.radiance - traced.radiance)
 
     finite_distance = np.where(compared, traced.distance, 1.0)

@@ -19,7 +19,7 @@ import glrun
 
 from ._patterns import RADIANCE_GLSL
 from ._scene import CompiledScene, SceneGeometry
-from ._tracer import SceneArrays, SceneHit, trace
+from ._tracer import SceneArrays, SceneHit, trace_each
 from ._views import View, camera_view, cube_views
 
 __all__ = [
@@ -109,8 +109,7 @@ def gpu_images(scene: CompiledScene, views: Sequence[View]) -> list[Images]:
 
 def traced_images(scene: CompiledScene | SceneArrays, view: View) -> Images:
     """The view traced exactly: the ray through every pixel centre."""
-    d = view.directions().reshape(-1, 3)
-    return _images(trace(scene, view.eye, d / np.linalg.norm(d, axis=1, keepdims=True)), view)
+    return _images(trace_each(scene, view.eye, [view.directions()])[0], view)
 
 
 def _images(hit: SceneHit, view: View) -> Images:
@@ -169,14 +168,8 @@ def scene_views(geometry: SceneGeometry, compiled: CompiledScene) -> list[ViewSe
 
 def traced_set(views: ViewSet) -> list[Images]:
     """Every image of the set, traced in one batch of rays (they share one eye)."""
-    d = np.concatenate([v.directions().reshape(-1, 3) for v in views.views])
-    hit = trace(views.scene, views.views[0].eye, d / np.linalg.norm(d, axis=1, keepdims=True))
-    out, start = [], 0
-    for v in views.views:
-        count = v.size[0] * v.size[1]
-        out.append(_images(SceneHit(*(np.asarray(x)[start : start + count] for x in hit)), v))
-        start += count
-    return out
+    hits = trace_each(views.scene, views.views[0].eye, [v.directions() for v in views.views])
+    return [_images(hit, v) for hit, v in zip(hits, views.views, strict=True)]
 
 
 def gpu_set(views: ViewSet) -> list[Images]:

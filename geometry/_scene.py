@@ -222,6 +222,10 @@ class CompiledScene:
     sphere_rotation: F64  # (K, 3, 3): world to local
     sphere_shape: NDArray[np.int32]  # (K,)
 
+    def brightest(self) -> float:
+        """The largest radiance any pattern emits (a positive scale for errors)."""
+        return max(float(np.max(self.patterns[:, [0, 1, 2, 4, 5, 6]])), 1e-30)
+
     def without_reflectors(self) -> CompiledScene:
         """The environment alone: the same shape ids, the metals' primitives dropped
         (what a localized cube map of theses II and III stores)."""
@@ -321,7 +325,6 @@ def box_faces(size: tuple[float, ...], transform: Transform) -> list[tuple[F64, 
             eu[a], ev[b] = 2 * half[a], 2 * half[b]
             if side < 0:  # e_a × e_b is +axis: swap to face −axis
                 eu, ev = ev, eu
-                corner = corner.copy()
             faces.append((linear @ corner + shift, linear @ eu, linear @ ev))
     return faces
 

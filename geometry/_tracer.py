@@ -13,6 +13,7 @@ shape −1 and zero radiance: values, never NaN. Safe under ``jit`` and ``vmap``
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from functools import partial
 from typing import Any, NamedTuple
 
@@ -228,6 +229,22 @@ def trace(
             for bo, bd, valid in _batches(o, d)
         ]
         return SceneHit(*(np.concatenate(column) for column in zip(*parts, strict=True)))
+
+
+def trace_each(
+    scene: CompiledScene | SceneArrays, origin: ArrayLike, directions: Sequence[ArrayLike]
+) -> list[SceneHit]:
+    """Rays from one ``origin`` along each array of ``directions`` (any shape ``(..., 3)``,
+    normalised here, so ``t`` is a distance), traced in one batch and split back: one
+    :class:`SceneHit` of flat arrays per array."""
+    flat = [np.asarray(d, np.float64).reshape(-1, 3) for d in directions]
+    d = np.concatenate(flat)
+    hit = trace(scene, origin, d / np.linalg.norm(d, axis=1, keepdims=True))
+    out, start = [], 0
+    for part in flat:
+        out.append(SceneHit(*(x[start : start + len(part)] for x in hit)))
+        start += len(part)
+    return out
 
 
 @partial(jax.jit, static_argnames=("t_min",))

@@ -33,7 +33,8 @@ def view_label(views: geometry.ViewSet) -> str:
     return f"6 × {width}²" if views.cube else f"{width}×{height}"
 
 
-def _checks(summary: dict[str, Any]) -> list[tuple[str, float, float]]:
+def view_checks(summary: dict[str, Any]) -> list[tuple[str, float, float]]:
+    """A view's checks: (name, measured, limit), from :func:`geometry.summarise`."""
     return [
         ("edge_fraction", float(summary["edge_fraction"]), geometry.EDGE_LIMIT),
         ("mismatch_fraction", float(summary["mismatch_fraction"]), geometry.MISMATCH_LIMIT),
@@ -61,22 +62,36 @@ def display(views: geometry.ViewSet, images: Sequence[np.ndarray]) -> np.ndarray
     return np.asarray(images[0])
 
 
-def comparison_figure(
-    views: geometry.ViewSet,
-    traced: list[geometry.Images],
-    gpu: list[geometry.Images],
-    parts: list[geometry.Comparison],
-) -> bytes:
-    scale = float(np.max(views.scene.patterns[:, [0, 1, 2, 4, 5, 6]]))
-    difference = display(views, [np.max(c.difference, axis=-1) for c in parts])
-    mask = display(views, [c.edge_mask for c in parts]) > 0.5
-    return comparison_png(
-        display(views, [t.radiance for t in traced]),
-        display(views, [g.radiance for g in gpu]),
-        difference,
-        geometry.RADIANCE_TOLERANCE * max(scale, 1e-30),
-        mask,
-    )
+@dataclass(frozen=True)
+class Display:
+    """A compared view laid out for the eye (a cube map as its cross): traced and GPU
+    radiance, the largest channel of their difference, the edge pixels, and the
+    difference at which the heat map saturates (the radiance tolerance)."""
+
+    traced: np.ndarray
+    gpu: np.ndarray
+    difference: np.ndarray
+    edges: np.ndarray
+    limit: float
+
+    @classmethod
+    def of(
+        cls,
+        views: geometry.ViewSet,
+        traced: list[geometry.Images],
+        gpu: list[geometry.Images],
+        parts: list[geometry.Comparison],
+    ) -> Display:
+        return cls(
+            display(views, [t.radiance for t in traced]),
+            display(views, [g.radiance for g in gpu]),
+            display(views, [np.max(c.difference, axis=-1) for c in parts]),
+            display(views, [c.edge_mask for c in parts]) > 0.5,
+            geometry.RADIANCE_TOLERANCE * views.scene.brightest(),
+        )
+
+    def comparison_png(self) -> bytes:
+        return comparison_png(self.traced, self.gpu, self.difference, self.limit, self.edges)
 
 
 @dataclass
@@ -104,7 +119,7 @@ class GeometryMeasured:
             parts = compare_set(views, traced, gpu)
             summary = geometry.summarise(parts)
             self.summaries.append({"view": views.name, "size": view_label(views), **summary})
-            for check, measured, limit in _checks(summary):
+            for check, measured, limit in view_checks(summary):
                 rows.append(
                     CheckRow(
                         self.effect,
@@ -119,7 +134,7 @@ class GeometryMeasured:
             self.figures.append(
                 Figure(
                     f"geometry_{views.name.replace(':', '_')}.png",
-                    comparison_figure(views, traced, gpu, parts),
+                    Display.of(views, traced, gpu, parts).comparison_png(),
                     f"{views.name} ({view_label(views)}): traced (float64), GPU (float32), and "
                     "their radiance difference (black: none; white: the tolerance or more; blue: "
                     "edge pixels, not compared).",

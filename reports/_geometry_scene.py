@@ -5,7 +5,6 @@ problem names the file, the line and the field."""
 
 from __future__ import annotations
 
-import math
 import re
 from pathlib import Path
 
@@ -281,7 +280,10 @@ def read_geometry(root: Node, materials: tuple[str, ...] | None) -> SceneGeometr
         node = room.get(face) if room.has(face) else default
         if node.value is None:
             raise room.error(f"missing `surface` (the walls' surface) or `{face}`")
-        faces.append(_surface_ref(node, surfaces))
+        surface = _surface_ref(node, surfaces)
+        if surfaces[surface].reflector:
+            raise node.error(f"the room's {face} cannot be a metal (cube maps leave metals out)")
+        faces.append(surface)
     shapes_node = root.get("shapes", [])
     shapes: list[Shape] = []
     names = {f"room.{face}" for face, _, _ in ROOM_FACES}
@@ -367,13 +369,6 @@ def read_geometry(root: Node, materials: tuple[str, ...] | None) -> SceneGeometr
         )
         cube = node.get("cube_size", 128).integer(*CUBE_SIZES)
         points.append(ReferencePoint(name, position, cube))
-    for (face_name, _, _), surface in zip(ROOM_FACES, faces, strict=True):
-        if surfaces[surface].reflector:
-            raise room.error(
-                f"the room's {face_name} cannot be a metal (cube maps leave metals out)"
-            )
-    if not math.isfinite(float(np.prod(high - low))):
-        raise high_node.error("the room's volume is not finite")
     return SceneGeometry(
         (float(low[0]), float(low[1]), float(low[2])),
         (float(high[0]), float(high[1]), float(high[2])),

@@ -17,6 +17,8 @@ from numpy.typing import NDArray
 
 __all__ = ["cube_cross", "exr_bytes", "heat_png", "radiance_png", "side_by_side"]
 
+#: The colour of pixels left out of a comparison.
+_EDGE_BLUE = (40, 60, 160)
 #: Where each cube face goes in the display cross (row, column), faces in GL order.
 _CROSS = {0: (1, 2), 1: (1, 0), 2: (0, 1), 3: (2, 1), 4: (1, 1), 5: (1, 3)}
 
@@ -54,11 +56,17 @@ def radiance_png(radiance: NDArray[np.float64], exposure: float = 1.0) -> bytes:
     return _png(_encode_srgb(radiance * exposure))
 
 
-def _heat(values: NDArray[np.float64], limit: float) -> NDArray[np.uint8]:
-    """Black (0) through red and yellow to white (``limit`` and above)."""
+def _heat(
+    values: NDArray[np.float64], limit: float, mask: NDArray[np.bool_] | None = None
+) -> NDArray[np.uint8]:
+    """Black (0) through red and yellow to white (``limit`` and above); pixels of
+    ``mask`` (edges, not compared) in blue."""
     x = np.clip(np.nan_to_num(values / limit, nan=1.0, posinf=1.0), 0.0, 1.0)
     rgb = np.stack([np.clip(3 * x, 0, 1), np.clip(3 * x - 1, 0, 1), np.clip(3 * x - 2, 0, 1)], -1)
-    return np.round(rgb * 255).astype(np.uint8)
+    heat = np.round(rgb * 255).astype(np.uint8)
+    if mask is not None:
+        heat[mask] = _EDGE_BLUE
+    return heat
 
 
 def heat_png(
@@ -66,10 +74,7 @@ def heat_png(
 ) -> bytes:
     """Non-negative values ``(h, w)`` as a heat map saturating at ``limit``; pixels of
     ``mask`` (edges, not compared) in blue."""
-    rgb = _heat(values, limit)
-    if mask is not None:
-        rgb[mask] = (40, 60, 160)
-    return _png(rgb)
+    return _png(_heat(values, limit, mask))
 
 
 def side_by_side(panels: Sequence[NDArray[np.uint8]], gap: int = 4) -> NDArray[np.uint8]:
@@ -91,8 +96,7 @@ def comparison_png(
     mask: NDArray[np.bool_],
 ) -> bytes:
     """Traced, GPU and their difference (heat map to ``limit``, edges blue) in a row."""
-    heat = _heat(difference, limit)
-    heat[mask] = (40, 60, 160)
+    heat = _heat(difference, limit, mask)
     return _png(side_by_side([_encode_srgb(traced), _encode_srgb(gpu), heat]))
 
 

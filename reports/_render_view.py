@@ -26,8 +26,8 @@ import glrun
 from fresnel import DataError
 
 from ._folders import Staging, check_output_folder
-from ._geometry_effect import _checks, compare_set, display, view_label
-from ._images import comparison_png, exr_bytes, heat_png, radiance_png
+from ._geometry_effect import Display, compare_set, view_checks, view_label
+from ._images import exr_bytes, heat_png, radiance_png
 from ._scene import Scene
 
 __all__ = ["RenderResult", "default_render_folder", "render_view"]
@@ -104,14 +104,11 @@ def render_view(
         summary = {"view": view, "size": view_label(views), **geometry.summarise(parts)}
         checks = [
             {"check": name, "measured": measured, "limit": limit, "passed": bool(measured <= limit)}
-            for name, measured, limit in _checks(summary)
+            for name, measured, limit in view_checks(summary)
         ]
         comments = {"software": f"shadefit {version}", "command": command, "view": view}
-        difference = [c.difference for c in parts]
-        edges = [c.edge_mask.astype(np.float32) for c in parts]
-        diff = _stack(views, difference)
-        scale = float(np.max(views.scene.patterns[:, [0, 1, 2, 4, 5, 6]]))
-        limit = geometry.RADIANCE_TOLERANCE * max(scale, 1e-30)
+        diff = _stack(views, [c.difference for c in parts])
+        shown = Display.of(views, traced, gpu, parts)
         files: dict[str, str | bytes] = {
             "reference.exr": _exr(views, traced, comments),
             "gpu.exr": _exr(views, gpu, comments),
@@ -120,24 +117,14 @@ def render_view(
                     "R": diff[..., 0],
                     "G": diff[..., 1],
                     "B": diff[..., 2],
-                    "edge": _stack(views, edges),
+                    "edge": _stack(views, [c.edge_mask.astype(np.float32) for c in parts]),
                 },
                 comments,
             ),
-            "reference.png": radiance_png(display(views, [t.radiance for t in traced])),
-            "gpu.png": radiance_png(display(views, [g.radiance for g in gpu])),
-            "difference.png": heat_png(
-                display(views, [np.max(d, axis=-1) for d in difference]),
-                limit,
-                display(views, edges) > 0.5,
-            ),
-            "comparison.png": comparison_png(
-                display(views, [t.radiance for t in traced]),
-                display(views, [g.radiance for g in gpu]),
-                display(views, [np.max(d, axis=-1) for d in difference]),
-                limit,
-                display(views, edges) > 0.5,
-            ),
+            "reference.png": radiance_png(shown.traced),
+            "gpu.png": radiance_png(shown.gpu),
+            "difference.png": heat_png(shown.difference, shown.limit, shown.edges),
+            "comparison.png": shown.comparison_png(),
         }
         document = {
             "schema": "shadefit.render/1",
@@ -147,7 +134,7 @@ def render_view(
             "view": view,
             "device": glrun.gl_context().info.describe(),
             "shapes": list(compiled.shape_names),
-            "difference_png_limit": limit,
+            "difference_png_limit": shown.limit,
             "summary": summary,
             "checks": checks,
         }

@@ -176,3 +176,31 @@ def test_embree_agrees_on_the_default_room(room: geometry.SceneGeometry) -> None
     np.testing.assert_allclose(embree.t, jax_hit.t, rtol=T_TOLERANCE)
     other = shape_of[embree.primitive] != jax_hit.shape
     assert other.mean() <= EDGE_FRACTION, f"{other.sum()} of {len(o)} rays on another shape"
+
+
+def test_tessellated_spheres_for_embree_approach_the_exact_ones(
+    room: geometry.SceneGeometry,
+) -> None:
+    """``soup(sphere_segments)`` gives Embree the spheres as triangles, inscribed: rays at
+    a ball meet the tessellation behind the sphere, by at most the sagitta of a
+    triangle's diagonal (about 2 r (1 − cos(π / segments)) along the normal) over the
+    cosine of incidence."""
+    scene = room.compile()
+    segments = 96
+    triangles, shape_of = scene.soup(sphere_segments=segments)
+    assert len(triangles) == len(scene.triangles) + 6 * segments * segments
+    rng = np.random.default_rng(SEED + 6)
+    ball = scene.shape_names.index("silver_ball")
+    centre = scene.sphere_centre[scene.sphere_shape == ball][0]
+    o = centre + np.array([0.0, 0.2, 0.6])  # in front of it, nothing between
+    d = centre + rng.uniform(-0.15, 0.15, (500, 3)) - o
+    exact = geometry.trace(scene, o, d)
+    embree = geometry.EmbreeTracer(triangles).closest(np.broadcast_to(o, d.shape), d)
+    on_ball = exact.shape == ball
+    assert on_ball.all()
+    np.testing.assert_array_equal(shape_of[embree.primitive[on_ball]], ball)
+    sagitta = 0.3 * (1 - np.cos(np.pi / segments))
+    length = np.linalg.norm(d[on_ball], axis=1)
+    gap = (embree.t[on_ball] - exact.t[on_ball]) * length
+    cosine = np.abs(np.einsum("ij,ij->i", exact.normal[on_ball], d[on_ball])) / length
+    assert np.all(gap >= -1e-5) and np.all(gap <= 2 * sagitta / cosine + 1e-5)

@@ -249,3 +249,12 @@ def test_obj_and_ply_meshes_are_read_placed_and_traced(tmp_path: Path) -> None:
     corners = compiled.triangles[compiled.triangle_shape == square].reshape(-1, 3)
     np.testing.assert_allclose(corners[:, 1], 2.0, atol=1e-12)
     assert not np.any(compiled.without_reflectors().triangle_shape == square)
+
+
+def test_a_room_face_cannot_be_a_metal(tmp_path: Path) -> None:
+    path = tmp_path / "scene.toml"
+    path.write_text(HEADER.replace('surface = "wall"\n', 'surface = "wall"\nfloor = "gold"\n', 1))
+    with pytest.raises(
+        DataError, match=r"line 10: `room.floor`: the room's floor cannot be a metal"
+    ):
+        load_scene(path)
