@@ -1,5 +1,7 @@
 """Benchmark: the main job, ``shadefit run`` on the shipped default scene, in two cases
-(issue 10's targets on a 2-core machine without a GPU: at most 20 s cold, 10 s warm).
+(targets on a 2-core machine without a GPU: the whole run at most 60 s cold, the scene
+geometry's part of it, tracing and rasterising its views, at most 10 s; before the room,
+issue 10's 20 s cold and 10 s warm).
 
     .venv/bin/python benchmarks/bench_run.py [--repeats 3] [--out FILE]
 
@@ -58,6 +60,8 @@ def child(out: str) -> dict[str, float]:
     marks.append(("end", time.perf_counter()))
     phases = {"imports": marks[0][1] - start}
     names = {
+        "tracing": "geometry_trace",
+        "rasterising": "geometry_gpu",
         "fitting": "fits",
         "measuring": "spirv_costs",
         "running": "gpu_checks",
@@ -130,7 +134,10 @@ def main() -> None:
         "wall_median_s": {case: statistics.median(v) for case, v in walls.items()},
         "phases_s": phases,
         "report_html_bytes": report,
-        "target_s": {"cold": 20.0, "warm": 10.0},
+        # The geometry issue: the whole run cold under 60 s (with theses II-IV to come),
+        # its part (geometry_trace + geometry_gpu) under 10 s. Issue 10's 20 s cold and
+        # 10 s warm were for the Fresnel-only scene.
+        "target_s": {"cold": 60.0, "geometry_cold": 10.0},
     }
     Path(args.out).write_text(json.dumps(result, indent=1) + "\n")
     print(json.dumps(result, indent=1))

@@ -87,6 +87,8 @@ def scene_arrays(scene: CompiledScene) -> SceneArrays:
 
 
 def _arrays(scene: CompiledScene) -> SceneArrays:
+    if len(scene.triangles) == 0:
+        raise ValueError("a compiled scene has triangles (its room's)")
     return SceneArrays(
         jnp.asarray(scene.triangles, jnp.float64),
         jnp.asarray(scene.triangle_uvs, jnp.float64),
@@ -124,8 +126,7 @@ def _closest(s: SceneArrays, o: Array, d: Array, t_min: float) -> tuple[Array, A
         return (jnp.where(closer, hit.t, best), jnp.where(closer, count + i, index)), None
 
     carry = (jnp.full(n, jnp.inf, o.dtype), jnp.full(n, -1, jnp.int32))
-    if count:
-        carry, _ = jax.lax.scan(triangle, carry, (s.triangles, jnp.arange(count, dtype=jnp.int32)))
+    carry, _ = jax.lax.scan(triangle, carry, (s.triangles, jnp.arange(count, dtype=jnp.int32)))
     spheres = s.sphere_radius.shape[0]
     if spheres:
         carry, _ = jax.lax.scan(
@@ -143,24 +144,17 @@ def trace_rays(s: SceneArrays, o: Array, d: Array, t_min: float = 0.0) -> SceneH
     count = s.triangles.shape[0]
     point = o + jnp.where(hit, t, 0.0)[:, None] * d
     on_triangle = hit & (primitive < count)
-    # The winning triangle again, for its barycentrics, normal and surface coordinates.
-    tri = (
-        s.triangles[jnp.clip(primitive, 0, max(count - 1, 0))]
-        if count
-        else jnp.zeros((len(t), 3, 3))
-    )
+    # The winning triangle again, for its barycentrics, normal and surface coordinates
+    # (a scene always has triangles: its room's).
+    j = jnp.clip(primitive, 0, count - 1)
+    tri = s.triangles[j]
     edge_u, edge_v = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
     _, u, v, _ = _moller_trumbore(o, d, tri[:, 0], edge_u, edge_v, t_min)
     n_tri = jnp.cross(edge_u, edge_v)
     n_tri = n_tri / jnp.maximum(jnp.linalg.norm(n_tri, axis=-1, keepdims=True), 1e-300)
-    if count:
-        tuv = s.triangle_uvs[jnp.clip(primitive, 0, count - 1)]
-        uv_tri = (1 - u - v)[:, None] * tuv[:, 0] + u[:, None] * tuv[:, 1] + v[:, None] * tuv[:, 2]
-        shape_tri = s.triangle_shape[jnp.clip(primitive, 0, count - 1)]
-        facet_tri = s.triangle_facet[jnp.clip(primitive, 0, count - 1)]
-    else:
-        uv_tri, shape_tri = jnp.zeros((len(t), 2)), jnp.full(len(t), -1, jnp.int32)
-        facet_tri = shape_tri
+    tuv = s.triangle_uvs[j]
+    uv_tri = (1 - u - v)[:, None] * tuv[:, 0] + u[:, None] * tuv[:, 1] + v[:, None] * tuv[:, 2]
+    shape_tri, facet_tri = s.triangle_shape[j], s.triangle_facet[j]
     spheres = s.sphere_radius.shape[0]
     if spheres:
         k = jnp.clip(primitive - count, 0, spheres - 1)

@@ -112,7 +112,7 @@ class GeometryMeasured:
         return None
 
     def gpu_checks(self, glsl: str, context: RunContext) -> list[CheckRow]:
-        context.progress("rendering the scene's views on the GPU")
+        context.progress("rasterising the scene's views on the GPU and comparing")
         rows = []
         for views, traced in zip(self.views, self.traced, strict=True):
             gpu = geometry.gpu_set(views)

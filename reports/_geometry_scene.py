@@ -6,6 +6,7 @@ problem names the file, the line and the field."""
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -210,25 +211,28 @@ def _shape(node: Node, index: int, surfaces: dict[str, Surface], folder: Path) -
     return Shape(name, kind, surface, transform, triangles=triangles, uvs=uvs)
 
 
-def _inside_room(low: np.ndarray, high: np.ndarray, p: np.ndarray) -> bool:
-    return bool(np.all(p > low) and np.all(p < high))
+@dataclass(frozen=True)
+class _Interior:
+    """The room and its solids: where a camera, light or reference point may be."""
 
+    low: np.ndarray
+    high: np.ndarray
+    shapes: tuple[Shape, ...]
+    surfaces: dict[str, Surface]
 
-def _free(
-    node: Node,
-    where: str,
-    p: tuple[float, float, float],
-    low: np.ndarray,
-    high: np.ndarray,
-    shapes: tuple[Shape, ...],
-    surfaces: dict[str, Surface],
-) -> None:
-    point = np.asarray(p)
-    if not _inside_room(low, high, point):
-        raise node.error(f"{where} {list(p)} is not inside the room {low.tolist()}–{high.tolist()}")
-    for shape in shapes:
-        if not surfaces[shape.surface].reflector and shape_contains(shape, point):
-            raise node.error(f"{where} {list(p)} is inside the solid shape {shape.name!r}")
+    def free_point(self, node: Node, where: str) -> tuple[float, float, float]:
+        """The point at ``node``, which must lie inside the room and outside every solid
+        that is not a metal."""
+        p = _point(node)
+        point = np.asarray(p)
+        if not (np.all(point > self.low) and np.all(point < self.high)):
+            raise node.error(
+                f"{where} {list(p)} is not inside the room {self.low.tolist()}–{self.high.tolist()}"
+            )
+        for shape in self.shapes:
+            if not self.surfaces[shape.surface].reflector and shape_contains(shape, point):
+                raise node.error(f"{where} {list(p)} is inside the solid shape {shape.name!r}")
+        return p
 
 
 def _camera(node: Node) -> Camera:
@@ -254,17 +258,8 @@ def _camera(node: Node) -> Camera:
     return Camera(position, look_at, up, fov, (width, height))
 
 
-def read_geometry(root: Node, materials: tuple[str, ...] | None) -> SceneGeometry | None:
-    """The scene's geometry, or None when it has no ``[room]`` (then no other geometry
-    table is allowed). ``materials`` are the names a metal surface may refer to (None:
-    any, checked later)."""
-    if not root.has("room"):
-        for table in GEOMETRY_TABLES[1:]:
-            if root.has(table):
-                raise root.child(table, None).error("geometry needs a `[room]` to be in")
-        return None
-    folder = Path(root.source).parent
-    surfaces = _surfaces(root, materials)
+def _room(root: Node, surfaces: dict[str, Surface]) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """The room's corners and the surface of each of its faces (ROOM_FACES order)."""
     room = root.get("room").table(("min", "max", "surface", *(face for face, _, _ in ROOM_FACES)))
     low = np.asarray(_point(room.require("min", "the room's lowest corner")))
     high_node = room.require("max", "the room's highest corner")
@@ -284,6 +279,14 @@ def read_geometry(root: Node, materials: tuple[str, ...] | None) -> SceneGeometr
         if surfaces[surface].reflector:
             raise node.error(f"the room's {face} cannot be a metal (cube maps leave metals out)")
         faces.append(surface)
+    return low, high, faces
+
+
+def _shapes(
+    root: Node, surfaces: dict[str, Surface], low: np.ndarray, high: np.ndarray
+) -> list[Shape]:
+    """The ``[[shapes]]``, each inside the room, named once, meshes within the bound."""
+    folder = Path(root.source).parent
     shapes_node = root.get("shapes", [])
     shapes: list[Shape] = []
     names = {f"room.{face}" for face, _, _ in ROOM_FACES}
@@ -307,6 +310,10 @@ def read_geometry(root: Node, materials: tuple[str, ...] | None) -> SceneGeometr
             if triangles > MAX_MESH_TRIANGLES:
                 raise node.error(f"the scene's meshes hold over {MAX_MESH_TRIANGLES} triangles")
         shapes.append(shape)
+    return shapes
+
+
+def _lights(root: Node, interior: _Interior) -> list[Light]:
     lights: list[Light] = []
     lights_node = root.get("lights", [])
     for index, node in enumerate(lights_node.elements()):
@@ -321,35 +328,21 @@ def read_geometry(root: Node, materials: tuple[str, ...] | None) -> SceneGeometr
         rgb = (power[0], power[1], power[2])
         if kind == "point":
             node.table(("name", "kind", "power", "position"))
-            position = _point(node.require("position", "a world point"))
-            _free(node.get("position"), "the light", position, low, high, tuple(shapes), surfaces)
+            position = interior.free_point(node.require("position", "a world point"), "the light")
             lights.append(Light(name, kind, rgb, position=position))
         else:
             node.table(("name", "kind", "power", "size", "transform"))
             w, h = _size(node.require("size", "[width, height], metres"), 2)
             transform = _transform(node.get("transform", {}))
-            _free(
-                node.get("transform"),
+            interior.free_point(
+                node.get("transform").child("translate", list(transform.translate)),
                 "the light's centre",
-                transform.translate,
-                low,
-                high,
-                tuple(shapes),
-                surfaces,
             )
             lights.append(Light(name, kind, rgb, size=(w, h), transform=transform))
-    camera = None
-    if root.has("camera"):
-        camera = _camera(root.get("camera"))
-        _free(
-            root.get("camera").get("position"),
-            "the camera",
-            camera.position,
-            low,
-            high,
-            tuple(shapes),
-            surfaces,
-        )
+    return lights
+
+
+def _points(root: Node, interior: _Interior) -> list[ReferencePoint]:
     points: list[ReferencePoint] = []
     points_node = root.get("points", {})
     for key, node in points_node.items():
@@ -357,25 +350,38 @@ def read_geometry(root: Node, materials: tuple[str, ...] | None) -> SceneGeometr
             raise points_node.error(f"more than {MAX_POINTS} reference points")
         name = _name(points_node.child(key, key), "reference point")
         node.table(("position", "cube_size"))
-        position = _point(node.require("position", "a world point"))
-        _free(
-            node.get("position"),
-            "the reference point",
-            position,
-            low,
-            high,
-            tuple(shapes),
-            surfaces,
+        position = interior.free_point(
+            node.require("position", "a world point"), "the reference point"
         )
         cube = node.get("cube_size", 128).integer(*CUBE_SIZES)
         points.append(ReferencePoint(name, position, cube))
+    return points
+
+
+def read_geometry(root: Node, materials: tuple[str, ...] | None) -> SceneGeometry | None:
+    """The scene's geometry, or None when it has no ``[room]`` (then no other geometry
+    table is allowed). ``materials`` are the names a metal surface may refer to (None:
+    any, checked later)."""
+    if not root.has("room"):
+        for table in GEOMETRY_TABLES[1:]:
+            if root.has(table):
+                raise root.child(table, None).error("geometry needs a `[room]` to be in")
+        return None
+    surfaces = _surfaces(root, materials)
+    low, high, faces = _room(root, surfaces)
+    shapes = tuple(_shapes(root, surfaces, low, high))
+    interior = _Interior(low, high, shapes, surfaces)
+    camera = None
+    if root.has("camera"):
+        camera = _camera(root.get("camera"))
+        interior.free_point(root.get("camera").get("position"), "the camera")
     return SceneGeometry(
         (float(low[0]), float(low[1]), float(low[2])),
         (float(high[0]), float(high[1]), float(high[2])),
         tuple(faces),
         surfaces,
-        tuple(shapes),
-        tuple(lights),
+        shapes,
+        tuple(_lights(root, interior)),
         camera,
-        tuple(points),
+        tuple(_points(root, interior)),
     )
