@@ -60,6 +60,7 @@ from ._tracer import occluded as occluded
 from ._tracer import scene_arrays as scene_arrays
 from ._tracer import trace as trace
 from ._tracer import trace_rays as trace_rays
+from ._views import CUBE_FACE_BASIS as CUBE_FACE_BASIS
 from ._views import CUBE_FACES as CUBE_FACES
 from ._views import View as View
 from ._views import camera_view as camera_view

@@ -20,6 +20,7 @@ from ._scene import Camera
 
 __all__ = [
     "CUBE_FACES",
+    "CUBE_FACE_BASIS",
     "View",
     "camera_view",
     "cube_directions",
@@ -31,7 +32,7 @@ F64 = NDArray[np.float64]
 #: Face names, in GL's order.
 CUBE_FACES = ("+x", "-x", "+y", "-y", "+z", "-z")
 #: Per face: the rows mapping a direction to (sc, tc, major axis).
-_FACE_BASIS = np.array(
+CUBE_FACE_BASIS = np.array(
     [
         [[0, 0, -1], [0, -1, 0], [1, 0, 0]],
         [[0, 0, 1], [0, -1, 0], [-1, 0, 0]],
@@ -100,7 +101,7 @@ def cube_views(origin: tuple[float, float, float], size: int) -> list[View]:
     """The six faces of a cube map at ``origin``, ``size`` texels a side."""
     eye = np.asarray(origin, np.float64)
     return [
-        View(f"cube{face}", eye, _FACE_BASIS[i], (size, size)) for i, face in enumerate(CUBE_FACES)
+        View(f"cube{face}", eye, CUBE_FACE_BASIS[i], (size, size)) for i, face in enumerate(CUBE_FACES)
     ]
 
 

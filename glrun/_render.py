@@ -66,7 +66,8 @@ def render_fullscreen(
     texel row 0 at t = 0) bound as ``samplerCube``, with seamless filtering across faces
     on; both filter nearest, or bilinearly when ``linear``. ``storage`` are float32
     arrays bound as shader storage buffers at those bindings (GLSL 4.30 and later:
-    ``layout(std430, binding = N) buffer ...``), for inputs of thousands of elements."""
+    ``layout(std430, binding = N) buffer ...``), for inputs of thousands of elements.
+    Textures the shader does not read (the compiler removed them) are bound to nothing."""
     width, height = size
     if width < 1 or height < 1:
         raise ValueError(f"`size` must be positive; got {size}")
@@ -92,7 +93,8 @@ def render_fullscreen(
             )
             texture.filter = mode
             texture.use(unit)
-            program[key].value = unit
+            if key in program:  # an input the shader does not read is optimised out
+                program[key].value = unit
             resources.append(texture)
             unit += 1
         if cubes:
@@ -101,7 +103,8 @@ def render_fullscreen(
             cube = cube_texture(ctx, faces)
             cube.filter = mode
             cube.use(unit)
-            program[key].value = unit
+            if key in program:
+                program[key].value = unit
             resources.append(cube)
             unit += 1
         for binding, array in (storage or {}).items():

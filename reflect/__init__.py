@@ -1,0 +1,33 @@
+"""Thesis II: ideal reflections from a distance-storing localized cube map (DESIGN.md
+"II."). The lookups (classical, box proxy, fixed-point, secant, robust) in JAX
+(:func:`lookup`) and GLSL (``reflect/glsl``), the environments they read
+(:class:`CubeMap`, :class:`ExactEnvironment`), and their errors against the exact ray
+trace (:mod:`reflect._errors`). Above ``geometry``; below ``fits`` and ``reports``.
+"""
+
+from ._environment import CubeMap as CubeMap
+from ._environment import Environment as Environment
+from ._environment import ExactEnvironment as ExactEnvironment
+from ._environment import cube_map as cube_map
+from ._environment import fetch as fetch
+from ._errors import BUDGET_METRICS as BUDGET_METRICS
+from ._errors import FALLBACK_NAMES as FALLBACK_NAMES
+from ._errors import MetricSet as MetricSet
+from ._errors import Samples as Samples
+from ._errors import angles as angles
+from ._errors import camera_samples as camera_samples
+from ._errors import evaluate as evaluate
+from ._errors import measure as measure
+from ._errors import metrics as metrics
+from ._errors import reference as reference
+from ._errors import sphere_samples as sphere_samples
+from ._glsl import glsl_source as glsl_source
+from ._glsl import method_function as method_function
+from ._gpu import run_reflection as run_reflection
+from ._methods import FALLBACKS as FALLBACKS
+from ._methods import METHODS as METHODS
+from ._methods import Lookup as Lookup
+from ._methods import Method as Method
+from ._methods import box_exit as box_exit
+from ._methods import fetches as fetches
+from ._methods import lookup as lookup

@@ -1,0 +1,279 @@
+"""The lookups of thesis II and its baselines, in JAX (float64), each the mirror of its
+GLSL function in ``reflect/glsl/`` (DESIGN.md "II."; conventions: docs/conventions.md).
+
+Every position is relative to the reference point ``o`` the cube map was rendered
+from. A shaded point ``x`` reflects along the unit direction ``R``; the ray is
+``p(d) = x + R·d``. A method answers the direction from ``o`` in which to read the cube
+map, and a fallback code (:data:`FALLBACKS`): where it cannot find the surface it
+answers a documented direction, never NaN.
+
+The residual is ``f(d) = 1 − |p(d)| / |p'(d)|``, with ``|p'|`` the distance the map
+stores in direction ``p``: zero on the surface, positive in front of it.
+
+**The fixed-point step, checked against the seed.** The booklet
+(``seeds/000_56ae0bf5bf740740.txt``, thesis II, scanned) reads, after OCR repair,
+``d₁ = d₀ + |r|·(1 − |p|/|p'|)`` with ``r`` the point that classical environment mapping
+proposes (the map's point in direction ``R``: ``|r|`` is the distance stored there) and
+``p`` the current guess; DESIGN.md gives the same. Checked against the geometry:
+
+- it is a length update along the ray whose fixed points are exactly the roots of ``f``
+  (``|r| > 0``), and it moves forward in front of the surface (``f > 0``) and back
+  behind it: the sign is right;
+- for a ray through ``o`` (``x = 0``) every guess looks up the same direction, so
+  ``|p'| = |r|`` and one step gives ``d = |r|``, the exact hit;
+- near the root ``g(d) = d + |r|·f(d)`` has ``g' = 1 − (|r|/|p|)(∂|p|/∂d − ∂|p'|/∂d)``:
+  it converges where the environment, seen from ``o``, is nearly a sphere around ``o``
+  and ``R`` nearly radial (small reflectors near the reference point), and slowly or
+  not at all for grazing rays far from ``o``. The measured errors against reflector size
+  (the report's study) show exactly this.
+
+The booklet does not say which ``d₀`` it starts from. We start from the point on the ray
+at the classical point's distance from ``o``, ``|p(d₀)| = |r|``
+(``d₀ = −x·R + sqrt((x·R)² − |x|² + |r|²)``): exact when the environment is a sphere
+around ``o``, and the classical guess itself for ``x = 0``.
+
+**The secant step** (thesis, booklet and DESIGN.md agree) between guesses ``l`` and
+``p``: ``d_new = d_p + (d_l − d_p)·f_p / (f_p − f_l)``, the line through both residuals.
+We take ``l = d₀`` and ``p`` = one fixed-point step from it, then keep the two newest.
+
+**The robust variant** (GPU Gems 3, ch. 17, Umenhoffer, Patow and Szirmay-Kalos 2007): a
+linear search at ``steps`` equal intervals of ``[0, 1.05·d_box]`` (``d_box``: where the
+ray leaves the room's box, beyond which nothing is) finds the first interval where ``f``
+changes sign from positive to not, then regula falsi keeps the bracket. On a plane ``f``
+is linear in ``d``, so one step inside a bracket on one face is exact.
+
+**Baselines.** Classical environment mapping looks up ``R``. The parallax-corrected cube
+map (Lagarde and Zanuttini 2012) intersects the ray with a box proxy (the room) and
+looks up the hit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import jax.numpy as jnp
+from jax import Array
+
+from ._environment import Environment, fetch
+
+__all__ = [
+    "FALLBACKS",
+    "METHODS",
+    "Lookup",
+    "Method",
+    "fetches",
+    "lookup",
+]
+
+#: The methods, in order of cost.
+METHODS = ("classical", "box", "fixed_point", "secant", "robust")
+#: Fallback codes: what a method answered where it could not find the surface.
+FALLBACKS = {
+    0: "found",
+    1: "miss: a looked-up distance was not finite or not positive; answered R (classical)",
+    2: "no bracket: the linear search found no sign change; answered the box proxy",
+    3: "outside the box: the shaded point is outside the proxy; answered R (classical)",
+}
+#: Residual differences below this are a flat secant: the step keeps its last guess.
+FLAT_SECANT = 1e-9
+#: The robust search runs this far past the room's box (a factor on the exit distance):
+#: its last point lies behind every wall the map stores, even after texel sampling, so
+#: a ray that reaches the room's wall always brackets it.
+SEARCH_OVERSHOOT = 1.05
+#: Points nearer the reference point than this (metres) are looked up along R.
+NEAR_ORIGIN = 1e-9
+
+
+@dataclass(frozen=True)
+class Method:
+    """A method and its knobs: ``iterations`` (fixed-point, secant and regula falsi
+    steps) and ``steps`` (the robust variant's linear search)."""
+
+    name: str
+    iterations: int = 0
+    steps: int = 0
+
+    def __post_init__(self) -> None:
+        if self.name not in METHODS:
+            raise ValueError(f"unknown method {self.name!r} (known: {', '.join(METHODS)})")
+        if not 0 <= self.iterations <= 64 or not 0 <= self.steps <= 256:
+            raise ValueError(f"{self.name}: iterations 0–64 and steps 0–256, got {self}")
+        if self.name == "robust" and (self.steps < 1 or self.iterations < 1):
+            raise ValueError("robust needs at least one search step and one iteration")
+        if self.name in ("classical", "box") and (self.iterations or self.steps):
+            raise ValueError(f"{self.name} has no knobs")
+        if self.name in ("fixed_point", "secant") and self.steps:
+            raise ValueError(f"{self.name} has no linear search")
+
+    @property
+    def knob(self) -> str:
+        """``fixed_point:2``, ``robust:8x2``, ``classical``."""
+        if self.name == "robust":
+            return f"robust:{self.steps}x{self.iterations}"
+        if self.name in ("fixed_point", "secant"):
+            return f"{self.name}:{self.iterations}"
+        return self.name
+
+    @classmethod
+    def parse(cls, knob: str) -> Method:
+        name, _, rest = knob.partition(":")
+        if name == "robust":
+            steps, _, iterations = rest.partition("x")
+            return cls(name, int(iterations), int(steps))
+        return cls(name, int(rest) if rest else 0)
+
+
+def fetches(method: Method) -> int:
+    """Cube-map reads per pixel, counted in the GLSL: the cost the choice ranks by (each
+    read returns radiance and distance together, so the last guess's read gives the
+    radiance)."""
+    if method.name in ("classical", "box"):
+        return 1
+    if method.name == "fixed_point":
+        return method.iterations + 2  # |r|, one per step, the radiance
+    if method.name == "secant":
+        return method.iterations + 3  # |r|, f(d0), f(d1), one per further step, radiance
+    return method.steps + method.iterations + 1  # search points, further steps, radiance
+
+
+class Lookup(NamedTuple):
+    """A method's answer per ray: the direction from ``o`` to read, the ray parameter it
+    settled on (``inf`` for classical), and the fallback code."""
+
+    direction: Array  # (N, 3)
+    d: Array  # (N,)
+    code: Array  # (N,) int32
+
+
+def _distance(environment: Environment, directions: Array) -> Array:
+    return fetch(environment, directions)[1]
+
+
+def _usable(distance: Array) -> Array:
+    return jnp.isfinite(distance) & (distance > 0)
+
+
+def box_exit(x: Array, r: Array, low: Array, high: Array) -> tuple[Array, Array]:
+    """Where ``x + r·d`` leaves the box ``[low, high]`` (relative to ``o``), and whether
+    ``x`` is inside it."""
+    safe = jnp.where(jnp.abs(r) < 1e-300, 1e-300, r)
+    t1, t2 = (low - x) / safe, (high - x) / safe
+    d = jnp.min(jnp.maximum(t1, t2), axis=1)
+    inside = jnp.all((x > low) & (x < high), axis=1)
+    return d, inside
+
+
+def _residual(environment: Environment, x: Array, r: Array, d: Array) -> tuple[Array, Array]:
+    p = x + r * d[:, None]
+    length = jnp.linalg.norm(p, axis=1)
+    p = jnp.where(length[:, None] < NEAR_ORIGIN, r, p)
+    stored = _distance(environment, p)
+    ok = _usable(stored)
+    return jnp.where(ok, 1.0 - length / jnp.where(ok, stored, 1.0), 0.0), ok
+
+
+def _start(environment: Environment, x: Array, r: Array) -> tuple[Array, Array, Array]:
+    """``|r|`` and the start ``d₀`` with ``|p(d₀)| = |r|`` (the closest approach to ``o``
+    where the ray never reaches that distance), and whether ``|r|`` was usable."""
+    classical = _distance(environment, r)
+    ok = _usable(classical)
+    radius = jnp.where(ok, classical, 1.0)
+    b = jnp.sum(x * r, axis=1)
+    disc = b * b - jnp.sum(x * x, axis=1) + radius * radius
+    d0 = jnp.maximum(-b + jnp.sqrt(jnp.maximum(disc, 0.0)), 0.0)
+    return radius, d0, ok
+
+
+def _found(x: Array, r: Array, d: Array, ok: Array) -> Lookup:
+    ok = ok & jnp.isfinite(d)
+    p = x + r * jnp.where(ok, d, 0.0)[:, None]
+    near = jnp.linalg.norm(p, axis=1) < NEAR_ORIGIN
+    direction = jnp.where((ok & ~near)[:, None], p, r)
+    return Lookup(direction, jnp.where(ok, d, jnp.inf), jnp.where(ok, 0, 1).astype(jnp.int32))
+
+
+def lookup(
+    method: Method,
+    environment: Environment,
+    x: Array,
+    r: Array,
+    box: tuple[Array, Array],
+) -> Lookup:
+    """``method``'s lookup for shaded points ``x`` ``(N, 3)`` and unit reflection
+    directions ``r`` ``(N, 3)``, both relative to the reference point; ``box`` is the
+    room's ``(low, high)`` relative to it (the proxy, and the robust search's bound)."""
+    low, high = box
+    n = x.shape[0]
+    if method.name == "classical":
+        return Lookup(r, jnp.full(n, jnp.inf), jnp.zeros(n, jnp.int32))
+    if method.name == "box":
+        d, inside = box_exit(x, r, low, high)
+        ok = inside & jnp.isfinite(d)
+        found = _found(x, r, d, ok)
+        return found._replace(code=jnp.where(ok, 0, 3).astype(jnp.int32))
+    if method.name == "robust":
+        return _robust(method, environment, x, r, low, high)
+    radius, d, ok = _start(environment, x, r)
+    if method.name == "fixed_point":
+        for _ in range(method.iterations):
+            f, usable = _residual(environment, x, r, d)
+            ok &= usable
+            d = jnp.maximum(d + radius * f, 0.0)
+        return _found(x, r, d, ok)
+    # secant: l = d0, p = one fixed-point step from it, then the two newest
+    f_l, usable = _residual(environment, x, r, d)
+    ok &= usable
+    d_l, d_p = d, jnp.maximum(d + radius * f_l, 0.0)
+    f_p, usable = _residual(environment, x, r, d_p)
+    ok &= usable
+    for step in range(method.iterations):
+        slope = f_p - f_l
+        flat = jnp.abs(slope) < FLAT_SECANT
+        d_new = jnp.where(flat, d_p, d_p + (d_l - d_p) * f_p / jnp.where(flat, 1.0, slope))
+        d_l, f_l, d_p = d_p, f_p, jnp.maximum(d_new, 0.0)
+        if step + 1 < method.iterations:
+            f_p, usable = _residual(environment, x, r, d_p)
+            ok &= usable
+    return _found(x, r, d_p, ok)
+
+
+def _robust(
+    method: Method, environment: Environment, x: Array, r: Array, low: Array, high: Array
+) -> Lookup:
+    far, inside = box_exit(x, r, low, high)
+    far = jnp.where(inside & jnp.isfinite(far), far, 0.0)
+    span = far * SEARCH_OVERSHOOT
+    grid = span[:, None] * jnp.linspace(0.0, 1.0, method.steps + 1)[None, :]  # (N, s+1)
+    residuals, usable = [], []
+    for i in range(method.steps + 1):
+        f, ok = _residual(environment, x, r, grid[:, i])
+        residuals.append(f)
+        usable.append(ok)
+    f_all = jnp.stack(residuals, axis=1)
+    ok_all = jnp.stack(usable, axis=1)
+    crossing = (f_all[:, :-1] > 0) & (f_all[:, 1:] <= 0) & ok_all[:, :-1] & ok_all[:, 1:]
+    bracketed = jnp.any(crossing, axis=1) & inside
+    first = jnp.argmax(crossing, axis=1)
+    take = first[:, None]
+    a = jnp.take_along_axis(grid, take, axis=1)[:, 0]
+    b = jnp.take_along_axis(grid, take + 1, axis=1)[:, 0]
+    f_a = jnp.take_along_axis(f_all, take, axis=1)[:, 0]
+    f_b = jnp.take_along_axis(f_all, take + 1, axis=1)[:, 0]
+    d = b
+    ok = jnp.ones_like(bracketed)
+    for step in range(method.iterations):
+        slope = f_a - f_b
+        flat = jnp.abs(slope) < FLAT_SECANT
+        d = jnp.where(flat, b, a + (b - a) * f_a / jnp.where(flat, 1.0, slope))
+        if step + 1 < method.iterations:
+            f_d, usable = _residual(environment, x, r, d)
+            ok &= usable | ~bracketed
+            front = f_d > 0
+            a, f_a = jnp.where(front, d, a), jnp.where(front, f_d, f_a)
+            b, f_b = jnp.where(front, b, d), jnp.where(front, f_b, f_d)
+    found = _found(x, r, d, ok)
+    proxy = x + r * far[:, None]
+    direction = jnp.where(bracketed[:, None], found.direction, jnp.where(inside[:, None], proxy, r))
+    code = jnp.where(bracketed, found.code, jnp.where(inside, 2, 3)).astype(jnp.int32)
+    return Lookup(direction, jnp.where(bracketed, found.d, far), code)
