@@ -36,6 +36,8 @@ from ._model_table import MODELS as MODELS
 from ._model_table import Model as Model
 from ._model_table import model as model
 from ._model_table import model_cost as model_cost
+from ._reflect_emit import EmittedReflector as EmittedReflector
+from ._reflect_emit import reflect_part as reflect_part
 from ._shader_file import GLSL_TARGETS as GLSL_TARGETS
 from ._shader_file import ShaderPart as ShaderPart
 from ._shader_file import assemble_glsl as assemble_glsl

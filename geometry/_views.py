@@ -101,7 +101,8 @@ def cube_views(origin: tuple[float, float, float], size: int) -> list[View]:
     """The six faces of a cube map at ``origin``, ``size`` texels a side."""
     eye = np.asarray(origin, np.float64)
     return [
-        View(f"cube{face}", eye, CUBE_FACE_BASIS[i], (size, size)) for i, face in enumerate(CUBE_FACES)
+        View(f"cube{face}", eye, CUBE_FACE_BASIS[i], (size, size))
+        for i, face in enumerate(CUBE_FACES)
     ]
 
 

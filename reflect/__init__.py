@@ -15,6 +15,7 @@ from ._errors import FALLBACK_NAMES as FALLBACK_NAMES
 from ._errors import MetricSet as MetricSet
 from ._errors import Samples as Samples
 from ._errors import angles as angles
+from ._errors import angles_between as angles_between
 from ._errors import camera_samples as camera_samples
 from ._errors import evaluate as evaluate
 from ._errors import measure as measure

@@ -13,7 +13,7 @@ The errors of a lookup direction ``u`` (from the reference point ``o``):
 - ``angle``: between ``u`` and the reference hit seen from ``o`` (degrees): 0 when the
   method reads the right texel direction, whatever the resolution;
 - ``wrong_surface``: the shape the map shows in direction ``u`` is not the one the ray
-  hits;
+  hits (over all samples, and over those whose hit the reference point sees);
 - ``radiance``: what the map shows in ``u`` against the hit's radiance (RMSE over
   channels and samples, and the largest channel difference).
 
@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import partial
-from typing import Any
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -151,13 +151,21 @@ def _lookup(
     return found, radiance, shape
 
 
+class Found(NamedTuple):
+    """A :class:`Lookup` as NumPy arrays."""
+
+    direction: F64
+    d: F64
+    code: NDArray[np.int32]
+
+
 def evaluate(
     method: Method,
     environment: Environment,
     samples: Samples,
     origin: F64,
     room: tuple[F64, F64],
-) -> tuple[Lookup, F64, NDArray[np.int32]]:
+) -> tuple[Found, F64, NDArray[np.int32]]:
     """``method``'s lookup of every sample (relative to ``origin``), with the radiance and
     shape the environment shows there, as NumPy arrays."""
     n = len(samples)
@@ -171,19 +179,30 @@ def evaluate(
         box = (jnp.asarray(room[0] - origin), jnp.asarray(room[1] - origin))
         found, radiance, shape = _lookup(method, environment, jnp.asarray(x), jnp.asarray(r), box)
         return (
-            Lookup(*(np.asarray(a)[:n] for a in found)),
+            Found(
+                np.asarray(found.direction)[:n],
+                np.asarray(found.d)[:n],
+                np.asarray(found.code, np.int32)[:n],
+            ),
             np.asarray(radiance)[:n],
             np.asarray(shape, np.int32)[:n],
         )
 
 
-def angles(direction: F64, samples: Samples, origin: F64) -> F64:
-    """Degrees between each lookup direction and the reference hit seen from ``origin``."""
-    a = direction / np.linalg.norm(direction, axis=1, keepdims=True)
-    b = samples.hit - origin
+def angles_between(a: F64, b: F64) -> F64:
+    """Degrees between the directions ``a`` and ``b`` ``(N, 3)`` (any lengths), accurate
+    at small angles (atan2 of the cross and dot products, in float64)."""
+    a = np.asarray(a, np.float64)
+    b = np.asarray(b, np.float64)
+    a = a / np.linalg.norm(a, axis=1, keepdims=True)
     b = b / np.linalg.norm(b, axis=1, keepdims=True)
     cross = np.linalg.norm(np.cross(a, b), axis=1)
     return np.degrees(np.arctan2(cross, np.sum(a * b, axis=1)))
+
+
+def angles(direction: F64, samples: Samples, origin: F64) -> F64:
+    """Degrees between each lookup direction and the reference hit seen from ``origin``."""
+    return angles_between(direction, samples.hit - origin)
 
 
 #: The metrics a budget may bound, the first the one "most accurate" means.
@@ -198,6 +217,7 @@ class MetricSet:
     p99_angle: float
     max_angle: float
     wrong_surface: float  # fraction of samples
+    wrong_visible: float  # the same among samples whose hit the reference point sees
     radiance_rmse: float
     radiance_max: float
     fallbacks: dict[str, int]  # code name → count
@@ -209,6 +229,7 @@ class MetricSet:
             "p99_angle": self.p99_angle,
             "max_angle": self.max_angle,
             "wrong_surface": self.wrong_surface,
+            "wrong_surface_visible": self.wrong_visible,
             "radiance_rmse": self.radiance_rmse,
             "radiance_max": self.radiance_max,
             "fallbacks": dict(self.fallbacks),
@@ -237,11 +258,13 @@ def metrics(
         raise ValueError("no samples to measure")
     angle = angles(direction, samples, origin)
     difference = radiance - samples.hit_radiance
+    wrong = shape != samples.hit_shape
     return MetricSet(
         median_angle=float(np.median(angle)),
         p99_angle=float(np.percentile(angle, 99)),
         max_angle=float(np.max(angle)),
-        wrong_surface=float(np.mean(shape != samples.hit_shape)),
+        wrong_surface=float(np.mean(wrong)),
+        wrong_visible=float(np.mean(wrong[~samples.hidden])) if np.any(~samples.hidden) else 0.0,
         radiance_rmse=float(np.sqrt(np.mean(difference**2))),
         radiance_max=float(np.max(np.abs(difference))),
         fallbacks={name: int(np.sum(code == c)) for c, name in FALLBACK_NAMES.items()},

@@ -245,13 +245,13 @@ def _robust(
     far = jnp.where(inside & jnp.isfinite(far), far, 0.0)
     span = far * SEARCH_OVERSHOOT
     grid = span[:, None] * jnp.linspace(0.0, 1.0, method.steps + 1)[None, :]  # (N, s+1)
-    residuals, usable = [], []
+    residuals, usables = [], []
     for i in range(method.steps + 1):
         f, ok = _residual(environment, x, r, grid[:, i])
         residuals.append(f)
-        usable.append(ok)
+        usables.append(ok)
     f_all = jnp.stack(residuals, axis=1)
-    ok_all = jnp.stack(usable, axis=1)
+    ok_all = jnp.stack(usables, axis=1)
     crossing = (f_all[:, :-1] > 0) & (f_all[:, 1:] <= 0) & ok_all[:, :-1] & ok_all[:, 1:]
     bracketed = jnp.any(crossing, axis=1) & inside
     first = jnp.argmax(crossing, axis=1)

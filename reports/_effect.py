@@ -23,6 +23,8 @@ from fresnel import ColourSettings
 from ._plotting import Plotter, _serial
 
 if TYPE_CHECKING:
+    from geometry import SceneGeometry
+
     from ._schema import Node
 
 __all__ = [
@@ -101,6 +103,8 @@ class Section:
     values: dict[str, Any]
     figures: tuple[Figure, ...]
     results: dict[str, Any]  # the numbers behind the page, for results.json
+    #: Further output files (name, bytes), e.g. the sample rays behind every statistic.
+    files: tuple[tuple[str, bytes], ...] = ()
 
 
 class Measured(Protocol):
@@ -154,8 +158,9 @@ class Effect(Protocol):
     #: Top-level tables of a scene that belong to it.
     scene_tables: tuple[str, ...]
 
-    def read_scene(self, root: Node) -> EffectSetup:
-        """Validate its tables of the scene ``root``."""
+    def read_scene(self, root: Node, scene: SceneGeometry | None = None) -> EffectSetup:
+        """Validate its tables of the scene ``root`` (``scene``: its geometry, read first,
+        for the effects that stand on it)."""
         ...
 
     def read_gate(self, table: Node) -> EffectSetup:

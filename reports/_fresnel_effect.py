@@ -40,6 +40,7 @@ from fits import (
     fresnel_part,
 )
 from fresnel import UnknownNameError, load_metal
+from geometry import SceneGeometry
 
 from ._effect import CheckRow, Figure, RunContext, Section
 from ._figures import (
@@ -481,7 +482,7 @@ class FresnelEffect:
     name = "fresnel"
     scene_tables: tuple[str, ...] = ("fresnel", "materials")
 
-    def read_scene(self, root: Node) -> FresnelSetup:
+    def read_scene(self, root: Node, scene: SceneGeometry | None = None) -> FresnelSetup:
         table = root.get("fresnel", {}).table(("method", "weighting", "models", "budget"))
         method = table.get("method", FIT_METHODS[0]).text(FIT_METHODS)
         weighting = table.get("weighting", WEIGHTINGS[0]).text(WEIGHTINGS)

@@ -15,7 +15,14 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["cube_cross", "exr_bytes", "heat_png", "radiance_png", "side_by_side"]
+__all__ = [
+    "cube_cross",
+    "exr_bytes",
+    "heat_png",
+    "panels_png",
+    "radiance_png",
+    "side_by_side",
+]
 
 #: The colour of pixels left out of a comparison.
 _EDGE_BLUE = (40, 60, 160)
@@ -98,6 +105,15 @@ def comparison_png(
     """Traced, GPU and their difference (heat map to ``limit``, edges blue) in a row."""
     heat = _heat(difference, limit, mask)
     return _png(side_by_side([_encode_srgb(traced), _encode_srgb(gpu), heat]))
+
+
+def panels_png(
+    radiance: Sequence[NDArray[np.float64]], difference: NDArray[np.float64], limit: float
+) -> bytes:
+    """Radiance images ``(h, w, 3)`` and a heat map of ``difference`` (to ``limit``) in a
+    row."""
+    heat = _heat(difference, limit)
+    return _png(side_by_side([*(_encode_srgb(r) for r in radiance), heat]))
 
 
 def exr_bytes(channels: Mapping[str, NDArray[np.float64]], comments: Mapping[str, str]) -> bytes:

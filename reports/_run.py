@@ -107,6 +107,7 @@ def _run(scene: Scene, staging: Staging, context: RunContext, device: str) -> Ru
         "effects": {o.measured.effect: o.section.results for o in outcomes},
         "gate": [row.as_dict() for row in result.rows],
         "figures": sorted(f"figures/{f.name}" for o in outcomes for f in o.section.figures),
+        "files": sorted(name for o in outcomes for name, _ in o.section.files),
     }
     context.progress(f"writing {folder}")
     staging.commit(
@@ -116,6 +117,7 @@ def _run(scene: Scene, staging: Staging, context: RunContext, device: str) -> Ru
             "summary.md": _summary(result, command),
             "report.html": report_html(result, command, version),
             **{f"figures/{f.name}": f.png for o in outcomes for f in o.section.figures},
+            **{name: data for o in outcomes for name, data in o.section.files},
         },
         version,
     )

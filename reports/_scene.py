@@ -16,15 +16,16 @@ from ._effect import Effect, EffectSetup
 from ._fresnel_effect import FRESNEL
 from ._geometry_effect import GeometrySetup
 from ._geometry_scene import GEOMETRY_TABLES, read_geometry
+from ._reflect_effect import REFLECT
 from ._schema import Node, read_toml
 
 __all__ = ["DEFAULT_SCENE", "EFFECTS", "PLANNED_EFFECTS", "Scene", "colour_settings", "load_scene"]
 
 DEFAULT_SCENE = "scene.toml"
 #: The effects shadefit models, by their table name.
-EFFECTS: dict[str, Effect] = {FRESNEL.name: FRESNEL}
-#: Effects a scene may name that are not modelled yet (theses II–IV).
-PLANNED_EFFECTS = ("reflect", "clustering", "vpl")
+EFFECTS: dict[str, Effect] = {FRESNEL.name: FRESNEL, REFLECT.name: REFLECT}
+#: Effects a scene may name that are not modelled yet (theses III–IV).
+PLANNED_EFFECTS = ("clustering", "vpl")
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]*$")
 _HEADER = ("name", "glsl", "effects", "colour")
 
@@ -81,9 +82,9 @@ def load_scene(path: str | Path | None = None) -> Scene:
         raise name.error(f"expected [a-z0-9_-] (a folder name), got {name.value!r}")
     glsl = root.get("glsl", GLSL_VERSIONS[0]).text(GLSL_VERSIONS)
     settings = colour_settings(root.get("colour", {}))
-    setups = tuple(EFFECTS[e].read_scene(root) for e in effects)
     materials = tuple(root.get("materials", {}).table().value) if "fresnel" in effects else ()
     scene_geometry = read_geometry(root, materials)
+    setups = tuple(EFFECTS[e].read_scene(root, scene_geometry) for e in effects)
     if scene_geometry is not None:
         setups = (GeometrySetup(scene_geometry), *setups)
     return Scene(

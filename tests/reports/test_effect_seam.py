@@ -103,7 +103,7 @@ class ToyEffect:
     name = "toy"
     scene_tables: tuple[str, ...] = ("toy",)
 
-    def read_scene(self, root: Node) -> ToySetup:
+    def read_scene(self, root: Node, scene: object = None) -> ToySetup:
         table = root.require("toy", "the toy table").table(("value", "budget"))
         return ToySetup(
             table.require("value", "a number").number(),

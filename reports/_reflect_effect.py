@@ -1,0 +1,834 @@
+"""Thesis II in ``shadefit run`` (the ``reflect`` effect): per reflector, every lookup
+method and knob measured against the exact ray trace of its camera pixels' reflected
+rays, the cheapest within the budget emitted (:func:`fits.reflect_part`) next to the
+Fresnel functions it multiplies by, run on the GPU with a GPU-rendered cube map, gated
+and reported.
+
+The choice is made on the cube map traced at the reference point's resolution (what
+the GPU renders, in float64): cost is cube-map reads per pixel (:func:`reflect.fetches`,
+deterministic, what the shader's time scales with). The GPU rows then measure the
+emitted function itself: its lookups against the JAX mirror on the same GPU cube map,
+and its errors against the reference, which the budget bounds.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from functools import partial
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+import geometry
+import reflect
+from fits import (
+    Budget,
+    Candidate,
+    Choice,
+    EmittedReflector,
+    FittedMetal,
+    ShaderPart,
+    choose,
+    glsl_identifier,
+    reflect_part,
+)
+from fresnel import ColourSettings, float64, load_metal, rgb_reflectance
+
+from ._effect import CheckRow, Figure, RunContext, Section
+from ._images import panels_png
+from ._reflect_figures import iterations_png, pareto_angle_png, resolution_png, study_png
+from ._schema import Node
+
+__all__ = ["REFLECT", "ReflectEffect", "ReflectMeasured", "ReflectSetup", "Reflector"]
+
+#: Every knob a scene's reflectors choose from, cheapest first within each method.
+CANDIDATES = (
+    "classical",
+    "box",
+    "fixed_point:0",
+    "fixed_point:1",
+    "fixed_point:2",
+    "fixed_point:3",
+    "fixed_point:4",
+    "secant:1",
+    "secant:2",
+    "secant:3",
+    "robust:4x1",
+    "robust:8x1",
+    "robust:8x2",
+    "robust:16x2",
+)
+#: The knobs every study follows (and the chosen one).
+STUDY_KNOBS = ("classical", "box", "fixed_point:2", "robust:8x2")
+#: Cube-map resolutions of the resolution study (texels a face side).
+STUDY_RESOLUTIONS = (32, 64, 128, 256)
+#: The size study: spheres of these radii (metres) around the reference point.
+STUDY_RADII = (0.2, 0.5, 1.0)
+#: The distance study: a sphere of radius 0.3 m whose centre is this far (metres) from
+#: the reference point, towards the room's centre.
+STUDY_OFFSETS = (0.0, 0.25, 0.5, 1.0)
+STUDY_RADIUS = 0.3
+STUDY_SAMPLES = 4096
+STUDY_SEED = 2005
+#: The resolution where the cube map's p99 is this many times the exact-distance one is
+#: where texel sampling, not the search, dominates.
+TEXEL_DOMINANCE = 2.0
+#: Samples of one reflector at most (a reflector filling a large camera is strided).
+MAX_REFLECTOR_SAMPLES = 1 << 18
+#: GPU lookups that differ from the JAX mirror on the same cube map by more than this
+#: angle (degrees; float32 against float64, about 1e-5° measured) …
+MIRROR_ANGLE = 1e-3
+#: … may be at most this fraction (a texel boundary crossed under float32 rounding).
+MIRROR_LIMIT = 1e-3
+_METRICS = reflect.BUDGET_METRICS
+
+
+@dataclass(frozen=True)
+class Reflector:
+    """A metal shape, the reference point its cube map is rendered from, the material
+    whose Fresnel it multiplies by, and its budget."""
+
+    shape: str
+    point: str
+    material: str
+    metal: str  # "Au" or "Au@Johnson"
+    fresnel: str  # the GLSL function of the fresnel effect: fresnel_au
+    budget: Budget
+
+
+@dataclass
+class ReflectorResult:
+    """One reflector measured: its samples, every candidate and the studies."""
+
+    spec: Reflector
+    origin: NDArray[np.float64]
+    cube_size: int
+    samples: reflect.Samples
+    fresnel: NDArray[np.float64]  # (N, 3) exact RGB reflectance at each sample
+    measured: dict[str, reflect.MetricSet]
+    found: dict[str, NDArray[np.float64]]  # knob → the map's point in its direction
+    codes: dict[str, NDArray[np.int32]]
+    radiance: dict[str, NDArray[np.float64]]  # knob → radiance read
+    choice: Choice
+    resolution: dict[str, list[tuple[int, float]]]
+    exact: dict[str, float]  # knob → p99 angle with exact distances
+    texel_dominated_below: int | None
+    sizes: dict[str, list[float]]
+    offsets: dict[str, list[float]]
+    gpu: dict[str, Any] = field(default_factory=dict)
+
+
+def _knob_key(knob: str) -> str:
+    return knob.replace(":", "_")
+
+
+def _stride(samples: reflect.Samples) -> reflect.Samples:
+    if len(samples) <= MAX_REFLECTOR_SAMPLES:
+        return samples
+    step = -(-len(samples) // MAX_REFLECTOR_SAMPLES)
+    return reflect.Samples(*(np.asarray(a)[::step] for a in samples.__dict__.values()))
+
+
+def _visible(
+    environment: geometry.CompiledScene, origin: NDArray[np.float64], samples: reflect.Samples
+) -> reflect.Samples:
+    """The samples whose shaded point the reference point sees (a study's sphere may
+    reach into a box or through the floor)."""
+    towards = samples.x - origin
+    distance = np.linalg.norm(towards, axis=1)
+    hit = geometry.trace(environment, origin, towards / distance[:, None])
+    keep = hit.t > distance
+    return reflect.Samples(*(np.asarray(a)[keep] for a in samples.__dict__.values()))
+
+
+def _map_point(
+    environment: reflect.Environment, origin: NDArray[np.float64], direction: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """The point the map shows in each direction: ``o + û·|stored|`` (world)."""
+    with float64():
+        import jax.numpy as jnp
+
+        _, stored, _ = reflect.fetch(environment, jnp.asarray(direction))
+        distance = np.asarray(stored)
+    unit = direction / np.linalg.norm(direction, axis=1, keepdims=True)
+    return origin + unit * np.where(np.isfinite(distance), distance, 0.0)[:, None]
+
+
+def _measure_reflector(
+    spec: Reflector,
+    scene: geometry.SceneGeometry,
+    compiled: geometry.CompiledScene,
+    camera: tuple[geometry.Images, NDArray[np.float64]],
+    knobs: Sequence[str],
+    settings: ColourSettings,
+    progress: Any,
+) -> ReflectorResult:
+    environment = compiled.without_reflectors()
+    reference = scene.point(spec.point)
+    origin = np.asarray(reference.position, np.float64)
+    room = (np.asarray(scene.room_min, np.float64), np.asarray(scene.room_max, np.float64))
+    image, eye = camera
+    samples = reflect.camera_samples(
+        environment, origin, image, eye, compiled.shape_names.index(spec.shape)
+    )
+    if len(samples) == 0:
+        raise ValueError(
+            f"reflector {spec.shape!r} covers no pixel of the camera: it has no samples "
+            "to measure (move the camera or the shape)"
+        )
+    samples = _stride(samples)
+    progress(f"reflect: {spec.shape}: {len(samples)} reflected rays, {len(knobs)} candidates")
+
+    def cube(size: int) -> reflect.CubeMap:
+        views = geometry.ViewSet(
+            f"cube:{spec.point}", tuple(geometry.cube_views(reference.position, size)), environment
+        )
+        return reflect.cube_map(geometry.traced_set(views))
+
+    with float64():
+        import jax.numpy as jnp
+
+        exact = reflect.ExactEnvironment(geometry.scene_arrays(environment), jnp.asarray(origin))
+    chosen_map = cube(reference.cube_size)
+    measured, found, codes, radiance, candidates = {}, {}, {}, {}, []
+    for knob in knobs:
+        method = reflect.Method.parse(knob)
+        lookup, rad, shape = reflect.evaluate(method, chosen_map, samples, origin, room)
+        metrics = reflect.metrics(lookup.direction, lookup.code, rad, shape, samples, origin)
+        measured[knob], codes[knob], radiance[knob] = metrics, lookup.code, rad
+        found[knob] = _map_point(chosen_map, origin, lookup.direction)
+        candidates.append(
+            Candidate(
+                knob, metrics.budgeted(), float(reflect.fetches(method)), (), metrics.as_dict()
+            )
+        )
+    choice = choose(candidates, spec.budget)
+    emitted = choice.emitted.knob
+    followed = list(dict.fromkeys([k for k in STUDY_KNOBS if k in knobs] + [emitted]))
+    progress(f"reflect: {spec.shape}: resolution and exact-distance studies")
+    exact_p99 = {
+        k: reflect.measure(reflect.Method.parse(k), exact, samples, origin, room).p99_angle
+        for k in followed
+    }
+    resolution: dict[str, list[tuple[int, float]]] = {k: [] for k in followed}
+    dominated: int | None = None
+    for size in STUDY_RESOLUTIONS:
+        environment_map = chosen_map if size == reference.cube_size else cube(size)
+        for k in followed:
+            p99 = (
+                measured[k].p99_angle
+                if size == reference.cube_size
+                else reflect.measure(
+                    reflect.Method.parse(k), environment_map, samples, origin, room
+                ).p99_angle
+            )
+            resolution[k].append((size, p99))
+            if k == emitted and p99 > TEXEL_DOMINANCE * max(exact_p99[k], 1e-12):
+                dominated = size
+    sizes = _study(environment, origin, room, chosen_map, exact, followed, STUDY_RADII, None)
+    toward = (room[0] + room[1]) / 2 - origin
+    norm = float(np.linalg.norm(toward))
+    axis = toward / norm if norm > 1e-9 else np.array([1.0, 0.0, 0.0])
+    offsets = _study(environment, origin, room, chosen_map, exact, followed, STUDY_OFFSETS, axis)
+    with float64():
+        fresnel = rgb_reflectance(load_metal(spec.metal).constants, samples.cos_theta, settings)
+    return ReflectorResult(
+        spec,
+        origin,
+        reference.cube_size,
+        samples,
+        np.asarray(fresnel),
+        measured,
+        found,
+        codes,
+        radiance,
+        choice,
+        resolution,
+        exact_p99,
+        dominated,
+        sizes,
+        offsets,
+    )
+
+
+def _study(
+    environment: geometry.CompiledScene,
+    origin: NDArray[np.float64],
+    room: tuple[NDArray[np.float64], NDArray[np.float64]],
+    cube: reflect.CubeMap,
+    exact: reflect.ExactEnvironment,
+    knobs: Sequence[str],
+    values: Sequence[float],
+    axis: NDArray[np.float64] | None,
+) -> dict[str, list[float]]:
+    """p99 angles of ``knobs`` (cube map and exact distances) over spheres: of radius
+    ``value`` around ``origin`` (``axis`` None), or of :data:`STUDY_RADIUS` offset by
+    ``value`` along ``axis``."""
+    out: dict[str, list[float]] = {}
+    for value in values:
+        centre = origin if axis is None else origin + value * axis
+        radius = value if axis is None else STUDY_RADIUS
+        drawn = reflect.sphere_samples(
+            environment, origin, centre, radius, STUDY_SAMPLES, STUDY_SEED, room
+        )
+        samples = _visible(environment, origin, drawn)
+        for k in knobs:
+            method = reflect.Method.parse(k)
+            for label, env in ((k, cube), (f"{k} exact", exact)):
+                p99 = (
+                    reflect.measure(method, env, samples, origin, room).p99_angle
+                    if len(samples)
+                    else float("nan")
+                )
+                out.setdefault(label, []).append(p99)
+    return out
+
+
+def _crop(mask: NDArray[np.bool_], margin: int = 6) -> tuple[slice, slice]:
+    rows, cols = np.nonzero(mask)
+    return (
+        slice(max(rows.min() - margin, 0), rows.max() + margin + 1),
+        slice(max(cols.min() - margin, 0), cols.max() + margin + 1),
+    )
+
+
+@dataclass
+class ReflectMeasured:
+    setup: ReflectSetup
+    compiled: geometry.CompiledScene
+    camera: geometry.Images
+    reflectors: list[ReflectorResult]
+    effect: str = "reflect"
+    figures: list[Figure] = field(default_factory=list)
+    files: list[tuple[str, bytes]] = field(default_factory=list)
+
+    @property
+    def failures(self) -> list[str]:
+        return [
+            f"{r.spec.shape}: no method meets {r.spec.budget.describe()} (best "
+            f"{r.choice.best.knob}: p99 {r.choice.best.metrics['p99_angle']:.3g}°, radiance "
+            f"RMSE {r.choice.best.metrics['radiance_rmse']:.3g})"
+            for r in self.reflectors
+            if r.choice.chosen is None
+        ]
+
+    def emitted(self, r: ReflectorResult) -> reflect.Method:
+        return reflect.Method.parse(r.choice.emitted.knob)
+
+    def shader(self, context: RunContext) -> ShaderPart:
+        scene = self.setup.scene
+        items = []
+        for r in self.reflectors:
+            m = r.measured[r.choice.emitted.knob]
+            items.append(
+                EmittedReflector(
+                    r.spec.shape,
+                    r.spec.point,
+                    tuple(float(v) for v in r.origin),  # type: ignore[arg-type]
+                    scene.room_min,
+                    scene.room_max,
+                    self.emitted(r),
+                    r.spec.fresnel,
+                    r.cube_size,
+                    f"p99 {m.p99_angle:.3g} deg, radiance RMSE {m.radiance_rmse:.3g} "
+                    f"(traced cube map, {len(r.samples)} camera rays)",
+                )
+            )
+        return reflect_part(items, context.glsl)
+
+    def gpu_checks(self, glsl: str, context: RunContext) -> list[CheckRow]:
+        context.progress("reflect: running the emitted reflections on the GPU")
+        rows: list[CheckRow] = []
+        for r in self.reflectors:
+            spec, s = r.spec, r.samples
+            views = geometry.view_set(self.setup.scene, self.compiled, f"cube:{spec.point}")
+            gpu_map = reflect.cube_map(geometry.gpu_set(views))
+            name = f"reflect_{glsl_identifier(spec.shape)}"
+            lookup = reflect.run_reflection(
+                glsl, f"{name}_lookup(sf_environment, a, b)", gpu_map, [s.x, s.r], f"{name}_lookup"
+            )
+            radiance = reflect.run_reflection(
+                glsl,
+                f"vec4({name}_radiance(sf_environment, a, b), 1.0)",
+                gpu_map,
+                [s.x, s.r],
+                f"{name}_radiance",
+            )
+            view = s.x - self.setup.eye
+            view /= np.linalg.norm(view, axis=1, keepdims=True)
+            colour = reflect.run_reflection(
+                glsl,
+                f"vec4({name}(sf_environment, a, b, c), 1.0)",
+                gpu_map,
+                [s.x, s.normal, view],
+                name,
+            )
+            direction = lookup[:, :3].astype(np.float64)
+            code = np.rint(lookup[:, 3]).astype(np.int32)
+            finite = bool(np.all(np.isfinite(lookup)) and np.all(np.isfinite(colour)))
+            safe = np.where(np.linalg.norm(direction, axis=1, keepdims=True) > 0, direction, s.r)
+            mirror, _, _ = reflect.evaluate(self.emitted(r), gpu_map, s, r.origin, self.setup.room)
+            disagree = float(np.mean(reflect.angles_between(safe, mirror.direction) > MIRROR_ANGLE))
+            gpu_rad = radiance[:, :3].astype(np.float64)
+            shape = np.asarray(
+                geometry.trace(
+                    views.scene, r.origin, safe / np.linalg.norm(safe, axis=1, keepdims=True)
+                ).shape
+            )
+            metrics = reflect.metrics(safe, code, gpu_rad, shape, s, r.origin)
+            truth = s.hit_radiance * r.fresnel
+            colour_rmse = float(np.sqrt(np.mean((colour[:, :3] - truth) ** 2)))
+            r.gpu = {
+                "function": name,
+                "metrics": metrics.as_dict(),
+                "mirror_disagreement": disagree,
+                "colour_rmse": colour_rmse,
+                "colour": colour[:, :3].astype(np.float64),
+                "found": _map_point(gpu_map, r.origin, safe),
+                "code": code,
+            }
+            knob = r.choice.emitted.knob
+            for check, measured, limit in (
+                ("finite", 0.0 if finite else np.inf, 0.0),
+                ("mirror", disagree, MIRROR_LIMIT),
+                ("p99_angle", metrics.p99_angle, spec.budget["p99_angle"]),
+                ("radiance_rmse", metrics.radiance_rmse, spec.budget["radiance_rmse"]),
+            ):
+                rows.append(CheckRow(self.effect, spec.shape, knob, name, check, measured, limit))
+        return rows
+
+    # -- outputs -----------------------------------------------------------------------
+    def _npz(self, r: ReflectorResult) -> bytes:
+        s = r.samples
+        arrays: dict[str, NDArray[Any]] = {
+            "origin": r.origin,
+            "x": s.x,
+            "r": s.r,
+            "normal": s.normal,
+            "cos_theta": s.cos_theta,
+            "pixel": s.pixel,
+            "hit": s.hit,
+            "hit_shape": s.hit_shape,
+            "hit_radiance": s.hit_radiance,
+            "hidden": s.hidden,
+            "fresnel": r.fresnel,
+        }
+        for knob in r.measured:
+            arrays[f"found_{_knob_key(knob)}"] = r.found[knob]
+            arrays[f"code_{_knob_key(knob)}"] = r.codes[knob]
+            arrays[f"radiance_{_knob_key(knob)}"] = r.radiance[knob]
+        if r.gpu:
+            arrays["found_gpu"] = r.gpu["found"]
+            arrays["code_gpu"] = r.gpu["code"]
+            arrays["colour_gpu"] = r.gpu["colour"]
+        buffer = io.BytesIO()
+        np.savez_compressed(buffer, **arrays)  # type: ignore[arg-type]
+        return buffer.getvalue()
+
+    def _images(self, r: ReflectorResult) -> bytes:
+        s = r.samples
+        flat = np.zeros(self.camera.shape.size, bool)
+        flat[s.pixel] = True
+        mask = flat.reshape(self.camera.shape.shape)
+        rows, cols = _crop(mask)
+
+        def picture(colour: NDArray[np.float64]) -> NDArray[np.float64]:
+            image = self.camera.radiance.reshape(-1, 3).copy()
+            image[s.pixel] = colour
+            return image.reshape(self.camera.radiance.shape)[rows, cols]
+
+        truth = s.hit_radiance * r.fresnel
+        chosen = r.gpu["colour"] if r.gpu else r.radiance[r.choice.emitted.knob] * r.fresnel
+        error = np.zeros((mask.size,))
+        error[s.pixel] = np.max(np.abs(chosen - truth), axis=1)
+        panels = [
+            picture(truth),
+            picture(r.radiance["classical"] * r.fresnel) if "classical" in r.radiance else None,
+            picture(r.radiance["box"] * r.fresnel) if "box" in r.radiance else None,
+            picture(chosen),
+        ]
+        limit = max(r.spec.budget["radiance_rmse"], 1e-6)
+        return panels_png(
+            [p for p in panels if p is not None], error.reshape(mask.shape)[rows, cols], limit
+        )
+
+    def _figures(self, context: RunContext) -> list[Figure]:
+        figures: list[Figure] = []
+        pending: list[tuple[str, Callable[[], bytes], str, str]] = []
+        for r in self.reflectors:
+            shape = r.spec.shape
+            key = _knob_key(shape)
+            emitted = r.choice.emitted.knob
+            budget = r.spec.budget["p99_angle"]
+            rows = [
+                {
+                    "knob": k,
+                    "method": k.partition(":")[0],
+                    "fetches": reflect.fetches(reflect.Method.parse(k)),
+                    "p99_angle": m.p99_angle,
+                }
+                for k, m in r.measured.items()
+            ]
+            points = [
+                (k, float(reflect.fetches(reflect.Method.parse(k))), m.p99_angle)
+                for k, m in r.measured.items()
+            ]
+            room_side = max(
+                b - a
+                for a, b in zip(self.setup.scene.room_min, self.setup.scene.room_max, strict=True)
+            )
+            pending += [
+                (
+                    f"reflect_{key}_images.png",
+                    partial(self._images, r),
+                    f"{shape}: the traced reflection (reference × exact Fresnel), classical "
+                    f"environment mapping, the box proxy, and the chosen {emitted} as the GPU "
+                    "ran it (× the emitted Fresnel), then the largest channel of its error "
+                    f"(white: {r.spec.budget['radiance_rmse']:g} or more).",
+                    f"Reflections on {shape}: reference, classical, box proxy, chosen, error",
+                ),
+                (
+                    f"reflect_{key}_iterations.png",
+                    context.plot(iterations_png, f"{shape}: error against reads", rows, budget),
+                    f"{shape}: p99 lookup angle of every method against its cube-map reads per "
+                    "pixel (labels: iterations, or steps x iterations); dashed: the budget.",
+                    f"p99 angle against reads for {shape}",
+                ),
+                (
+                    f"reflect_{key}_resolution.png",
+                    context.plot(
+                        resolution_png, f"{shape}: error against resolution", r.resolution, r.exact
+                    ),
+                    f"{shape}: p99 lookup angle against the cube map's face resolution; dashed: "
+                    "the same knob with exact distances (no texels).",
+                    f"p99 angle against resolution for {shape}",
+                ),
+                (
+                    f"reflect_{key}_pareto.png",
+                    context.plot(pareto_angle_png, shape, points, emitted, budget),
+                    f"{shape}: every candidate's cost (reads) and p99 angle; the choice ringed.",
+                    f"Cost against error for {shape}",
+                ),
+                (
+                    f"reflect_{key}_size.png",
+                    context.plot(
+                        study_png,
+                        f"spheres around point {r.spec.point} (room's longest side "
+                        f"{room_side:g} m)",
+                        "sphere radius (m)",
+                        list(STUDY_RADII),
+                        r.sizes,
+                    ),
+                    "Reflector size: p99 angle for spheres of radius "
+                    f"{', '.join(map(str, STUDY_RADII))} m around point {r.spec.point}, random outward reflections; solid: the "
+                    f"{r.cube_size}² cube map, dashed: exact distances.",
+                    f"p99 angle against reflector size at {r.spec.point}",
+                ),
+                (
+                    f"reflect_{key}_offset.png",
+                    context.plot(
+                        study_png,
+                        f"a {STUDY_RADIUS} m sphere moved away from point {r.spec.point}",
+                        "distance of its centre from the reference point (m)",
+                        list(STUDY_OFFSETS),
+                        r.offsets,
+                    ),
+                    f"Distance from the reference point: p99 angle for a {STUDY_RADIUS} m "
+                    "sphere whose centre moves towards the room's centre.",
+                    f"p99 angle against offset from {r.spec.point}",
+                ),
+            ]
+        for name, wait, caption, alt in pending:
+            figures.append(Figure(name, wait(), caption, alt))
+        return figures
+
+    def summary_rows(self) -> list[str]:
+        lines = [
+            "",
+            "| reflector | point | budget p99° / RMSE | chosen | reads | p99° (GPU) "
+            "| radiance RMSE (GPU) | wrong surface |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for r in self.reflectors:
+            knob = r.choice.emitted.knob
+            gpu = r.gpu.get("metrics", {})
+            lines.append(
+                f"| {r.spec.shape} | {r.spec.point} | {r.spec.budget['p99_angle']:g} / "
+                f"{r.spec.budget['radiance_rmse']:g} | {knob}"
+                f"{'' if r.choice.chosen else ' (none meets)'} "
+                f"| {reflect.fetches(reflect.Method.parse(knob))} "
+                f"| {gpu.get('p99_angle', float('nan')):.3g} "
+                f"| {gpu.get('radiance_rmse', float('nan')):.3g} "
+                f"| {gpu.get('wrong_surface', float('nan')):.2%} |"
+            )
+        return lines
+
+    def results_dict(self) -> dict[str, Any]:
+        out = {}
+        for r in self.reflectors:
+            out[r.spec.shape] = {
+                "point": r.spec.point,
+                "material": r.spec.material,
+                "cube_size": r.cube_size,
+                "samples": len(r.samples),
+                "budget": r.spec.budget.as_dict(),
+                "chosen": r.choice.chosen.knob if r.choice.chosen else None,
+                "emitted": r.choice.emitted.knob,
+                "candidates": {
+                    k: {"reads": reflect.fetches(reflect.Method.parse(k)), **m.as_dict()}
+                    for k, m in r.measured.items()
+                },
+                "exact_distances_p99_angle": r.exact,
+                "resolution_p99_angle": {k: dict(v) for k, v in r.resolution.items()},
+                "texel_dominated_at_or_below": r.texel_dominated_below,
+                "size_study": {"radii_m": list(STUDY_RADII), "p99_angle": r.sizes},
+                "offset_study": {"offsets_m": list(STUDY_OFFSETS), "p99_angle": r.offsets},
+                "gpu": {
+                    k: v
+                    for k, v in r.gpu.items()
+                    if k in ("function", "metrics", "mirror_disagreement", "colour_rmse")
+                },
+                "samples_file": f"reflect_{_knob_key(r.spec.shape)}.npz",
+            }
+        return out
+
+    def results(self) -> dict[str, Any]:
+        return {"fallbacks": reflect.FALLBACKS, "reflectors": self.results_dict()}
+
+    def section(self, glsl: str, rows: Sequence[CheckRow], context: RunContext) -> Section:
+        self.figures = self._figures(context)
+        self.files = [
+            (f"reflect_{_knob_key(r.spec.shape)}.npz", self._npz(r)) for r in self.reflectors
+        ]
+        head = [
+            "reflector",
+            "knob",
+            "reads",
+            "median °",
+            "p99 °",
+            "max °",
+            "wrong surface (of hits seen)",
+            "radiance RMSE",
+            "fallbacks",
+            "",
+        ]
+        table = []
+        for r in self.reflectors:
+            for k, m in r.measured.items():
+                fallbacks = ", ".join(
+                    f"{n} {c}" for n, c in m.fallbacks.items() if n != "found" and c
+                )
+                mark = (
+                    "chosen"
+                    if k == r.choice.emitted.knob
+                    else (
+                        "meets"
+                        if r.choice.meets(next(c for c in r.choice.candidates if c.knob == k))
+                        else ""
+                    )
+                )
+                table.append(
+                    [
+                        r.spec.shape,
+                        k,
+                        reflect.fetches(reflect.Method.parse(k)),
+                        f"{m.median_angle:.3g}",
+                        f"{m.p99_angle:.3g}",
+                        f"{m.max_angle:.3g}",
+                        f"{m.wrong_surface:.2%} ({m.wrong_visible:.2%})",
+                        f"{m.radiance_rmse:.3g}",
+                        fallbacks or "none",
+                        mark,
+                    ]
+                )
+            if r.gpu:
+                g = r.gpu["metrics"]
+                fallbacks = ", ".join(
+                    f"{n} {c}" for n, c in g["fallbacks"].items() if n != "found" and c
+                )
+                table.append(
+                    [
+                        r.spec.shape,
+                        f"{r.choice.emitted.knob} on the GPU",
+                        reflect.fetches(self.emitted(r)),
+                        f"{g['median_angle']:.3g}",
+                        f"{g['p99_angle']:.3g}",
+                        f"{g['max_angle']:.3g}",
+                        f"{g['wrong_surface']:.2%} ({g['wrong_surface_visible']:.2%})",
+                        f"{g['radiance_rmse']:.3g}",
+                        fallbacks or "none",
+                        f"mirror {r.gpu['mirror_disagreement']:.2%}",
+                    ]
+                )
+        paragraphs = [
+            "Each reflector's camera pixels are traced exactly; their reflected rays are traced "
+            "through the environment (the scene without its reflectors, which is what the cube "
+            "map stores) for the reference hit. Every method looks up the cube map traced from "
+            "the reflector's reference point at that point's resolution (nearest texel, as the "
+            "GPU reads it). Angles are between the looked-up direction and the true hit, seen "
+            "from the reference point; wrong surface: the map shows another shape there; "
+            "radiance: what the map shows against the hit's radiance. Cost: cube-map reads per "
+            "pixel. The chosen knob is the cheapest that meets the budget; the GPU row is the "
+            "emitted function run on a GPU-rendered cube map.",
+        ]
+        for r in self.reflectors:
+            hidden = r.measured[r.choice.emitted.knob].hidden
+            dominated = (
+                f"texel sampling dominates the chosen knob's error at {r.texel_dominated_below}² "
+                f"and below (its p99 more than {TEXEL_DOMINANCE:g}× the exact-distance "
+                f"{r.exact[r.choice.emitted.knob]:.3g}°)"
+                if r.texel_dominated_below
+                else "the search, not texel sampling, dominates at every resolution studied"
+            )
+            gpu = (
+                f" On the GPU: p99 {r.gpu['metrics']['p99_angle']:.3g}°, radiance RMSE "
+                f"{r.gpu['metrics']['radiance_rmse']:.3g}, reflected colour (× the emitted "
+                f"Fresnel) RMSE {r.gpu['colour_rmse']:.3g} against the traced hit × exact "
+                f"Fresnel; {r.gpu['mirror_disagreement']:.2%} of lookups differ from the JAX "
+                f"mirror by more than {MIRROR_ANGLE:g}°."
+                if r.gpu
+                else ""
+            )
+            paragraphs.append(
+                f"{r.spec.shape} (point {r.spec.point}, {r.cube_size}² faces, {len(r.samples)} "
+                f"rays, {hidden:.2%} of them hit what the reference point cannot see): chosen "
+                f"{r.choice.emitted.knob}; {dominated}.{gpu}"
+            )
+        return Section(
+            "table.html.j2",
+            {
+                "title": "Reflections: distance impostors against the exact ray trace (thesis II)",
+                "paragraphs": paragraphs,
+                "head": head,
+                "rows": table,
+                "figures": self.figures,
+            },
+            tuple(self.figures),
+            self.results(),
+            tuple(self.files),
+        )
+
+
+@dataclass(frozen=True)
+class ReflectSetup:
+    reflectors: tuple[Reflector, ...]
+    knobs: tuple[str, ...]
+    scene: geometry.SceneGeometry
+    effect: str = "reflect"
+
+    @property
+    def eye(self) -> NDArray[np.float64]:
+        assert self.scene.camera is not None
+        return np.asarray(self.scene.camera.position, np.float64)
+
+    @property
+    def room(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        return np.asarray(self.scene.room_min, np.float64), np.asarray(
+            self.scene.room_max, np.float64
+        )
+
+    def measure(self, context: RunContext) -> ReflectMeasured:
+        context.progress(f"reflect: tracing the camera for {len(self.reflectors)} reflectors")
+        compiled = self.scene.compile()
+        camera = geometry.view_set(self.scene, compiled, "camera")
+        image = geometry.traced_set(camera)[0]
+        results = [
+            _measure_reflector(
+                spec,
+                self.scene,
+                compiled,
+                (image, camera.views[0].eye),
+                self.knobs,
+                context.settings,
+                context.progress,
+            )
+            for spec in self.reflectors
+        ]
+        return ReflectMeasured(self, compiled, image, results)
+
+
+class ReflectEffect:
+    """Reads the ``[reflect]`` table of a scene (schema: docs/scenes.md "Reflections")."""
+
+    name = "reflect"
+    scene_tables: tuple[str, ...] = ("reflect",)
+
+    def read_scene(self, root: Node, scene: geometry.SceneGeometry | None = None) -> ReflectSetup:
+        table = root.require("reflect", "the reflect effect's table").table(
+            ("budget", "methods", "reflectors")
+        )
+        if scene is None:
+            raise table.error("reflect needs the scene's geometry: a [room] with its shapes")
+        if scene.camera is None:
+            raise table.error("reflect samples the reflectors' pixels of the [camera]: add one")
+        effects = root.get("effects", ["fresnel"])
+        if "fresnel" not in effects.value:
+            raise effects.error(
+                "reflect multiplies by the fresnel effect's functions: list fresnel in effects"
+            )
+        knobs: tuple[str, ...] = CANDIDATES
+        if table.has("methods"):
+            node = table.get("methods")
+            knobs = node.names(what="method")
+            for index, knob in enumerate(knobs):
+                try:
+                    reflect.Method.parse(knob)
+                except ValueError as error:
+                    raise node.child(str(index), knob).error(
+                        f"{error} (a knob is classical, box, fixed_point:N, secant:N or "
+                        "robust:STEPSxN)"
+                    ) from None
+        default = table.get("budget").budget(_METRICS) if table.has("budget") else None
+        reflectors_node = table.require("reflectors", "a table of reflector shapes")
+        reflectors_node.table()
+        if not reflectors_node.value:
+            raise reflectors_node.error("list at least one reflector shape")
+        shapes = {s.name: s for s in scene.shapes}
+        materials = root.get("materials", {}).table()
+        out = []
+        for name, node in reflectors_node.items():
+            node.table(("point", "budget"))
+            if name not in shapes:
+                raise node.error(
+                    f"no shape {name!r} (the scene has: {', '.join(shapes) or 'none'})"
+                )
+            surface = scene.surfaces[shapes[name].surface]
+            if surface.kind != "metal" or not surface.material:
+                raise node.error(
+                    f"{name!r} has surface {shapes[name].surface!r} ({surface.kind}), not a "
+                    "metal: a reflector needs a metal surface"
+                )
+            point_node = node.require("point", "the reference point its cube map is rendered from")
+            try:
+                scene.point(point_node.text())
+            except KeyError as error:
+                raise point_node.error(str(error.args[0])) from None
+            if node.has("budget"):
+                budget = node.get("budget").budget(_METRICS)
+            elif default is not None:
+                budget = default
+            else:
+                raise node.error("no budget: give `budget` here or `reflect.budget`")
+            material = materials.require(surface.material, "the reflector's material")
+            metal = material.get("metal").text()
+            dataset = material.get("dataset", "").text()
+            spec = f"{metal}@{dataset}" if dataset else metal
+            identifier = FittedMetal(load_metal(spec), ()).identifier
+            out.append(
+                Reflector(
+                    name, point_node.text(), surface.material, spec, f"fresnel_{identifier}", budget
+                )
+            )
+        return ReflectSetup(tuple(out), tuple(knobs), scene)
+
+    def read_gate(self, table: Node) -> ReflectSetup:
+        raise table.error(
+            "reflect is gated through its scene: `shadefit run SCENE` checks and gates it "
+            "(exit status 1 on a breach), since it needs the scene's geometry"
+        )
+
+
+REFLECT = ReflectEffect()
