@@ -523,7 +523,8 @@ class ReflectMeasured:
                         r.sizes,
                     ),
                     "Reflector size: p99 angle for spheres of radius "
-                    f"{', '.join(map(str, STUDY_RADII))} m around point {r.spec.point}, random outward reflections; solid: the "
+                    f"{', '.join(map(str, STUDY_RADII))} m around point {r.spec.point}, random "
+                    "outward reflections; solid: the "
                     f"{r.cube_size}² cube map, dashed: exact distances.",
                     f"p99 angle against reflector size at {r.spec.point}",
                 ),
@@ -755,6 +756,8 @@ class ReflectEffect:
 
     name = "reflect"
     scene_tables: tuple[str, ...] = ("reflect",)
+    #: Its reflected colour multiplies by the fresnel effect's function of the material.
+    requires: tuple[str, ...] = ("fresnel",)
 
     def read_scene(self, root: Node, scene: geometry.SceneGeometry | None = None) -> ReflectSetup:
         table = root.require("reflect", "the reflect effect's table").table(
@@ -764,11 +767,6 @@ class ReflectEffect:
             raise table.error("reflect needs the scene's geometry: a [room] with its shapes")
         if scene.camera is None:
             raise table.error("reflect samples the reflectors' pixels of the [camera]: add one")
-        effects = root.get("effects", ["fresnel"])
-        if "fresnel" not in effects.value:
-            raise effects.error(
-                "reflect multiplies by the fresnel effect's functions: list fresnel in effects"
-            )
         knobs: tuple[str, ...] = CANDIDATES
         if table.has("methods"):
             node = table.get("methods")

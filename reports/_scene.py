@@ -75,7 +75,15 @@ def effect_names(node: Node) -> tuple[str, ...]:
 def load_scene(path: str | Path | None = None) -> Scene:
     """Read and validate a scene (default: the shipped ``data/scene.toml``)."""
     root = read_toml(path, DEFAULT_SCENE)
-    effects = effect_names(root.table().get("effects", ["fresnel"]))
+    effects_node = root.table().get("effects", ["fresnel"])
+    effects = effect_names(effects_node)
+    for effect in effects:  # an effect that calls another's shader functions names it
+        for needed in getattr(EFFECTS[effect], "requires", ()):
+            if needed not in effects:
+                raise effects_node.error(
+                    f"{effect} calls the {needed} effect's shader functions: list {needed} "
+                    "in effects"
+                )
     root.table((*_HEADER, *GEOMETRY_TABLES, *(t for e in effects for t in EFFECTS[e].scene_tables)))
     name = root.get("name", Path(root.source).stem)
     if not _NAME.match(name.text()):

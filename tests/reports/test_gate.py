@@ -54,7 +54,7 @@ def test_shipped_budgets_cover_every_metal_and_model() -> None:
         ('[fresnel]\nmetals = ["Xu"]\n', r"line 2: `fresnel.metals.0`: unknown metal 'Xu'"),
         ('[fresnel]\nmetals = ["Au"]\nmodels = ["shlick"]\n', "did you mean 'schlick'"),
         ('[gate]\nglsl = "100"\n', r"line 2: `gate.glsl`: expected one of 330, 300es, 450"),
-        ('[gate]\ncolour = 1\n', r"line 2: `gate.colour`: unknown key"),
+        ("[gate]\ncolour = 1\n", r"line 2: `gate.colour`: unknown key"),
         ("[gate]\nmetals = ['Au']\n", r"the layout of shadefit's first gate files"),
         (
             HEAD + "[fresnel.budget]\nschlick = { max_abs = -1, delta_e = 1 }\n",

@@ -87,7 +87,10 @@ def test_bad_views_and_foreign_folders_exit_2_before_any_work(
 ) -> None:
     scene = _small_scene(tmp_path)
     assert main(["render", str(scene), "--view", "cube:attic", "--out", str(tmp_path / "x")]) == 2
-    assert "no reference point 'attic' (the scene has: centre, gold)" in capsys.readouterr().err
+    assert (
+        "no reference point 'attic' (the scene has: centre, gold, silver)"
+        in capsys.readouterr().err
+    )
     assert main(["render", str(scene), "--view", "top", "--out", str(tmp_path / "x")]) == 2
     foreign = tmp_path / "mine"
     foreign.mkdir()

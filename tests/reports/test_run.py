@@ -40,10 +40,14 @@ def _files(folder: Path) -> dict[Path, bytes]:
 
 def test_shipped_scene() -> None:
     scene = reports.load_scene()
-    assert scene.name == "metals" and scene.effects == ("fresnel",)
-    scene_geometry, fresnel = scene.setups  # the room's checks first, then Fresnel
+    assert scene.name == "metals" and scene.effects == ("fresnel", "reflect")
+    scene_geometry, fresnel, mirrors = scene.setups  # the room's checks first
     assert scene_geometry.effect == "geometry" and scene.geometry is not None
-    assert {p.name for p in scene.geometry.points} == {"centre", "gold"}
+    assert {p.name for p in scene.geometry.points} == {"centre", "gold", "silver"}
+    assert [(r.shape, r.point, r.fresnel) for r in mirrors.reflectors] == [
+        ("gold_ball", "gold", "fresnel_au"),
+        ("silver_ball", "silver", "fresnel_ag"),
+    ]
     assert [m.metal for m in fresnel.items] == ["Au", "Ag", "Cu", "Al", "Fe", "Cr"]
     assert fresnel.items[1].budget["max_abs"] == 0.005
 
