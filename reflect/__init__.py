@@ -11,8 +11,8 @@ from ._environment import ExactEnvironment as ExactEnvironment
 from ._environment import cube_map as cube_map
 from ._environment import fetch as fetch
 from ._errors import BUDGET_METRICS as BUDGET_METRICS
-from ._errors import RAY_OFFSET as RAY_OFFSET
 from ._errors import FALLBACK_NAMES as FALLBACK_NAMES
+from ._errors import RAY_OFFSET as RAY_OFFSET
 from ._errors import MetricSet as MetricSet
 from ._errors import Samples as Samples
 from ._errors import angles as angles
