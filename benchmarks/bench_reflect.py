@@ -84,7 +84,7 @@ def main() -> None:
         try:
             cost = glrun.spirv_cost(declared, f"{call}.xyz", name=knob)
             spirv[knob] = {"instructions": cost.instructions, "weighted": cost.weighted}
-        except Exception as error:  # noqa: BLE001 - reported, not hidden
+        except Exception as error:
             spirv[knob] = {"error": str(error).splitlines()[0]}
     result = {
         "device": glrun.gl_context().info.describe(),
