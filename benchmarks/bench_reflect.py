@@ -26,20 +26,15 @@ KNOBS = ("classical", "box", "fixed_point:1", "fixed_point:2", "secant:1", "robu
 SAMPLES = 1 << 18
 
 
+def _v3(a: np.ndarray) -> str:
+    return "vec3({}, {}, {})".format(*(repr(float(np.float32(t))) for t in a))
+
+
 def _call(knob: str, origin: np.ndarray, low: np.ndarray, high: np.ndarray) -> str:
-    m = reflect.Method.parse(knob)
-
-    def v3(a: np.ndarray) -> str:
-        return "vec3({}, {}, {})".format(*(repr(float(np.float32(t))) for t in a))
-
-    x, box = f"a - {v3(origin)}", f"{v3(low)}, {v3(high)}"
-    if m.name == "classical":
-        return f"sf_reflect_classical({x}, b)"
-    if m.name == "box":
-        return f"sf_reflect_box({x}, b, {box})"
-    if m.name == "robust":
-        return f"sf_reflect_robust(sf_environment, {x}, b, {box}, {m.steps}, {m.iterations})"
-    return f"sf_reflect_{m.name}(sf_environment, {x}, b, {m.iterations})"
+    method = reflect.Method.parse(knob)
+    return reflect.method_call(
+        method, f"a - {_v3(origin)}", "b", _v3(low), _v3(high), "sf_environment"
+    )
 
 
 def main() -> None:
@@ -76,10 +71,13 @@ def main() -> None:
     spirv = {}
     for knob in KNOBS:
         declared = library + "\nlayout(binding = 0) uniform samplerCube sf_environment;\n"
-        call = (
-            _call(knob, origin, low, high)
-            .replace("a - ", "vec3(x) - ")
-            .replace(", b", ", vec3(0.0, 0.0, 1.0)", 1)
+        call = reflect.method_call(
+            reflect.Method.parse(knob),
+            f"vec3(x) - {_v3(origin)}",
+            "vec3(0.0, 0.0, 1.0)",
+            _v3(low),
+            _v3(high),
+            "sf_environment",
         )
         try:
             cost = glrun.spirv_cost(declared, f"{call}.xyz", name=knob)

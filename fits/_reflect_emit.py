@@ -50,17 +50,13 @@ def _vec3(values: Sequence[float]) -> str:
 
 
 def _call(item: EmittedReflector, prefix: str) -> str:
-    m = item.method
-    x, r = f"position - {prefix}_PROBE", "normalize(direction)"
-    box = f"{prefix}_BOX_MIN, {prefix}_BOX_MAX"
-    function = reflect.method_function(m.name)
-    if m.name == "classical":
-        return f"{function}({x}, {r})"
-    if m.name == "box":
-        return f"{function}({x}, {r}, {box})"
-    if m.name == "robust":
-        return f"{function}(environment, {x}, {r}, {box}, {m.steps}, {m.iterations})"
-    return f"{function}(environment, {x}, {r}, {m.iterations})"
+    return reflect.method_call(
+        item.method,
+        f"position - {prefix}_PROBE",
+        "normalize(direction)",
+        f"{prefix}_BOX_MIN",
+        f"{prefix}_BOX_MAX",
+    )
 
 
 def reflect_part(reflectors: Sequence[EmittedReflector], target: str) -> ShaderPart:

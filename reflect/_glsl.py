@@ -7,7 +7,9 @@ from importlib import resources
 
 import glrun
 
-__all__ = ["glsl_source", "method_function"]
+from ._methods import Method
+
+__all__ = ["glsl_source", "method_call", "method_function"]
 
 
 def glsl_source(functions: Sequence[str]) -> str:
@@ -19,3 +21,23 @@ def glsl_source(functions: Sequence[str]) -> str:
 def method_function(name: str) -> str:
     """``sf_reflect_fixed_point``: the library function of a method."""
     return f"sf_reflect_{name}"
+
+
+def method_call(
+    method: Method, x: str, r: str, low: str, high: str, environment: str = "environment"
+) -> str:
+    """The GLSL call of ``method``'s lookup (a ``vec4``: direction, fallback code) with
+    the GLSL expressions ``x`` (position from the reference point), ``r`` (unit
+    direction) and the box corners ``low``, ``high``; the cube map is the sampler
+    ``environment`` (not passed to the methods that read none)."""
+    function = method_function(method.name)
+    if method.name == "classical":
+        return f"{function}({x}, {r})"
+    if method.name == "box":
+        return f"{function}({x}, {r}, {low}, {high})"
+    if method.name == "robust":
+        return (
+            f"{function}({environment}, {x}, {r}, {low}, {high}, {method.steps}, "
+            f"{method.iterations})"
+        )
+    return f"{function}({environment}, {x}, {r}, {method.iterations})"

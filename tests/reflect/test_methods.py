@@ -220,14 +220,13 @@ def test_the_glsl_twins_agree_with_the_jax_mirror_on_the_gpu(
         return "vec3({}, {}, {})".format(*(repr(float(np.float32(t))) for t in a))
 
     low, high = v3(LOW - ORIGIN), v3(HIGH - ORIGIN)
-    x = f"a - {v3(ORIGIN)}"
     calls = {
-        "classical": f"sf_reflect_classical({x}, b)",
-        "box": f"sf_reflect_box({x}, b, {low}, {high})",
-        "fixed_point:2": f"sf_reflect_fixed_point(sf_environment, {x}, b, 2)",
-        "secant:2": f"sf_reflect_secant(sf_environment, {x}, b, 2)",
-        "robust:8x2": f"sf_reflect_robust(sf_environment, {x}, b, {low}, {high}, 8, 2)",
+        knob: reflect.method_call(
+            reflect.Method.parse(knob), f"a - {v3(ORIGIN)}", "b", low, high, "sf_environment"
+        )
+        for knob in ("classical", "box", "fixed_point:2", "secant:2", "robust:8x2")
     }
+    assert calls["robust:8x2"].startswith("sf_reflect_robust(sf_environment, ")
     for knob, call in calls.items():
         gpu = reflect.run_reflection(glsl, call, cube, [s.x, s.r], knob.replace(":", "_"))
         mirror, _, _ = reflect.evaluate(reflect.Method.parse(knob), cube, s, ORIGIN, ROOM)
