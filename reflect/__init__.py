@@ -13,6 +13,7 @@ from ._environment import fetch as fetch
 from ._errors import BUDGET_METRICS as BUDGET_METRICS
 from ._errors import FALLBACK_NAMES as FALLBACK_NAMES
 from ._errors import RAY_OFFSET as RAY_OFFSET
+from ._errors import Found as Found
 from ._errors import MetricSet as MetricSet
 from ._errors import Samples as Samples
 from ._errors import angles as angles
@@ -21,6 +22,7 @@ from ._errors import camera_samples as camera_samples
 from ._errors import evaluate as evaluate
 from ._errors import measure as measure
 from ._errors import metrics as metrics
+from ._errors import read as read
 from ._errors import reference as reference
 from ._errors import sphere_samples as sphere_samples
 from ._glsl import glsl_source as glsl_source

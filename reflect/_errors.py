@@ -23,7 +23,7 @@ no lookup can find those, which is what the method cannot do, not how well it se
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from functools import partial
 from typing import Any, NamedTuple
 
@@ -45,6 +45,7 @@ __all__ = [
     "camera_samples",
     "evaluate",
     "metrics",
+    "read",
     "reference",
     "sphere_samples",
 ]
@@ -75,6 +76,10 @@ class Samples:
 
     def __len__(self) -> int:
         return len(self.x)
+
+    def subset(self, index: NDArray[Any] | slice) -> Samples:
+        """The samples at ``index`` (a mask, indices or a slice)."""
+        return Samples(*(np.asarray(getattr(self, f.name))[index] for f in fields(self)))
 
 
 def reference(
@@ -145,18 +150,43 @@ def sphere_samples(
 @partial(jax.jit, static_argnames=("method",))
 def _lookup(
     method: Method, environment: Environment, x: jax.Array, r: jax.Array, box: Any
-) -> tuple[Lookup, jax.Array, jax.Array]:
+) -> tuple[Lookup, tuple[jax.Array, jax.Array, jax.Array]]:
     found = lookup(method, environment, x, r, box)
-    radiance, _, shape = fetch(environment, found.direction)
-    return found, radiance, shape
+    return found, fetch(environment, found.direction)
 
 
 class Found(NamedTuple):
-    """A :class:`Lookup` as NumPy arrays."""
+    """A :class:`Lookup` as NumPy arrays, with what the environment shows in its
+    direction: the point (world: ``o + û·|stored|``; ``o`` where nothing is stored), the
+    radiance and the shape id."""
 
     direction: F64
     d: F64
     code: NDArray[np.int32]
+    point: F64
+    radiance: F64
+    shape: NDArray[np.int32]
+
+
+def _shown(
+    origin: F64, direction: F64, reads: tuple[Any, Any, Any], n: int
+) -> tuple[F64, F64, NDArray[np.int32]]:
+    radiance, stored, shape = (np.asarray(a)[:n] for a in reads)
+    unit = direction / np.linalg.norm(direction, axis=1, keepdims=True)
+    point = origin + unit * np.where(np.isfinite(stored), stored, 0.0)[:, None]
+    return point, radiance, shape.astype(np.int32)
+
+
+def read(
+    environment: Environment, origin: F64, directions: F64
+) -> tuple[F64, F64, NDArray[np.int32]]:
+    """What the environment shows in each of ``directions`` ``(N, 3)`` from ``origin``:
+    the point (world), its radiance and shape id, as NumPy arrays (for lookups made
+    elsewhere, such as the GPU's)."""
+    directions = np.asarray(directions, np.float64)
+    with float64():
+        reads = fetch(environment, jnp.asarray(directions))
+        return _shown(origin, directions, reads, len(directions))
 
 
 def evaluate(
@@ -165,9 +195,9 @@ def evaluate(
     samples: Samples,
     origin: F64,
     room: tuple[F64, F64],
-) -> tuple[Found, F64, NDArray[np.int32]]:
-    """``method``'s lookup of every sample (relative to ``origin``), with the radiance and
-    shape the environment shows there, as NumPy arrays."""
+) -> Found:
+    """``method``'s lookup of every sample (relative to ``origin``), with what the
+    environment shows there, as NumPy arrays."""
     n = len(samples)
     size = -(-max(n, 1) // PAD) * PAD  # one compilation per method for every reflector
     x = np.zeros((size, 3))
@@ -177,15 +207,13 @@ def evaluate(
     x[:n], r[:n] = samples.x - origin, samples.r
     with float64():
         box = (jnp.asarray(room[0] - origin), jnp.asarray(room[1] - origin))
-        found, radiance, shape = _lookup(method, environment, jnp.asarray(x), jnp.asarray(r), box)
-        return (
-            Found(
-                np.asarray(found.direction)[:n],
-                np.asarray(found.d)[:n],
-                np.asarray(found.code, np.int32)[:n],
-            ),
-            np.asarray(radiance)[:n],
-            np.asarray(shape, np.int32)[:n],
+        found, reads = _lookup(method, environment, jnp.asarray(x), jnp.asarray(r), box)
+        direction = np.asarray(found.direction)[:n]
+        return Found(
+            direction,
+            np.asarray(found.d)[:n],
+            np.asarray(found.code, np.int32)[:n],
+            *_shown(origin, direction, reads, n),
         )
 
 
@@ -280,5 +308,5 @@ def measure(
     room: tuple[F64, F64],
 ) -> MetricSet:
     """:func:`evaluate` then :func:`metrics`."""
-    found, radiance, shape = evaluate(method, environment, samples, origin, room)
-    return metrics(found.direction, found.code, radiance, shape, samples, origin)
+    found = evaluate(method, environment, samples, origin, room)
+    return metrics(found.direction, found.code, found.radiance, found.shape, samples, origin)

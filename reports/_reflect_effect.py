@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from functools import partial
 from typing import Any
 
+import jax.numpy as jnp
 import numpy as np
 from numpy.typing import NDArray
 
@@ -128,8 +129,7 @@ def _knob_key(knob: str) -> str:
 def _stride(samples: reflect.Samples) -> reflect.Samples:
     if len(samples) <= MAX_REFLECTOR_SAMPLES:
         return samples
-    step = -(-len(samples) // MAX_REFLECTOR_SAMPLES)
-    return reflect.Samples(*(np.asarray(a)[::step] for a in samples.__dict__.values()))
+    return samples.subset(slice(None, None, -(-len(samples) // MAX_REFLECTOR_SAMPLES)))
 
 
 def _visible(
@@ -140,21 +140,7 @@ def _visible(
     towards = samples.x - origin
     distance = np.linalg.norm(towards, axis=1)
     hit = geometry.trace(environment, origin, towards / distance[:, None])
-    keep = hit.t > distance
-    return reflect.Samples(*(np.asarray(a)[keep] for a in samples.__dict__.values()))
-
-
-def _map_point(
-    environment: reflect.Environment, origin: NDArray[np.float64], direction: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    """The point the map shows in each direction: ``o + û·|stored|`` (world)."""
-    with float64():
-        import jax.numpy as jnp
-
-        _, stored, _ = reflect.fetch(environment, jnp.asarray(direction))
-        distance = np.asarray(stored)
-    unit = direction / np.linalg.norm(direction, axis=1, keepdims=True)
-    return origin + unit * np.where(np.isfinite(distance), distance, 0.0)[:, None]
+    return samples.subset(hit.t > distance)
 
 
 def _measure_reflector(
@@ -189,17 +175,17 @@ def _measure_reflector(
         return reflect.cube_map(geometry.traced_set(views))
 
     with float64():
-        import jax.numpy as jnp
-
         exact = reflect.ExactEnvironment(geometry.scene_arrays(environment), jnp.asarray(origin))
     chosen_map = cube(reference.cube_size)
     measured, found, codes, radiance, candidates = {}, {}, {}, {}, []
     for knob in knobs:
         method = reflect.Method.parse(knob)
-        lookup, rad, shape = reflect.evaluate(method, chosen_map, samples, origin, room)
-        metrics = reflect.metrics(lookup.direction, lookup.code, rad, shape, samples, origin)
-        measured[knob], codes[knob], radiance[knob] = metrics, lookup.code, rad
-        found[knob] = _map_point(chosen_map, origin, lookup.direction)
+        lookup = reflect.evaluate(method, chosen_map, samples, origin, room)
+        metrics = reflect.metrics(
+            lookup.direction, lookup.code, lookup.radiance, lookup.shape, samples, origin
+        )
+        measured[knob], codes[knob], radiance[knob] = metrics, lookup.code, lookup.radiance
+        found[knob] = lookup.point
         candidates.append(
             Candidate(
                 knob, metrics.budgeted(), float(reflect.fetches(method)), (), metrics.as_dict()
@@ -370,14 +356,10 @@ class ReflectMeasured:
             code = np.rint(lookup[:, 3]).astype(np.int32)
             finite = bool(np.all(np.isfinite(lookup)) and np.all(np.isfinite(colour)))
             safe = np.where(np.linalg.norm(direction, axis=1, keepdims=True) > 0, direction, s.r)
-            mirror, _, _ = reflect.evaluate(self.emitted(r), gpu_map, s, r.origin, self.setup.room)
+            mirror = reflect.evaluate(self.emitted(r), gpu_map, s, r.origin, self.setup.room)
             disagree = float(np.mean(reflect.angles_between(safe, mirror.direction) > MIRROR_ANGLE))
             gpu_rad = radiance[:, :3].astype(np.float64)
-            shape = np.asarray(
-                geometry.trace(
-                    views.scene, r.origin, safe / np.linalg.norm(safe, axis=1, keepdims=True)
-                ).shape
-            )
+            point, _, shape = reflect.read(gpu_map, r.origin, safe)  # as the candidates' reads
             metrics = reflect.metrics(safe, code, gpu_rad, shape, s, r.origin)
             truth = s.hit_radiance * r.fresnel
             colour_rmse = float(np.sqrt(np.mean((colour[:, :3] - truth) ** 2)))
@@ -387,7 +369,7 @@ class ReflectMeasured:
                 "mirror_disagreement": disagree,
                 "colour_rmse": colour_rmse,
                 "colour": colour[:, :3].astype(np.float64),
-                "found": _map_point(gpu_map, r.origin, safe),
+                "found": point,
                 "code": code,
             }
             knob = r.choice.emitted.knob

@@ -65,7 +65,7 @@ def test_classical_reads_the_reflection_direction(
     empty_room: geometry.CompiledScene, exact: reflect.ExactEnvironment
 ) -> None:
     s = _samples(empty_room, 0.5)
-    found, _, _ = reflect.evaluate(reflect.Method("classical"), exact, s, ORIGIN, ROOM)
+    found = reflect.evaluate(reflect.Method("classical"), exact, s, ORIGIN, ROOM)
     np.testing.assert_array_equal(found.direction, s.r)
     truth = _slab(s.x + reflect.RAY_OFFSET * s.normal, s.r) - ORIGIN
     cos = np.sum(truth * s.r, axis=1) / np.linalg.norm(truth, axis=1)
@@ -115,7 +115,7 @@ def test_one_regula_falsi_step_on_a_face_is_exact(
     """DESIGN.md II: on a plane the residual is linear in d, so one step between
     bracketing guesses on the same face is exact (the error lives at edges)."""
     s = _samples(empty_room, 1.0)
-    found, _, _ = reflect.evaluate(reflect.Method("robust", 1, 64), exact, s, ORIGIN, ROOM)
+    found = reflect.evaluate(reflect.Method("robust", 1, 64), exact, s, ORIGIN, ROOM)
     angle = reflect.angles(found.direction, s, ORIGIN)
     assert np.median(angle) < OFFSET_ANGLE and np.mean(angle < OFFSET_ANGLE) > 0.97
     assert np.all(found.code == 0)
@@ -229,7 +229,7 @@ def test_the_glsl_twins_agree_with_the_jax_mirror_on_the_gpu(
     assert calls["robust:8x2"].startswith("sf_reflect_robust(sf_environment, ")
     for knob, call in calls.items():
         gpu = reflect.run_reflection(glsl, call, cube, [s.x, s.r], knob.replace(":", "_"))
-        mirror, _, _ = reflect.evaluate(reflect.Method.parse(knob), cube, s, ORIGIN, ROOM)
+        mirror = reflect.evaluate(reflect.Method.parse(knob), cube, s, ORIGIN, ROOM)
         angle = reflect.angles_between(gpu[:, :3], mirror.direction)
         assert np.mean(angle > 1e-3) <= 1e-3, knob
         np.testing.assert_array_equal(np.rint(gpu[:, 3]).astype(int), mirror.code)
