@@ -229,8 +229,16 @@ class CompiledScene:
     def without_reflectors(self) -> CompiledScene:
         """The environment alone: the same shape ids, the metals' primitives dropped
         (what a localized cube map of theses II and III stores)."""
-        keep_t = ~self.reflector[self.triangle_shape]
-        keep_s = ~self.reflector[self.sphere_shape]
+        return self.without(self.reflector)
+
+    def without(self, dropped: NDArray[np.bool_]) -> CompiledScene:
+        """The same shape ids with the primitives of the shapes where ``dropped``
+        ``(S,)`` is True left out (a receiver of thesis III is not in its own map)."""
+        drop = np.asarray(dropped, bool)
+        if drop.shape != self.reflector.shape:
+            raise ValueError(f"one flag per shape ({len(self.shape_names)}), got {drop.shape}")
+        keep_t = ~drop[self.triangle_shape]
+        keep_s = ~drop[self.sphere_shape]
         return CompiledScene(
             self.shape_names,
             self.surfaces,

@@ -18,6 +18,8 @@ from ._raster import RasterScene as RasterScene
 from ._raster import RasterView as RasterView
 from ._raster import render_gbuffers as render_gbuffers
 from ._render import render_fullscreen as render_fullscreen
+from ._samples import MAX_SAMPLES as MAX_SAMPLES
+from ._samples import render_samples as render_samples
 from ._source import es_header as es_header
 from ._source import numbered as numbered
 from ._source import split_version as split_version

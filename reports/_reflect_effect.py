@@ -98,6 +98,7 @@ class Reflector:
     metal: str  # "Au" or "Au@Johnson"
     fresnel: str  # the GLSL function of the fresnel effect: fresnel_au
     budget: Budget
+    node: Node | None = field(default=None, compare=False, repr=False)  # for errors
 
 
 @dataclass
@@ -161,10 +162,11 @@ def _measure_reflector(
         environment, origin, image, eye, compiled.shape_names.index(spec.shape)
     )
     if len(samples) == 0:
-        raise ValueError(
+        message = (
             f"reflector {spec.shape!r} covers no pixel of the camera: it has no samples "
             "to measure (move the camera or the shape)"
         )
+        raise spec.node.error(message) if spec.node else ValueError(message)
     samples = _stride(samples)
     progress(f"reflect: {spec.shape}: {len(samples)} reflected rays, {len(knobs)} candidates")
 
@@ -799,7 +801,13 @@ class ReflectEffect:
             identifier = FittedMetal(load_metal(spec), ()).identifier
             out.append(
                 Reflector(
-                    name, point_node.text(), surface.material, spec, f"fresnel_{identifier}", budget
+                    name,
+                    point_node.text(),
+                    surface.material,
+                    spec,
+                    f"fresnel_{identifier}",
+                    budget,
+                    node,
                 )
             )
         return ReflectSetup(tuple(out), tuple(knobs), scene)

@@ -6,6 +6,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 from ._figures import DPI, _png, _pyplot
+from ._knob_figures import knob_pareto_png, knob_study_png
 
 __all__ = ["iterations_png", "pareto_angle_png", "resolution_png", "study_png"]
 
@@ -75,39 +76,22 @@ def pareto_angle_png(
     title: str, points: Sequence[tuple[str, float, float]], chosen: str, budget: float
 ) -> bytes:
     """Every candidate as (fetches, p99 angle), the choice ringed."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 3.6), dpi=DPI)
-    for knob, cost, angle in points:
-        colour = METHOD_COLOURS.get(knob.partition(":")[0], "black")
-        ax.scatter([cost], [max(angle, ANGLE_FLOOR)], color=colour, s=18)
-        ax.annotate(knob, (cost, max(angle, ANGLE_FLOOR)), fontsize=6)
-        if knob == chosen:
-            ax.scatter(
-                [cost], [max(angle, ANGLE_FLOOR)], s=140, facecolors="none", edgecolors="black"
-            )
-    ax.axhline(budget, color="black", linestyle="--", linewidth=0.8)
-    ax.set_yscale("log")
-    ax.set_xlabel("cube-map reads per pixel (cost)")
-    ax.set_ylabel("p99 lookup angle (°)")
-    ax.set_title(f"{title}: chosen {chosen} (ringed); dashed: budget", fontsize=9)
-    ax.grid(True, which="both", alpha=0.3)
-    return _png(fig)
+    return knob_pareto_png(
+        title,
+        points,
+        chosen,
+        budget,
+        "cube-map reads per pixel (cost)",
+        "p99 lookup angle (°)",
+        METHOD_COLOURS,
+        ANGLE_FLOOR,
+    )
 
 
 def study_png(
     title: str, xlabel: str, xs: Sequence[float], series: Mapping[str, Sequence[float]]
 ) -> bytes:
     """p99 angle against a study's parameter, one line per knob."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 3.6), dpi=DPI)
-    for knob, values in series.items():
-        colour = METHOD_COLOURS.get(knob.partition(":")[0].split(" ")[0], "black")
-        style = "--" if "exact" in knob else "-"
-        ax.plot(xs, _floor(values), "o" + style, color=colour, label=knob, markersize=4)
-    ax.set_yscale("log")
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel("p99 lookup angle (°)")
-    ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=6)
-    ax.grid(True, which="both", alpha=0.3)
-    return _png(fig)
+    return knob_study_png(
+        title, xlabel, "p99 lookup angle (°)", xs, series, METHOD_COLOURS, ANGLE_FLOOR
+    )
