@@ -1,0 +1,38 @@
+"""Thesis III: glossy and diffuse reflections from a clustered localized cube map
+(DESIGN.md "III."). The cube map's texels (:class:`CubeTexels`), their reduction into
+M × M clusters a face (:func:`reduce`, in JAX; its GLSL twin in ``clustering/glsl``),
+the four solid-angle variants and three lobes that shade from them (:func:`shade`), and
+the references they are measured against (:mod:`clustering._reference`). Above
+``geometry``; below ``fits`` and ``reports``.
+"""
+
+from ._clusters import COS_FLOOR as COS_FLOOR
+from ._clusters import MAX_SIDE as MAX_SIDE
+from ._clusters import Clusters as Clusters
+from ._clusters import check_side as check_side
+from ._clusters import cluster_count as cluster_count
+from ._clusters import clusters_from_texture as clusters_from_texture
+from ._clusters import clusters_texture as clusters_texture
+from ._clusters import reduce as reduce
+from ._cube import CubeTexels as CubeTexels
+from ._cube import box_texels as box_texels
+from ._cube import cube_texels as cube_texels
+from ._cube import texel_solid_angles as texel_solid_angles
+from ._estimates import VARIANTS as VARIANTS
+from ._estimates import FresnelTable as FresnelTable
+from ._estimates import shade as shade
+from ._estimates import solid_angles as solid_angles
+from ._glsl import glsl_source as glsl_source
+from ._glsl import lobe_function as lobe_function
+from ._glsl import variant_function as variant_function
+from ._gpu import run_reduction as run_reduction
+from ._gpu import run_shading as run_shading
+from ._lobes import LOBES as LOBES
+from ._lobes import Lobe as Lobe
+from ._lobes import lobe_weights as lobe_weights
+from ._lobes import spread as spread
+from ._reference import box_irradiance as box_irradiance
+from ._reference import sh_irradiance as sh_irradiance
+from ._reference import texel_quads as texel_quads
+from ._reference import texel_reference as texel_reference
+from ._reference import traced_irradiance as traced_irradiance

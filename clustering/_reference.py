@@ -1,0 +1,251 @@
+"""References for thesis III, independent of the clustering (DESIGN.md "III."):
+
+- :func:`texel_reference`: the same integral over every full-resolution texel, each the
+  planar quad its four corner rays from ``o`` cut from the plane of the surface seen
+  through it, weighed by its exact solid angle from ``x`` (Van Oosterom and Strackee,
+  :func:`geometry.quad_solid_angle`). Visibility from ``x`` is ignored, as the method
+  ignores it: this isolates what clustering loses.
+- :func:`traced_irradiance`: the irradiance with visibility, from a cube map traced at
+  ``x`` itself (the tracer sees what ``x`` sees, including what ``o`` cannot): what the
+  method cannot see.
+- :func:`box_irradiance`: for walls of constant radiance, Lambert's closed-form polygon
+  irradiance (:func:`geometry.polygon_irradiance`), which needs no cube map at all.
+- :func:`sh_irradiance`: the baseline from practice, the non-localized irradiance of
+  nine spherical harmonics (Ramamoorthi and Hanrahan 2001, "An efficient representation
+  for irradiance environment maps", eqs. 7–8 and 10).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax import Array
+from numpy.typing import ArrayLike, NDArray
+
+import geometry
+from fresnel import float64
+
+from ._cube import CubeTexels, texel_solid_angles
+from ._estimates import FresnelTable, fresnel_rgb
+from ._lobes import Lobe, kind_weights, spread
+
+__all__ = [
+    "MAX_TRACED_POINTS",
+    "box_irradiance",
+    "sh_irradiance",
+    "texel_quads",
+    "texel_reference",
+    "traced_irradiance",
+]
+
+F64 = NDArray[np.float64]
+#: Shaded points per jitted batch of the texel reference.
+REFERENCE_CHUNK = 16
+#: A corner ray this close to parallel to its texel's plane is cut at the centre's distance.
+PARALLEL = 1e-9
+#: Shaded points one traced reference may cover (each traces 6 · size² rays).
+MAX_TRACED_POINTS = 4096
+#: The traced reference starts its rays this far (metres) along the normal.
+TRACE_OFFSET = 1e-6
+
+
+def texel_quads(texels: CubeTexels) -> F64:
+    """Corners ``(6n², 4, 3)`` of every texel's world quad: the corner rays from ``o``
+    cut by the plane through the texel's point with its normal (texels that see
+    nothing: a zero quad)."""
+    n = texels.size
+    o = texels.origin
+    corners = np.stack([v.corner_directions() for v in geometry.cube_views((0.0, 0.0, 0.0), n)])
+    quads = np.stack(
+        [corners[:, :-1, :-1], corners[:, :-1, 1:], corners[:, 1:, 1:], corners[:, 1:, :-1]], 3
+    )  # (6, n, n, 4, 3)
+    p = texels.position[..., None, :]
+    normal = texels.normal[..., None, :]
+    along = np.sum(normal * quads, axis=-1)
+    distance = np.sum(normal * (p - o), axis=-1)
+    centre = np.linalg.norm(texels.position - o, axis=-1)[..., None] / np.linalg.norm(
+        quads, axis=-1
+    )
+    scale = np.where(
+        np.abs(along) > PARALLEL, distance / np.where(np.abs(along) > PARALLEL, along, 1.0), centre
+    )
+    scale = np.where(scale > 0, scale, centre)
+    world = o + scale[..., None] * quads
+    world = np.where(texels.seen[..., None, None], world, o)
+    return world.reshape(-1, 4, 3)
+
+
+@partial(jax.jit, static_argnames=("kind",))
+def _texel_sum(
+    kind: str,
+    parameter: Array,
+    widen: Array,
+    quads: Array,
+    radiance: Array,
+    x: Array,
+    normal: Array,
+    view: Array,
+    fresnel: FresnelTable | None,
+) -> Array:
+    p = x[:, None, :]
+    omega = jnp.abs(
+        geometry.quad_solid_angle(
+            p, quads[None, :, 0], quads[None, :, 1], quads[None, :, 2], quads[None, :, 3]
+        )
+    )  # (N, K)
+    centre = jnp.mean(quads, axis=1)[None] - x[:, None, :]
+    length = jnp.linalg.norm(centre, axis=-1, keepdims=True)
+    direction = centre / jnp.where(length > 0, length, 1.0)
+    weight, cos = kind_weights(kind, parameter, normal, view, direction, omega, widen)
+    if fresnel is None:
+        return jnp.einsum("nk,kc->nc", weight, radiance)
+    return jnp.sum(weight[..., None] * radiance[None] * fresnel_rgb(fresnel, cos), axis=1)
+
+
+def texel_reference(
+    texels: CubeTexels,
+    lobe: Lobe,
+    x: ArrayLike,
+    normal: ArrayLike,
+    view: ArrayLike | None = None,
+    fresnel: FresnelTable | None = None,
+) -> F64:
+    """``(N, 3)``: irradiance (diffuse) or reflected radiance (glossy) at ``x`` summed
+    over every texel of ``texels`` with its exact solid angle from ``x``."""
+    with float64():
+        return _texel_reference(texels, lobe, x, normal, view, fresnel)
+
+
+def _texel_reference(
+    texels: CubeTexels,
+    lobe: Lobe,
+    x: ArrayLike,
+    normal: ArrayLike,
+    view: ArrayLike | None,
+    fresnel: FresnelTable | None,
+) -> F64:
+    quads = jnp.asarray(texel_quads(texels))
+    radiance = jnp.asarray(texels.radiance.reshape(-1, 3))
+    xs = np.asarray(x, np.float64).reshape(-1, 3)
+    ns = np.asarray(normal, np.float64).reshape(-1, 3)
+    vs = ns if view is None else np.asarray(view, np.float64).reshape(-1, 3)
+    table = None if fresnel is None else FresnelTable(*(jnp.asarray(a) for a in fresnel))
+    out = np.zeros((len(xs), 3))
+    for start in range(0, len(xs), REFERENCE_CHUNK):
+        stop = min(start + REFERENCE_CHUNK, len(xs))
+        index = np.minimum(np.arange(start, start + REFERENCE_CHUNK), stop - 1)
+        values = _texel_sum(
+            lobe.kind,
+            jnp.asarray(lobe.parameter),
+            jnp.asarray(spread(texels.size)),
+            quads,
+            radiance,
+            jnp.asarray(xs[index]),
+            jnp.asarray(ns[index]),
+            jnp.asarray(vs[index]),
+            table,
+        )
+        out[start:stop] = np.asarray(values)[: stop - start]
+    return out
+
+
+def traced_irradiance(
+    scene: geometry.CompiledScene | geometry.SceneArrays,
+    x: ArrayLike,
+    normal: ArrayLike,
+    size: int,
+) -> F64:
+    """``(N, 3)``: the irradiance at ``x`` (unit ``normal``) with visibility, from a cube
+    map of ``size`` texels a side traced at each point (texel solid angles exact, the
+    cosine at the texel centre)."""
+    xs = np.asarray(x, np.float64).reshape(-1, 3)
+    ns = np.asarray(normal, np.float64).reshape(-1, 3)
+    if len(xs) > MAX_TRACED_POINTS:
+        raise ValueError(f"{len(xs)} points to trace; at most {MAX_TRACED_POINTS}")
+    d = geometry.cube_directions(size).reshape(-1, 3)
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    omega = np.tile(texel_solid_angles(size).reshape(-1), 6)
+    per_call = max(1, (1 << 20) // len(d))
+    out = np.zeros((len(xs), 3))
+    for start in range(0, len(xs), per_call):
+        part = slice(start, start + per_call)
+        origins = (xs[part] + TRACE_OFFSET * ns[part])[:, None, :]
+        hit = geometry.trace(
+            scene,
+            np.broadcast_to(origins, (len(origins), len(d), 3)),
+            np.broadcast_to(d, (len(origins), len(d), 3)),
+        )
+        radiance = hit.radiance.reshape(len(origins), len(d), 3)
+        cos = np.maximum(ns[part] @ d.T, 0.0)
+        out[part] = np.einsum("nk,nkc->nc", cos * omega, radiance)
+    return out
+
+
+def box_irradiance(
+    half: float, radiance: Sequence[Sequence[float]], x: ArrayLike, normal: ArrayLike
+) -> F64:
+    """``(N, 3)``: the exact irradiance at ``x`` inside the box ``[−half, half]³`` whose
+    walls (+x, −x, +y, −y, +z, −z) emit the constant RGB ``radiance`` ``(6, 3)``."""
+    h = float(half)
+    walls = []
+    for axis in range(3):
+        u, v = [a for a in range(3) if a != axis]
+        for sign in (1.0, -1.0):
+            corners = np.zeros((4, 3))
+            corners[:, axis] = sign * h
+            corners[:, u] = [-h, h, h, -h]
+            corners[:, v] = [-h, -h, h, h]
+            walls.append(corners)
+    values = np.asarray(radiance, np.float64)
+    xs = np.asarray(x, np.float64).reshape(-1, 3)
+    ns = np.asarray(normal, np.float64).reshape(-1, 3)
+    out = np.zeros((len(xs), 3))
+    for i, (point, n) in enumerate(zip(xs, ns, strict=True)):
+        for wall, rgb in zip(walls, values, strict=True):
+            out[i] += rgb * geometry.polygon_irradiance(point, n, wall)
+    return out
+
+
+def _sh9(d: F64) -> F64:
+    """The nine real spherical harmonics ``(N, 9)`` (bands 0–2) at unit ``d``."""
+    x, y, z = d[:, 0], d[:, 1], d[:, 2]
+    c0 = 0.5 / math.sqrt(math.pi)
+    c1 = math.sqrt(3 / (4 * math.pi))
+    c2 = math.sqrt(15 / (4 * math.pi))
+    c20 = math.sqrt(5 / (16 * math.pi))
+    c22 = math.sqrt(15 / (16 * math.pi))
+    return np.stack(
+        [
+            np.full_like(x, c0),
+            c1 * y,
+            c1 * z,
+            c1 * x,
+            c2 * x * y,
+            c2 * y * z,
+            c20 * (3 * z * z - 1),
+            c2 * x * z,
+            c22 * (x * x - y * y),
+        ],
+        axis=1,
+    )
+
+
+#: The clamped cosine's band factors Â_l (Ramamoorthi and Hanrahan 2001, eq. 8).
+SH_BANDS = np.array([math.pi] + [2 * math.pi / 3] * 3 + [math.pi / 4] * 5)
+
+
+def sh_irradiance(texels: CubeTexels, normal: ArrayLike) -> F64:
+    """``(N, 3)``: the non-localized irradiance of the map's nine-coefficient projection
+    at each unit ``normal`` (the same at every point: the engines' diffuse baseline)."""
+    n = texels.size
+    d = geometry.cube_directions(n).reshape(-1, 3)
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    omega = np.tile(texel_solid_angles(n).reshape(-1), 6)
+    coefficients = (_sh9(d) * omega[:, None]).T @ texels.radiance.reshape(-1, 3)  # (9, 3)
+    ns = np.asarray(normal, np.float64).reshape(-1, 3)
+    return (_sh9(ns) * SH_BANDS) @ coefficients

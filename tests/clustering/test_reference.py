@@ -1,0 +1,144 @@
+"""The references of thesis III against each other and against closed forms: the
+per-texel sum against Lambert's polygon irradiance in the constant-wall box, and the
+irradiance traced with visibility against both, in a room without occluders and with
+one."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import clustering
+import geometry
+from reports import load_scene
+
+WALLS = np.array(
+    [
+        [1.0, 0.9, 0.8],
+        [0.2, 0.25, 0.3],
+        [0.9, 0.9, 1.0],
+        [0.3, 0.25, 0.2],
+        [0.6, 0.6, 0.6],
+        [0.1, 0.1, 0.1],
+    ]
+)
+DIFFUSE = clustering.Lobe("diffuse")
+
+
+def _points(count: int, radius: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(-radius, radius, size=(count, 3))
+    n = rng.normal(size=(count, 3))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    return x, n
+
+
+def _relative(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.linalg.norm(a - b, axis=1) / np.linalg.norm(b, axis=1)
+
+
+@pytest.mark.parametrize(("size", "limit"), [(32, 1e-3), (64, 3e-4)])
+def test_the_texel_sum_converges_to_the_polygon_irradiance(size: int, limit: float) -> None:
+    """Per-texel Van Oosterom–Strackee against Lambert's closed form, shaded points up to
+    0.9 of the way to the walls, every orientation (the error is the cosine at the
+    texel centre and the texels the horizon cuts)."""
+    x, n = _points(48, 0.9, 7)
+    reference = clustering.texel_reference(clustering.box_texels(1.0, WALLS, size), DIFFUSE, x, n)
+    exact = clustering.box_irradiance(1.0, WALLS, x, n)
+    assert float(np.mean(_relative(reference, exact))) < limit
+
+
+def test_the_polygon_irradiance_of_a_closed_uniform_box_is_pi_l() -> None:
+    x, n = _points(5, 0.9, 2)
+    np.testing.assert_allclose(
+        clustering.box_irradiance(1.0, np.full((6, 3), 0.5), x, n), 0.5 * math.pi, rtol=1e-9
+    )
+
+
+SCENE = """name = "box"
+effects = ["fresnel"]
+[fresnel]
+budget = { max_abs = 0.1, delta_e = 5.0 }
+[materials.gold]
+metal = "Au"
+[room]
+min = [-1.0, -1.0, -1.0]
+max = [1.0, 1.0, 1.0]
+surface = "xp"
+[surfaces.xp]
+kind = "emitter"
+radiance = { pattern = "constant", colour = [1.0, 0.9, 0.8] }
+[surfaces.xn]
+kind = "emitter"
+radiance = { pattern = "constant", colour = [0.2, 0.25, 0.3] }
+[surfaces.yp]
+kind = "emitter"
+radiance = { pattern = "constant", colour = [0.9, 0.9, 1.0] }
+[surfaces.yn]
+kind = "emitter"
+radiance = { pattern = "constant", colour = [0.3, 0.25, 0.2] }
+[surfaces.zp]
+kind = "emitter"
+radiance = { pattern = "constant", colour = [0.6, 0.6, 0.6] }
+[surfaces.zn]
+kind = "emitter"
+radiance = { pattern = "constant", colour = [0.1, 0.1, 0.1] }
+"""
+
+
+def _room(tmp_path, extra: str = ""):  # type: ignore[no-untyped-def]
+    faces = 'left = "xn"\nright = "xp"\nfloor = "yn"\nceiling = "yp"\nback = "zn"\nfront = "zp"\n'
+    text = SCENE.replace('surface = "xp"\n', f'surface = "xp"\n{faces}') + extra
+    path = tmp_path / "scene.toml"
+    path.write_text(text, encoding="utf-8")
+    return load_scene(str(path)).geometry.compile()
+
+
+def test_the_traced_irradiance_matches_the_closed_form_without_occluders(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    compiled = _room(tmp_path)
+    x, n = _points(12, 0.8, 3)
+    exact = clustering.box_irradiance(1.0, WALLS, x, n)
+    coarse = float(np.mean(_relative(clustering.traced_irradiance(compiled, x, n, 32), exact)))
+    fine = float(np.mean(_relative(clustering.traced_irradiance(compiled, x, n, 64), exact)))
+    assert coarse < 1e-2  # the effect's resolution: 0.6 % measured
+    assert fine < coarse  # converging (0.60 % at 32², 0.43 % at 64² measured)
+
+
+def test_the_traced_irradiance_sees_an_occluder_the_cube_map_cannot(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """A black slab between the shaded point and the +y wall: the traced irradiance
+    drops; the per-texel sum from a point on the other side cannot know."""
+    slab = """
+[surfaces.black]
+kind = "emitter"
+radiance = { pattern = "constant", colour = [0.0, 0.0, 0.0] }
+[[shapes]]
+name = "slab"
+kind = "box"
+size = [1.2, 0.05, 1.2]
+surface = "black"
+transform = { translate = [0.0, 0.5, 0.0] }
+"""
+    compiled = _room(tmp_path, slab)
+    x = np.array([[0.0, 0.2, 0.0]])
+    n = np.array([[0.0, 1.0, 0.0]])
+    traced = clustering.traced_irradiance(compiled, x, n, 32)
+    open_room = clustering.box_irradiance(1.0, WALLS, x, n)
+    assert np.all(traced[0] < 0.5 * open_room[0])
+    with pytest.raises(ValueError, match="at most"):
+        clustering.traced_irradiance(compiled, np.zeros((5000, 3)), np.ones((5000, 3)), 4)
+
+
+def test_texel_quads_tile_the_walls() -> None:
+    """In the box seen from its centre every texel's quad lies on its wall and the quads
+    of a face cover it: their areas sum to the wall's 4."""
+    texels = clustering.box_texels(1.0, WALLS, 16)
+    quads = clustering.texel_quads(texels).reshape(6, 16 * 16, 4, 3)
+    for face in range(6):
+        axis = face // 2
+        np.testing.assert_allclose(np.abs(quads[face, :, :, axis]), 1.0, atol=1e-12)
+        a, b, c, d = (quads[face, :, i] for i in range(4))
+        area = 0.5 * np.linalg.norm(np.cross(c - a, d - b), axis=1)
+        assert float(area.sum()) == pytest.approx(4.0, rel=1e-12)
+    assert geometry.CUBE_FACES[0] == "+x"
