@@ -7,6 +7,8 @@ from ._choice import Candidate as Candidate
 from ._choice import Choice as Choice
 from ._choice import choose as choose
 from ._choice import pareto_front as pareto_front
+from ._cluster_emit import EmittedReceiver as EmittedReceiver
+from ._cluster_emit import clustering_part as clustering_part
 from ._emit import MODEL_TARGETS as MODEL_TARGETS
 from ._emit import FittedMetal as FittedMetal
 from ._emit import Provenance as Provenance

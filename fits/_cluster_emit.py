@@ -1,0 +1,150 @@
+"""The clustering effect's share of a shader file (thesis III, DESIGN.md "Outputs"):
+the library functions of the chosen variants and lobes and, per receiver, its
+constants and two functions a renderer calls with the receiver's cluster texture (the
+``(3M, 6M)`` float texture of :func:`clustering.clusters_texture`, reduced from the cube
+map at the reference point by ``sf_cluster_reduce``, filtered nearest):
+
+- ``vec3 clustering_<name>_lobe(sampler2D clusters, vec3 position, vec3 normal, vec3 view)``:
+  the sum without the material: the irradiance (diffuse) or the glossy lobe's reflected
+  radiance with Fresnel 1;
+- ``vec3 clustering_<name>(...)``: the reflected radiance, ``albedo/π`` times the
+  irradiance, or every cluster's term times the material's Fresnel function of the same
+  file (``fresnel_<metal>``, thesis I) at its cosine.
+
+Positions are world coordinates; ``view`` runs from the eye to ``position``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import clustering
+
+from ._glsl_text import comment, glsl_float, glsl_identifier
+from ._shader_file import ShaderPart, version_line
+
+__all__ = ["EmittedReceiver", "clustering_part"]
+
+
+@dataclass(frozen=True)
+class EmittedReceiver:
+    """A receiver and what was chosen for it."""
+
+    name: str  # the scene's shape name
+    point: str  # its reference point
+    probe: tuple[float, float, float]
+    side: int  # clusters a face side
+    variant: str
+    lobe: clustering.Lobe
+    fresnel: str | None  # glossy: the Fresnel function it multiplies by, e.g. fresnel_cu
+    albedo: tuple[float, float, float] | None  # diffuse: its albedo
+    cube_size: int
+    errors: str  # one line: the measured errors of the choice
+
+    @property
+    def identifier(self) -> str:
+        return glsl_identifier(self.name)
+
+
+def _vec3(values: Sequence[float]) -> str:
+    return f"vec3({', '.join(glsl_float(v) for v in values)})"
+
+
+def _loop(item: EmittedReceiver, prefix: str, name: str, fresnel: str | None) -> list[str]:
+    lobe = clustering.lobe_function(item.lobe)
+    parameter = (
+        ""
+        if item.lobe.kind == "diffuse"
+        else f", {glsl_float(item.lobe.parameter)}, {prefix}_SPREAD"
+    )
+    term = "w.x * radiance" + (f" * {fresnel}(w.y)" if fresnel else "")
+    return [
+        f"vec3 {name}(sampler2D clusters, vec3 position, vec3 normal, vec3 view) {{",
+        "    vec3 n = normalize(normal);",
+        "    vec3 v = -normalize(view);",
+        "    vec3 sum = vec3(0.0);",
+        f"    for (int k = 0; k < 6 * {prefix}_SIDE * {prefix}_SIDE; ++k) {{",
+        f"        vec4 light = {clustering.variant_function(item.variant)}(clusters, "
+        f"{prefix}_SIDE, k, position, {prefix}_PROBE);",
+        f"        vec2 w = {lobe}(n, v, light.xyz, light.w{parameter});",
+        f"        vec3 radiance = sf_cluster_fetch(clusters, {prefix}_SIDE, k, 0).rgb;",
+        f"        sum += {term};",
+        "    }",
+        "    return sum;",
+        "}",
+    ]
+
+
+def clustering_part(receivers: Sequence[EmittedReceiver], target: str) -> ShaderPart:
+    """The constants and functions of every receiver, and the library they call."""
+    version_line(target)
+    if not receivers:
+        raise ValueError("nothing to emit: no receivers")
+    identifiers = [r.identifier for r in receivers]
+    if len(set(identifiers)) != len(identifiers):
+        raise ValueError(f"receivers share a GLSL name: {identifiers}")
+    header = [
+        "Glossy and diffuse reflections from clustered localized cube maps: the cluster "
+        "texture (3M x 6M RGBA float, nearest) is sf_cluster_reduce of the cube map at the "
+        "reference point (radiance, world point, normal)."
+    ]
+    body: list[str] = []
+    functions: list[str] = ["sf_cluster_reduce", "sf_cluster_fetch"]
+    for item in receivers:
+        if item.variant not in clustering.VARIANTS:
+            raise ValueError(f"unknown variant {item.variant!r}")
+        clustering.check_side(item.side, item.cube_size)
+        if item.lobe.glossy:
+            if item.fresnel is None or glsl_identifier(item.fresnel) != item.fresnel:
+                raise ValueError(
+                    f"a glossy receiver needs a GLSL Fresnel function, got {item.fresnel!r}"
+                )
+        elif item.albedo is None or not all(0 <= a <= 1 for a in item.albedo):
+            raise ValueError(f"a diffuse receiver needs an albedo in [0, 1], got {item.albedo!r}")
+        prefix = f"SF_{item.identifier.upper()}"
+        name = f"clustering_{item.identifier}"
+        header.append(
+            f"{item.name}: {item.variant}, {item.side}x{item.side} clusters a face "
+            f"({clustering.cluster_count(item.side)} lights), {item.lobe.name}, from point "
+            f"{item.point} (cube map 6 x {item.cube_size}^2); {item.errors}"
+        )
+        body += [
+            "",
+            f"// {comment(item.name)}: {item.variant}, {item.lobe.name}, reference point "
+            f"{comment(item.point)}",
+            f"const vec3 {prefix}_PROBE = {_vec3(item.probe)};",
+            f"const int {prefix}_SIDE = {item.side};",
+            *(
+                [
+                    f"const float {prefix}_SPREAD = {glsl_float(clustering.spread(item.side))};"
+                    "  // the glossy lobe is widened for lights this large (sr)"
+                ]
+                if item.lobe.glossy
+                else []
+            ),
+            *_loop(item, prefix, f"{name}_lobe", None),
+        ]
+        if item.lobe.glossy:
+            body += _loop(item, prefix, name, item.fresnel)
+        else:
+            assert item.albedo is not None
+            scale = [a / math.pi for a in item.albedo]
+            body += [
+                f"vec3 {name}(sampler2D clusters, vec3 position, vec3 normal, vec3 view) {{",
+                f"    return {_vec3(scale)} * {name}_lobe(clusters, position, normal, view);",
+                "}",
+            ]
+        for function in (
+            clustering.variant_function(item.variant),
+            clustering.lobe_function(item.lobe),
+        ):
+            if function not in functions:
+                functions.append(function)
+    return ShaderPart(
+        title="glossy and diffuse reflections from clustered cube maps (thesis result III)",
+        header=tuple(header),
+        library=clustering.glsl_source(functions),
+        body="\n".join(body),
+    )
