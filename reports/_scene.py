@@ -12,6 +12,7 @@ from data.options import COLOUR_SPACE_NAMES, DEFAULT_ILLUMINANT, GLSL_VERSIONS, 
 from fresnel import ColourSettings, UnknownNameError, rgb_weights
 from geometry import SceneGeometry
 
+from ._clustering_effect import CLUSTERING
 from ._effect import Effect, EffectSetup
 from ._fresnel_effect import FRESNEL
 from ._geometry_effect import GeometrySetup
@@ -23,9 +24,13 @@ __all__ = ["DEFAULT_SCENE", "EFFECTS", "PLANNED_EFFECTS", "Scene", "colour_setti
 
 DEFAULT_SCENE = "scene.toml"
 #: The effects shadefit models, by their table name.
-EFFECTS: dict[str, Effect] = {FRESNEL.name: FRESNEL, REFLECT.name: REFLECT}
-#: Effects a scene may name that are not modelled yet (theses III–IV).
-PLANNED_EFFECTS = ("clustering", "vpl")
+EFFECTS: dict[str, Effect] = {
+    FRESNEL.name: FRESNEL,
+    REFLECT.name: REFLECT,
+    CLUSTERING.name: CLUSTERING,
+}
+#: Effects a scene may name that are not modelled yet (thesis IV).
+PLANNED_EFFECTS = ("vpl",)
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]*$")
 _HEADER = ("name", "glsl", "effects", "colour")
 

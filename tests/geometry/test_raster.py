@@ -78,7 +78,8 @@ def test_cube_maps_agree_with_the_tracer(
     ):
         assert summary[key] <= limit, (key, summary[key])
     # Metals are left out of cube maps; the room closes every direction.
-    metals = {compiled.shape_names.index(s.name) for s in small_room.shapes if s.kind == "sphere"}
+    metals = {i for i, metal in enumerate(compiled.reflector) if metal}
+    assert metals
     for image in gpu:
         assert not metals & set(np.unique(image.shape).tolist())
         assert np.all(image.shape >= 0) and np.all(np.isfinite(image.distance))

@@ -156,9 +156,12 @@ def test_occluded_matches_the_closest_hit(room: geometry.SceneGeometry) -> None:
 
 
 def test_embree_agrees_on_the_default_room(room: geometry.SceneGeometry) -> None:
-    """Embree traces triangles: the environment (the room and the crates; the metal
-    spheres are exact in JAX and left out of both)."""
-    scene = room.compile().without_reflectors()
+    """Embree traces triangles: the room and the crates (the spheres are exact in JAX and
+    left out of both)."""
+    compiled = room.compile()
+    spheres = np.zeros(len(compiled.shape_names), bool)
+    spheres[compiled.sphere_shape] = True
+    scene = compiled.without(spheres)
     triangles, shape_of = scene.soup()
     tracer = geometry.EmbreeTracer(triangles)
     rng = np.random.default_rng(SEED + 5)
@@ -188,7 +191,7 @@ def test_tessellated_spheres_for_embree_approach_the_exact_ones(
     scene = room.compile()
     segments = 96
     triangles, shape_of = scene.soup(sphere_segments=segments)
-    assert len(triangles) == len(scene.triangles) + 6 * segments * segments
+    assert len(triangles) == len(scene.triangles) + len(scene.sphere_radius) * segments**2
     rng = np.random.default_rng(SEED + 6)
     ball = scene.shape_names.index("silver_ball")
     centre = scene.sphere_centre[scene.sphere_shape == ball][0]

@@ -17,11 +17,13 @@ pytestmark = pytest.mark.gl
 
 
 def _small_scene(tmp_path: Path) -> Path:
-    """The default scene at a small camera resolution and cube size."""
+    """The default scene at a small camera resolution and cube size (and cluster counts
+    that divide it)."""
     text = (Path(__file__).parents[2] / "data" / "scene.toml").read_text(encoding="utf-8")
     text = text.replace("resolution = [480, 270]", "resolution = [96, 54]").replace(
         "cube_size = 128", "cube_size = 24"
     )
+    text = text.replace("[clustering]\n", "[clustering]\nsides = [1, 2, 4, 8]\n", 1)
     path = tmp_path / "scene.toml"
     path.write_text(text, encoding="utf-8")
     return path
@@ -79,7 +81,8 @@ def test_cube_map_files_stack_the_faces(tmp_path: Path) -> None:
     # centres are half a texel (1/24 in tan) off the axis on both sides.
     up = z[2 * 24 : 3 * 24]
     assert up.min() == pytest.approx(1.5 * np.sqrt(1 + 2 / 24**2), rel=1e-7)  # float32 in the file
-    assert np.all(z[: 2 * 24] > up.min())  # ±X look at walls 2.5 m away
+    assert np.all(z[:24] > up.min())  # +X looks at a wall 2.5 m away
+    assert z[24 : 2 * 24].min() < 0.7  # −X sees the plaster ball, 0.58 m off
 
 
 def test_bad_views_and_foreign_folders_exit_2_before_any_work(

@@ -40,13 +40,19 @@ def _files(folder: Path) -> dict[Path, bytes]:
 
 def test_shipped_scene() -> None:
     scene = reports.load_scene()
-    assert scene.name == "metals" and scene.effects == ("fresnel", "reflect")
-    scene_geometry, fresnel, mirrors = scene.setups  # the room's checks first
+    assert scene.name == "metals" and scene.effects == ("fresnel", "reflect", "clustering")
+    scene_geometry, fresnel, mirrors, clusters = scene.setups  # the room's checks first
     assert scene_geometry.effect == "geometry" and scene.geometry is not None
     assert {p.name for p in scene.geometry.points} == {"centre", "gold", "silver"}
     assert [(r.shape, r.point, r.fresnel) for r in mirrors.reflectors] == [
         ("gold_ball", "gold", "fresnel_au"),
         ("silver_ball", "silver", "fresnel_ag"),
+    ]
+    assert [(r.shape, r.point, r.lobe.name, r.fresnel) for r in clusters.receivers] == [
+        ("plaster_ball", "centre", "diffuse", None),
+        ("tall_crate", "centre", "diffuse", None),
+        ("copper_ball", "centre", "ggx:0.3", "fresnel_cu"),
+        ("aluminium_ball", "centre", "phong:64", "fresnel_al"),
     ]
     assert [m.metal for m in fresnel.items] == ["Au", "Ag", "Cu", "Al", "Fe", "Cr"]
     assert fresnel.items[1].budget["max_abs"] == 0.005

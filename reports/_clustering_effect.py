@@ -1,0 +1,1033 @@
+"""Thesis III in ``shadefit run`` (the ``clustering`` effect): per receiver, every
+solid-angle variant at every cluster count measured against the sum over every texel
+of the cube map with its exact solid angle from the shaded point, the cheapest within
+the budget emitted (:func:`fits.clustering_part`) next to the Fresnel functions its
+glossy lobe multiplies by, run on the GPU with the GPU's own reduction of a
+GPU-rendered cube map, gated and reported.
+
+The choice is made on the cube map traced at the reference point's resolution (what
+the GPU renders, in float64): cost is texture reads per pixel (clusters × reads per
+cluster, deterministic, what the shader's time scales with). The GPU rows then measure
+the emitted functions themselves: the reduction against the JAX reduction of the same
+texels, the shading against the JAX mirror on the same clusters, and the errors against
+the reference, which the budget bounds.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from functools import partial
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+import clustering
+import geometry
+from fits import (
+    Budget,
+    Candidate,
+    Choice,
+    EmittedReceiver,
+    FittedMetal,
+    ShaderPart,
+    choose,
+    clustering_part,
+    glsl_identifier,
+)
+from fresnel import ColourSettings, float64, load_metal, rgb_reflectance
+
+from ._effect import CheckRow, Figure, RunContext, Section
+from ._images import panels_png
+from ._knob_figures import knob_pareto_png, knob_study_png
+from ._schema import Node
+
+__all__ = ["CLUSTERING", "ClusteringEffect", "ClusteringSetup", "Receiver"]
+
+#: Clusters a face side that every receiver chooses from (each must divide the cube
+#: map's resolution).
+SIDES = (1, 2, 4, 8, 16)
+#: Cluster-texture reads per cluster of each variant's loop (the cost's factor).
+VARIANT_READS = {"classical": 2, "point": 2, "disc": 2, "oriented": 3}
+#: The budget's metrics: the mean relative irradiance error (diffuse receivers) and the
+#: RMSE of the reflected radiance (glossy receivers).
+METRICS = ("irradiance_error", "glossy_rmse")
+#: Shaded points of one receiver at most (its camera pixels on a regular stride).
+MAX_RECEIVER_SAMPLES = 192
+#: The offset study: shaded points at ``o + s·h·u`` (``h`` the distance from ``o`` to
+#: the nearest wall, ``u`` uniform), with uniform normals, at these ``s``.
+STUDY_OFFSETS = (0.0, 0.3, 0.6, 0.85)
+STUDY_POINTS = 48
+STUDY_SEED = 2012
+#: The prototype's scene: the box [−1, 1]³ with six constant walls, ``o`` at its centre.
+BOX_RADIANCE = (
+    (1.0, 0.9, 0.8),
+    (0.2, 0.25, 0.3),
+    (0.9, 0.9, 1.0),
+    (0.3, 0.25, 0.2),
+    (0.6, 0.6, 0.6),
+    (0.1, 0.1, 0.1),
+)
+BOX_SIZE = 128
+BOX_SIDES = (4, 8)
+BOX_POINTS = 256
+#: The glossy lobe study: the receiver's lobe family at these parameters, on this many
+#: of its points.
+LOBE_STUDY = {"ggx": (0.05, 0.1, 0.2, 0.4, 0.7, 1.0), "phong": (8.0, 32.0, 128.0, 512.0)}
+LOBE_STUDY_POINTS = 48
+#: The visibility reference: a cube map of this resolution traced at each of this many
+#: of a diffuse receiver's points.
+VISIBILITY_SIZE = 32
+VISIBILITY_POINTS = 96
+#: The exact Fresnel reflectance is tabulated at this many cosines for the JAX sums.
+FRESNEL_TABLE = 1025
+#: The GPU's reduction may differ from the JAX one on the same texels by this much
+#: (relative to the largest value of each quantity; float32 sums, about 2e-4 measured).
+REDUCTION_LIMIT = 1e-3
+#: The emitted shading may differ from the JAX mirror on the same clusters by this much
+#: (relative to the largest value; about 2e-5 measured).
+MIRROR_LIMIT = 1e-4
+#: Irradiance below this (relative to the largest of the receiver) is not divided by.
+IRRADIANCE_FLOOR = 1e-6
+
+
+@dataclass(frozen=True)
+class Receiver:
+    """A shape shaded from the clusters of a reference point's cube map."""
+
+    shape: str
+    point: str
+    lobe: clustering.Lobe
+    material: str  # glossy: the scene's material; diffuse: ""
+    metal: str  # glossy: "Cu" or "Cu@Johnson"
+    fresnel: str | None  # glossy: fresnel_cu
+    albedo: tuple[float, float, float] | None  # diffuse
+    budget: Budget
+    node: Node | None = field(default=None, compare=False, repr=False)  # for errors
+
+    @property
+    def metric(self) -> str:
+        return "glossy_rmse" if self.lobe.glossy else "irradiance_error"
+
+
+def knob(variant: str, side: int) -> str:
+    return f"{variant}:{side}"
+
+
+def parse_knob(text: str) -> tuple[str, int]:
+    variant, _, side = text.partition(":")
+    return variant, int(side)
+
+
+def reads(text: str) -> int:
+    variant, side = parse_knob(text)
+    return clustering.cluster_count(side) * VARIANT_READS[variant]
+
+
+def errors(
+    estimate: NDArray[np.float64], reference: NDArray[np.float64], glossy: bool
+) -> dict[str, float]:
+    """The metrics of ``estimate`` against ``reference`` ``(N, 3)``: mean and max relative
+    irradiance error (of the RGB vector's length), or the RMSE and max absolute error of
+    the reflected radiance."""
+    if glossy:
+        difference = estimate - reference
+        return {
+            "glossy_rmse": float(np.sqrt(np.mean(difference**2))),
+            "glossy_max": float(np.max(np.abs(difference))),
+        }
+    size = np.linalg.norm(reference, axis=1)
+    floor = IRRADIANCE_FLOOR * max(float(size.max(initial=0.0)), 1e-30)
+    relative = np.linalg.norm(estimate - reference, axis=1) / np.maximum(size, floor)
+    return {
+        "irradiance_error": float(np.mean(relative)),
+        "irradiance_max": float(np.max(relative)),
+    }
+
+
+@dataclass
+class ReceiverResult:
+    """One receiver measured: its points, every candidate and the studies."""
+
+    spec: Receiver
+    origin: NDArray[np.float64]
+    cube_size: int
+    pixel: NDArray[np.int64]
+    stride: int
+    x: NDArray[np.float64]
+    normal: NDArray[np.float64]
+    view: NDArray[np.float64]  # towards the eye
+    reference: NDArray[np.float64]  # irradiance (diffuse) or reflected radiance (glossy)
+    estimates: dict[str, NDArray[np.float64]]
+    measured: dict[str, dict[str, float]]
+    choice: Choice
+    baseline: dict[str, float]  # the non-localized baseline's metrics
+    lobes: dict[str, dict[str, float]]  # glossy: lobe setting → chosen and reference
+    visibility: dict[str, float]  # diffuse: against the traced irradiance
+    gpu: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def emitted(self) -> str:
+        return self.choice.emitted.knob
+
+
+def _fresnel_table(metal: str, settings: ColourSettings) -> clustering.FresnelTable:
+    cos = np.linspace(0.0, 1.0, FRESNEL_TABLE)
+    with float64():
+        rgb = np.asarray(rgb_reflectance(load_metal(metal).constants, cos, settings))
+    return clustering.FresnelTable(rgb)
+
+
+def _camera_points(
+    image: geometry.Images, eye: NDArray[np.float64], shape_id: int
+) -> tuple[NDArray[np.int64], int, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The receiver's camera pixels on the coarsest regular stride that keeps at most
+    :data:`MAX_RECEIVER_SAMPLES`: pixel indices, stride, points, normals, views."""
+    mask = image.shape == shape_id
+    count = int(mask.sum())
+    stride = 1
+    while count and -(-count // (stride * stride)) > MAX_RECEIVER_SAMPLES:
+        stride += 1
+    grid = np.zeros_like(mask)
+    grid[::stride, ::stride] = True
+    chosen = mask & grid
+    while chosen.sum() > MAX_RECEIVER_SAMPLES:  # a stride's rounding kept a few more
+        stride += 1
+        grid = np.zeros_like(mask)
+        grid[::stride, ::stride] = True
+        chosen = mask & grid
+    pixel = np.flatnonzero(chosen.reshape(-1))
+    x = image.position.reshape(-1, 3)[pixel]
+    n = image.normal.reshape(-1, 3)[pixel]
+    v = eye - x
+    v /= np.linalg.norm(v, axis=1, keepdims=True)
+    n = np.where(np.sum(n * v, axis=1, keepdims=True) < 0, -n, n)  # the side the eye sees
+    return pixel, stride, x, n, v
+
+
+def _texels(
+    environment: geometry.CompiledScene, position: tuple[float, float, float], size: int
+) -> clustering.CubeTexels:
+    views = geometry.ViewSet("cube", tuple(geometry.cube_views(position, size)), environment)
+    return clustering.cube_texels(geometry.traced_set(views), position)
+
+
+def _shade(
+    spec: Receiver,
+    knob_text: str,
+    clusters: clustering.Clusters,
+    x: NDArray[np.float64],
+    normal: NDArray[np.float64],
+    view: NDArray[np.float64],
+    table: clustering.FresnelTable | None,
+) -> NDArray[np.float64]:
+    variant, _ = parse_knob(knob_text)
+    return clustering.shade(variant, spec.lobe, clusters, x, normal, view, table)
+
+
+def _measure_receiver(
+    spec: Receiver,
+    texels: clustering.CubeTexels,
+    environment: geometry.CompiledScene,
+    camera: tuple[geometry.Images, NDArray[np.float64]],
+    shape_id: int,
+    knobs: Sequence[str],
+    settings: ColourSettings,
+    progress: Any,
+) -> ReceiverResult:
+    image, eye = camera
+    pixel, stride, x, normal, view = _camera_points(image, eye, shape_id)
+    if len(pixel) == 0:
+        message = (
+            f"receiver {spec.shape!r} covers no pixel of the camera: it has no points to "
+            "measure (move the camera or the shape)"
+        )
+        raise spec.node.error(message) if spec.node else ValueError(message)
+    progress(f"clustering: {spec.shape}: {len(pixel)} points, {len(knobs)} candidates")
+    table = _fresnel_table(spec.metal, settings) if spec.lobe.glossy else None
+    reference = clustering.texel_reference(texels, spec.lobe, x, normal, view, table)
+    clusters = {side: clustering.reduce(texels, side) for side in {parse_knob(k)[1] for k in knobs}}
+    estimates, measured, candidates = {}, {}, []
+    for k in knobs:
+        variant, side = parse_knob(k)
+        value = _shade(spec, k, clusters[side], x, normal, view, table)
+        metrics = errors(value, reference, spec.lobe.glossy)
+        estimates[k], measured[k] = value, metrics
+        candidates.append(
+            Candidate(
+                k,
+                {spec.metric: metrics[spec.metric]},
+                float(reads(k)),
+                (float(clustering.VARIANTS.index(variant)),),
+                metrics,
+            )
+        )
+    choice = choose(candidates, spec.budget)
+    baseline: dict[str, float] = {}
+    lobes: dict[str, dict[str, float]] = {}
+    visibility: dict[str, float] = {}
+    emitted = choice.emitted.knob
+    variant, side = parse_knob(emitted)
+    if not spec.lobe.glossy:
+        baseline = errors(clustering.sh_irradiance(texels, normal), reference, False)
+        progress(f"clustering: {spec.shape}: tracing the irradiance with visibility")
+        step = max(1, -(-len(x) // VISIBILITY_POINTS))
+        traced = clustering.traced_irradiance(
+            environment, x[::step], normal[::step], VISIBILITY_SIZE
+        )
+        visibility = {
+            "points": float(len(traced)),
+            "reference_error": errors(reference[::step], traced, False)["irradiance_error"],
+            "chosen_error": errors(estimates[emitted][::step], traced, False)["irradiance_error"],
+        }
+    else:
+        baseline = errors(
+            _shade(spec, knob("classical", side), clusters[side], x, normal, view, table),
+            reference,
+            True,
+        )
+        progress(f"clustering: {spec.shape}: the lobe study")
+        step = max(1, -(-len(x) // LOBE_STUDY_POINTS))
+        few = (x[::step], normal[::step], view[::step])
+        for parameter in LOBE_STUDY.get(spec.lobe.kind, ()):
+            lobe = clustering.Lobe(spec.lobe.kind, parameter)
+            truth = clustering.texel_reference(texels, lobe, *few, table)
+            value = clustering.shade(variant, lobe, clusters[side], *few, table)
+            classical = clustering.shade("classical", lobe, clusters[side], *few, table)
+            lobes[lobe.name] = {
+                "chosen": errors(value, truth, True)["glossy_rmse"],
+                "classical": errors(classical, truth, True)["glossy_rmse"],
+                "reference_mean": float(np.mean(truth)),
+            }
+    return ReceiverResult(
+        spec,
+        texels.origin,
+        texels.size,
+        pixel,
+        stride,
+        x,
+        normal,
+        view,
+        reference,
+        estimates,
+        measured,
+        choice,
+        baseline,
+        lobes,
+        visibility,
+    )
+
+
+def _offset_study(
+    texels: clustering.CubeTexels,
+    environment: geometry.CompiledScene,
+    room: tuple[NDArray[np.float64], NDArray[np.float64]],
+    knobs: Sequence[str],
+) -> dict[str, list[float]]:
+    """Mean relative irradiance error of every knob over random points at each offset
+    of :data:`STUDY_OFFSETS` from the reference point, with random normals (the points
+    the reference point cannot see left out)."""
+    o = texels.origin
+    h = float(min(np.min(o - room[0]), np.min(room[1] - o)))
+    rng = np.random.default_rng(STUDY_SEED)
+    sides = {parse_knob(k)[1] for k in knobs}
+    clusters = {side: clustering.reduce(texels, side) for side in sides}
+    out: dict[str, list[float]] = {k: [] for k in knobs}
+    out["sh9"] = []
+    for s in STUDY_OFFSETS:
+        u = rng.normal(size=(STUDY_POINTS, 3))
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        n = rng.normal(size=(STUDY_POINTS, 3))
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        x = o + s * h * u
+        if s > 0:
+            towards = x - o
+            distance = np.linalg.norm(towards, axis=1)
+            hit = geometry.trace(environment, o, towards / distance[:, None])
+            keep = hit.t > distance
+            x, n = x[keep], n[keep]
+        reference = clustering.texel_reference(texels, clustering.Lobe("diffuse"), x, n)
+        for k in knobs:
+            variant, side = parse_knob(k)
+            value = clustering.shade(variant, clustering.Lobe("diffuse"), clusters[side], x, n)
+            out[k].append(errors(value, reference, False)["irradiance_error"])
+        out["sh9"].append(
+            errors(clustering.sh_irradiance(texels, n), reference, False)["irradiance_error"]
+        )
+    return out
+
+
+def box_study() -> dict[str, Any]:
+    """The prototype's measurement, against Lambert's closed form: mean relative
+    irradiance error of every variant at :data:`BOX_SIDES` over random points at each
+    offset ``s`` (``|x| = s``) with random normals, in the box [−1, 1]³."""
+    texels = clustering.box_texels(1.0, BOX_RADIANCE, BOX_SIZE)
+    rng = np.random.default_rng(STUDY_SEED)
+    series: dict[str, list[float]] = {}
+    for s in STUDY_OFFSETS:
+        u = rng.normal(size=(BOX_POINTS, 3))
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        n = rng.normal(size=(BOX_POINTS, 3))
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        x = s * u
+        exact = clustering.box_irradiance(1.0, BOX_RADIANCE, x, n)
+        for side in BOX_SIDES:
+            clusters = clustering.reduce(texels, side)
+            for variant in clustering.VARIANTS:
+                value = clustering.shade(variant, clustering.Lobe("diffuse"), clusters, x, n)
+                series.setdefault(knob(variant, side), []).append(
+                    errors(value, exact, False)["irradiance_error"]
+                )
+        series.setdefault("sh9", []).append(
+            errors(clustering.sh_irradiance(texels, n), exact, False)["irradiance_error"]
+        )
+    return {
+        "offsets": list(STUDY_OFFSETS),
+        "points": BOX_POINTS,
+        "radiance": BOX_RADIANCE,
+        "cube_size": BOX_SIZE,
+        "irradiance_error": series,
+    }
+
+
+def _crop(mask: NDArray[np.bool_], margin: int = 6) -> tuple[slice, slice]:
+    rows, cols = np.nonzero(mask)
+    return (
+        slice(max(rows.min() - margin, 0), rows.max() + margin + 1),
+        slice(max(cols.min() - margin, 0), cols.max() + margin + 1),
+    )
+
+
+VARIANT_COLOURS = {
+    "classical": "#7f7f7f",
+    "point": "#1f77b4",
+    "disc": "#2ca02c",
+    "oriented": "#d62728",
+    "sh9": "#9467bd",
+}
+
+
+@dataclass
+class ClusteringMeasured:
+    setup: ClusteringSetup
+    compiled: geometry.CompiledScene
+    environment: geometry.CompiledScene
+    camera: geometry.Images
+    receivers: list[ReceiverResult]
+    offsets: dict[str, dict[str, list[float]]]  # point → knob → error per offset
+    box: dict[str, Any]
+    effect: str = "clustering"
+    figures: list[Figure] = field(default_factory=list)
+    files: list[tuple[str, bytes]] = field(default_factory=list)
+
+    @property
+    def failures(self) -> list[str]:
+        return [
+            f"{r.spec.shape}: no variant and cluster count meets {r.spec.budget.describe()} "
+            f"(best {r.choice.best.knob}: {r.spec.metric} "
+            f"{r.choice.best.metrics[r.spec.metric]:.3g})"
+            for r in self.receivers
+            if r.choice.chosen is None
+        ]
+
+    def _emitted(self, r: ReceiverResult) -> EmittedReceiver:
+        variant, side = parse_knob(r.emitted)
+        m = r.measured[r.emitted]
+        return EmittedReceiver(
+            r.spec.shape,
+            r.spec.point,
+            tuple(float(v) for v in r.origin),  # type: ignore[arg-type]
+            side,
+            variant,
+            r.spec.lobe,
+            r.spec.fresnel,
+            r.spec.albedo,
+            r.cube_size,
+            f"{r.spec.metric} {m[r.spec.metric]:.3g} (traced cube map, {len(r.x)} camera points)",
+        )
+
+    def shader(self, context: RunContext) -> ShaderPart:
+        return clustering_part([self._emitted(r) for r in self.receivers], context.glsl)
+
+    def gpu_checks(self, glsl: str, context: RunContext) -> list[CheckRow]:
+        context.progress("clustering: reducing the GPU's cube maps and shading on the GPU")
+        rows: list[CheckRow] = []
+        faces: dict[str, clustering.CubeTexels] = {}
+        for r in self.receivers:
+            spec = r.spec
+            point = self.setup.scene.point(spec.point)
+            if spec.point not in faces:
+                views = geometry.ViewSet(
+                    f"cube:{spec.point}",
+                    tuple(geometry.cube_views(point.position, point.cube_size)),
+                    self.environment,
+                )
+                faces[spec.point] = clustering.cube_texels(geometry.gpu_set(views), point.position)
+            texels = faces[spec.point]
+            variant, side = parse_knob(r.emitted)
+            gpu_clusters, texture = clustering.run_reduction(texels, side)
+            jax_clusters = clustering.reduce(texels, side)
+            reduction = max(
+                float(np.max(np.abs(np.asarray(a) - np.asarray(b))))
+                / max(float(np.max(np.abs(np.asarray(b)))), 1e-30)
+                for a, b in zip(gpu_clusters[:5], jax_clusters[:5], strict=True)
+            )
+            name = f"clustering_{glsl_identifier(spec.shape)}"
+            eye_to_x = -r.view
+            lobe_gpu = clustering.run_shading(
+                glsl,
+                f"vec4({name}_lobe(sf_clusters, a, b, c), 1.0)",
+                texture,
+                [r.x, r.normal, eye_to_x],
+                f"{name}_lobe",
+            )[:, :3].astype(np.float64)
+            full_gpu = clustering.run_shading(
+                glsl,
+                f"vec4({name}(sf_clusters, a, b, c), 1.0)",
+                texture,
+                [r.x, r.normal, eye_to_x],
+                name,
+            )[:, :3].astype(np.float64)
+            mirror_value = clustering.shade(variant, spec.lobe, gpu_clusters, r.x, r.normal, r.view)
+            mirror = float(np.max(np.abs(lobe_gpu - mirror_value))) / max(
+                float(np.max(np.abs(mirror_value))), 1e-30
+            )
+            finite = bool(np.all(np.isfinite(lobe_gpu)) and np.all(np.isfinite(full_gpu)))
+            if spec.lobe.glossy:
+                measured = errors(full_gpu, r.reference, True)
+                radiance = full_gpu
+            else:
+                measured = errors(lobe_gpu, r.reference, False)
+                radiance = full_gpu
+            r.gpu = {
+                "function": name,
+                "metrics": measured,
+                "reduction_difference": reduction,
+                "mirror_difference": mirror,
+                "value": lobe_gpu if not spec.lobe.glossy else full_gpu,
+                "radiance": radiance,
+            }
+            for check, value, limit in (
+                ("finite", 0.0 if finite else math.inf, 0.0),
+                ("reduction", reduction, REDUCTION_LIMIT),
+                ("mirror", mirror, MIRROR_LIMIT),
+                (spec.metric, measured[spec.metric], spec.budget[spec.metric]),
+            ):
+                rows.append(CheckRow(self.effect, spec.shape, r.emitted, name, check, value, limit))
+        return rows
+
+    # -- outputs -----------------------------------------------------------------------
+    def _npz(self, r: ReceiverResult) -> bytes:
+        arrays: dict[str, NDArray[Any]] = {
+            "origin": r.origin,
+            "x": r.x,
+            "normal": r.normal,
+            "view": r.view,
+            "pixel": r.pixel,
+            "reference": r.reference,
+        }
+        for k, value in r.estimates.items():
+            arrays[f"estimate_{k.replace(':', '_')}"] = value
+        if r.gpu:
+            arrays["estimate_gpu"] = r.gpu["value"]
+        buffer = io.BytesIO()
+        np.savez_compressed(buffer, **arrays)  # type: ignore[arg-type]
+        return buffer.getvalue()
+
+    def _radiance(self, r: ReceiverResult, value: NDArray[np.float64]) -> NDArray[np.float64]:
+        """What the camera shows: the glossy radiance, or albedo/π × irradiance."""
+        if r.spec.lobe.glossy:
+            return value
+        assert r.spec.albedo is not None
+        return value * np.asarray(r.spec.albedo) / math.pi
+
+    def _images(self, r: ReceiverResult) -> bytes:
+        shape = self.camera.shape.shape
+        flat = np.zeros(self.camera.shape.size, bool)
+        flat[r.pixel] = True
+        rows, cols = _crop(flat.reshape(shape), 6 * r.stride)
+        rows = slice(rows.start, rows.stop, r.stride)
+        cols = slice(cols.start, cols.stop, r.stride)
+
+        def picture(value: NDArray[np.float64]) -> NDArray[np.float64]:
+            image = self.camera.radiance.reshape(-1, 3).copy()
+            image[r.pixel] = self._radiance(r, value)
+            return image.reshape(self.camera.radiance.shape)[rows, cols]
+
+        _, side = parse_knob(r.emitted)
+        panels = [picture(r.reference)]
+        panels += [
+            picture(r.estimates[knob(v, side)])
+            for v in clustering.VARIANTS
+            if knob(v, side) in r.estimates
+        ]
+        chosen = r.gpu["value"] if r.gpu else r.estimates[r.emitted]
+        panels.append(picture(chosen))
+        error = np.zeros(self.camera.shape.size)
+        if r.spec.lobe.glossy:
+            error[r.pixel] = np.max(np.abs(chosen - r.reference), axis=1)
+        else:
+            size = np.maximum(np.linalg.norm(r.reference, axis=1), 1e-30)
+            error[r.pixel] = np.linalg.norm(chosen - r.reference, axis=1) / size
+        limit = max(r.spec.budget[r.spec.metric], 1e-6) * (1.0 if r.spec.lobe.glossy else 5.0)
+        return panels_png(panels, error.reshape(shape)[rows, cols], limit)
+
+    def _figures(self, context: RunContext) -> list[Figure]:
+        pending: list[tuple[str, Any, str, str]] = []
+        for r in self.receivers:
+            shape, metric = r.spec.shape, r.spec.metric
+            key = glsl_identifier(shape)
+            budget = r.spec.budget[metric]
+            label = (
+                "mean relative irradiance error"
+                if metric == "irradiance_error"
+                else "glossy radiance RMSE"
+            )
+            sides = sorted({parse_knob(k)[1] for k in r.measured})
+            series = {
+                v: [r.measured[knob(v, s)][metric] for s in sides]
+                for v in clustering.VARIANTS
+                if all(knob(v, s) in r.measured for s in sides)
+            }
+            points = [(k, float(reads(k)), m[metric]) for k, m in r.measured.items()]
+            _, side = parse_knob(r.emitted)
+            pending += [
+                (
+                    f"clustering_{key}_images.png",
+                    partial(self._images, r),
+                    f"{shape} ({r.spec.lobe.name}): the per-texel reference, the classical, "
+                    f"point, disc and oriented variants at {side}×{side} clusters a face, and "
+                    f"the chosen {r.emitted} as the GPU ran it, then its error (white: "
+                    + (f"{budget:g}" if r.spec.lobe.glossy else f"{5 * budget:.0%} relative")
+                    + " or more).",
+                    f"Clustered shading of {shape}: reference, four variants, chosen, error",
+                ),
+                (
+                    f"clustering_{key}_sides.png",
+                    context.plot(
+                        knob_study_png,
+                        f"{shape}: error against clusters a face side",
+                        "clusters a face side (M)",
+                        label,
+                        sides,
+                        series,
+                        VARIANT_COLOURS,
+                        1e-5,
+                        budget,
+                        True,
+                    ),
+                    f"{shape}: {label} of each variant against M (6M² clusters); dashed: "
+                    "the budget.",
+                    f"Error against cluster count for {shape}",
+                ),
+                (
+                    f"clustering_{key}_pareto.png",
+                    context.plot(
+                        knob_pareto_png,
+                        shape,
+                        points,
+                        r.emitted,
+                        budget,
+                        "cluster-texture reads per pixel (cost)",
+                        label,
+                        VARIANT_COLOURS,
+                        1e-5,
+                        True,
+                    ),
+                    f"{shape}: every candidate's cost and {label}; the choice ringed.",
+                    f"Cost against error for {shape}",
+                ),
+            ]
+        for point, study in self.offsets.items():
+            emitted = {parse_knob(r.emitted)[1] for r in self.receivers if r.spec.point == point}
+            side = max(emitted)
+            series = {k: v for k, v in study.items() if k == "sh9" or parse_knob(k)[1] == side}
+            pending.append(
+                (
+                    f"clustering_offset_{glsl_identifier(point)}.png",
+                    context.plot(
+                        knob_study_png,
+                        f"point {point}: random points and normals at offset s",
+                        "offset s (of the distance to the nearest wall)",
+                        "mean relative irradiance error",
+                        list(STUDY_OFFSETS),
+                        series,
+                        VARIANT_COLOURS,
+                        1e-5,
+                    ),
+                    f"Offset from point {point}: mean relative irradiance error of each "
+                    f"variant at {side}×{side} clusters a face, and the nine-coefficient "
+                    "spherical-harmonics baseline, against the per-texel reference.",
+                    f"Irradiance error against offset from {point}",
+                )
+            )
+        box = self.box["irradiance_error"]
+        pending.append(
+            (
+                "clustering_box.png",
+                context.plot(
+                    knob_study_png,
+                    "the prototype's box: six constant walls, Lambert's closed form",
+                    "offset s (|x|, the box [-1, 1]^3)",
+                    "mean relative irradiance error",
+                    list(STUDY_OFFSETS),
+                    {
+                        k: v
+                        for k, v in box.items()
+                        if k == "sh9" or parse_knob(k)[1] == max(BOX_SIDES)
+                    },
+                    VARIANT_COLOURS,
+                    1e-5,
+                ),
+                f"The prototype's measurement against the exact polygon irradiance: each "
+                f"variant at {max(BOX_SIDES)}×{max(BOX_SIDES)} clusters a face.",
+                "Irradiance error against offset in the constant-wall box",
+            )
+        )
+        return [Figure(name, wait(), caption, alt) for name, wait, caption, alt in pending]
+
+    def summary_rows(self) -> list[str]:
+        lines = [
+            "",
+            "| receiver | lobe | point | budget | chosen | reads | error (traced map) "
+            "| error (GPU) |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for r in self.receivers:
+            metric = r.spec.metric
+            gpu = r.gpu.get("metrics", {}).get(metric, float("nan"))
+            lines.append(
+                f"| {r.spec.shape} | {r.spec.lobe.name} | {r.spec.point} | {metric} "
+                f"{r.spec.budget[metric]:g} | {r.emitted}"
+                f"{'' if r.choice.chosen else ' (none meets)'} | {reads(r.emitted)} "
+                f"| {r.measured[r.emitted][metric]:.3g} | {gpu:.3g} |"
+            )
+        return lines
+
+    def results(self) -> dict[str, Any]:
+        receivers = {}
+        for r in self.receivers:
+            receivers[r.spec.shape] = {
+                "point": r.spec.point,
+                "lobe": r.spec.lobe.name,
+                "material": r.spec.material or None,
+                "albedo": list(r.spec.albedo) if r.spec.albedo else None,
+                "cube_size": r.cube_size,
+                "points": len(r.x),
+                "budget": r.spec.budget.as_dict(),
+                "chosen": r.choice.chosen.knob if r.choice.chosen else None,
+                "emitted": r.emitted,
+                "candidates": {k: {"reads": reads(k), **m} for k, m in r.measured.items()},
+                "baseline": {
+                    "name": "sh9"
+                    if not r.spec.lobe.glossy
+                    else f"classical:{parse_knob(r.emitted)[1]}",
+                    **r.baseline,
+                },
+                "lobe_study_glossy_rmse": r.lobes,
+                "visibility": r.visibility,
+                "gpu": {
+                    k: v
+                    for k, v in r.gpu.items()
+                    if k in ("function", "metrics", "reduction_difference", "mirror_difference")
+                },
+                "samples_file": f"clustering_{glsl_identifier(r.spec.shape)}.npz",
+            }
+        return {
+            "variants": list(clustering.VARIANTS),
+            "reads_per_cluster": VARIANT_READS,
+            "receivers": receivers,
+            "offset_study": {
+                "offsets": list(STUDY_OFFSETS),
+                "irradiance_error": self.offsets,
+            },
+            "box_study": self.box,
+        }
+
+    def section(self, glsl: str, rows: Sequence[CheckRow], context: RunContext) -> Section:
+        self.figures = self._figures(context)
+        self.files = [
+            (f"clustering_{glsl_identifier(r.spec.shape)}.npz", self._npz(r))
+            for r in self.receivers
+        ]
+        head = ["receiver", "knob", "reads", "error", "max", "", ""]
+        table = []
+        for r in self.receivers:
+            metric = r.spec.metric
+            worst = "glossy_max" if r.spec.lobe.glossy else "irradiance_max"
+            for k, m in r.measured.items():
+                candidate = next(c for c in r.choice.candidates if c.knob == k)
+                mark = (
+                    "chosen" if k == r.emitted else ("meets" if r.choice.meets(candidate) else "")
+                )
+                table.append(
+                    [r.spec.shape, k, reads(k), f"{m[metric]:.3g}", f"{m[worst]:.3g}", mark, ""]
+                )
+            if r.gpu:
+                g = r.gpu["metrics"]
+                table.append(
+                    [
+                        r.spec.shape,
+                        f"{r.emitted} on the GPU",
+                        reads(r.emitted),
+                        f"{g[metric]:.3g}",
+                        f"{g[worst]:.3g}",
+                        f"reduction {r.gpu['reduction_difference']:.1e}",
+                        f"mirror {r.gpu['mirror_difference']:.1e}",
+                    ]
+                )
+        box = self.box["irradiance_error"]
+        paragraphs = [
+            "Each receiver's camera pixels (on a regular stride) are shaded from the clusters of "
+            "the cube map traced at its reference point (the scene without the metals and the "
+            "receivers), and from every texel of that map with its exact solid angle from the "
+            "shaded point (Van Oosterom–Strackee per texel quad): the reference, which ignores "
+            "visibility from the shaded point as the method does. Diffuse receivers are measured "
+            "by the mean relative irradiance error, glossy ones by the RMSE of the reflected "
+            "radiance (the exact spectral Fresnel in both). Cost: cluster-texture reads per "
+            "pixel. The GPU row is the emitted function run on the GPU's reduction of a "
+            "GPU-rendered cube map; reduction: its largest difference from the JAX reduction of "
+            "the same texels, mirror: the emitted sum against the JAX sum on the same clusters "
+            "(both relative to the largest value).",
+            "The prototype's box ([−1, 1]³, six constant walls, against Lambert's closed form; "
+            f"{BOX_POINTS} random points and normals at each offset): at s = "
+            + ", ".join(
+                f"{s:g}: classical {box['classical:8'][i]:.1%}, point {box['point:8'][i]:.1%}, "
+                f"disc {box['disc:8'][i]:.1%}, oriented {box['oriented:8'][i]:.2%}"
+                for i, s in enumerate(STUDY_OFFSETS)
+                if s > 0
+            )
+            + " (8×8 clusters a face).",
+        ]
+        for r in self.receivers:
+            metric = r.spec.metric
+            extra = ""
+            if r.visibility:
+                extra = (
+                    " Against the irradiance traced with visibility at "
+                    f"{int(r.visibility['points'])} of its points ({VISIBILITY_SIZE}² faces): "
+                    "the per-texel reference is off by "
+                    f"{r.visibility['reference_error']:.1%}, the choice by "
+                    f"{r.visibility['chosen_error']:.1%} (what the method cannot see)."
+                    f" The spherical-harmonics baseline: {r.baseline['irradiance_error']:.1%}."
+                )
+            elif r.lobes:
+                extra = (
+                    " Glossy RMSE of the chosen variant (classical) per lobe setting: "
+                    + ", ".join(
+                        f"{name} {v['chosen']:.3g} ({v['classical']:.3g})"
+                        for name, v in r.lobes.items()
+                    )
+                    + "."
+                )
+            gpu = f" On the GPU: {metric} {r.gpu['metrics'][metric]:.3g}." if r.gpu else ""
+            paragraphs.append(
+                f"{r.spec.shape} ({r.spec.lobe.name}, point {r.spec.point}, {len(r.x)} points): "
+                f"chosen {r.emitted}, {metric} {r.measured[r.emitted][metric]:.3g}.{extra}{gpu}"
+            )
+        return Section(
+            "table.html.j2",
+            {
+                "title": "Glossy and diffuse reflections: clustered cube maps against the "
+                "per-texel sum (thesis III)",
+                "paragraphs": paragraphs,
+                "head": head,
+                "rows": table,
+                "figures": self.figures,
+            },
+            tuple(self.figures),
+            self.results(),
+            tuple(self.files),
+        )
+
+
+@dataclass(frozen=True)
+class ClusteringSetup:
+    receivers: tuple[Receiver, ...]
+    knobs: tuple[str, ...]
+    scene: geometry.SceneGeometry
+    effect: str = "clustering"
+
+    def measure(self, context: RunContext) -> ClusteringMeasured:
+        context.progress(f"clustering: tracing the camera for {len(self.receivers)} receivers")
+        compiled = self.scene.compile()
+        names = compiled.shape_names
+        dropped = compiled.reflector.copy()
+        for r in self.receivers:
+            dropped[names.index(r.shape)] = True
+        environment = compiled.without(dropped)
+        camera = geometry.view_set(self.scene, compiled, "camera")
+        image = geometry.traced_set(camera)[0]
+        eye = camera.views[0].eye
+        texels: dict[str, clustering.CubeTexels] = {}
+        results = []
+        for spec in self.receivers:
+            if spec.point not in texels:
+                point = self.scene.point(spec.point)
+                context.progress(f"clustering: tracing the cube map at {spec.point}")
+                texels[spec.point] = _texels(environment, point.position, point.cube_size)
+            results.append(
+                _measure_receiver(
+                    spec,
+                    texels[spec.point],
+                    environment,
+                    (image, eye),
+                    names.index(spec.shape),
+                    self.knobs,
+                    context.settings,
+                    context.progress,
+                )
+            )
+        room = (
+            np.asarray(self.scene.room_min, np.float64),
+            np.asarray(self.scene.room_max, np.float64),
+        )
+        context.progress("clustering: the offset and box studies")
+        offsets = {
+            point: _offset_study(t, environment, room, self.knobs) for point, t in texels.items()
+        }
+        return ClusteringMeasured(self, compiled, environment, image, results, offsets, box_study())
+
+
+def _budget(node: Node) -> dict[str, float]:
+    """A budget table bounding some of :data:`METRICS`."""
+    node.table(METRICS)
+    if not node.value:
+        raise node.error(f"bound at least one of {', '.join(METRICS)}")
+    bounds = {k: node.get(k).number() for k in METRICS if node.has(k)}
+    try:
+        Budget(bounds)
+    except (TypeError, ValueError) as error:
+        raise node.error(str(error)) from None
+    return bounds
+
+
+class ClusteringEffect:
+    """Reads the ``[clustering]`` table of a scene (schema: docs/scenes.md "Glossy and
+    diffuse reflections")."""
+
+    name = "clustering"
+    scene_tables: tuple[str, ...] = ("clustering",)
+    #: A glossy receiver's radiance multiplies by the fresnel effect's function.
+    requires: tuple[str, ...] = ("fresnel",)
+
+    def read_scene(
+        self, root: Node, scene: geometry.SceneGeometry | None = None
+    ) -> ClusteringSetup:
+        table = root.require("clustering", "the clustering effect's table").table(
+            ("budget", "sides", "variants", "receivers")
+        )
+        if scene is None:
+            raise table.error("clustering needs the scene's geometry: a [room] with its shapes")
+        if scene.camera is None:
+            raise table.error("clustering shades the receivers' pixels of the [camera]: add one")
+        sides: tuple[int, ...] = SIDES
+        if table.has("sides"):
+            node = table.get("sides")
+            if not isinstance(node.value, list) or not node.value:
+                raise node.error("expected a non-empty list of clusters a face side")
+            sides = tuple(
+                node.child(str(i), v).integer(1, clustering.MAX_SIDE)
+                for i, v in enumerate(node.value)
+            )
+            if len(set(sides)) != len(sides):
+                raise node.error(f"a cluster count is listed twice: {list(sides)}")
+        variants = (
+            table.get("variants").names(clustering.VARIANTS, "variant")
+            if table.has("variants")
+            else clustering.VARIANTS
+        )
+        default = _budget(table.get("budget")) if table.has("budget") else {}
+        receivers_node = table.require("receivers", "a table of receiver shapes")
+        receivers_node.table()
+        if not receivers_node.value:
+            raise receivers_node.error("list at least one receiver shape")
+        shapes = {s.name: s for s in scene.shapes}
+        materials = root.get("materials", {}).table()
+        out = []
+        for name, node in receivers_node.items():
+            node.table(("point", "lobe", "budget"))
+            if name not in shapes:
+                raise node.error(
+                    f"no shape {name!r} (the scene has: {', '.join(shapes) or 'none'})"
+                )
+            surface = scene.surfaces[shapes[name].surface]
+            point_node = node.require("point", "the reference point its cube map is rendered from")
+            try:
+                point = scene.point(point_node.text())
+            except KeyError as error:
+                raise point_node.error(str(error.args[0])) from None
+            for side in sides:
+                if point.cube_size % side:
+                    raise table.get("sides", sides).error(
+                        f"{side} clusters a side do not divide point {point.name!r}'s "
+                        f"cube_size {point.cube_size}"
+                    )
+            if surface.kind == "metal":
+                lobe_node = node.require("lobe", "a glossy lobe: ggx:ALPHA or phong:EXPONENT")
+                try:
+                    lobe = clustering.Lobe.parse(lobe_node.text())
+                except ValueError as error:
+                    raise lobe_node.error(str(error)) from None
+                if not lobe.glossy:
+                    raise lobe_node.error(
+                        f"{name!r} is a metal ({surface.material}): its lobe is glossy "
+                        "(ggx:ALPHA or phong:EXPONENT), not diffuse"
+                    )
+            elif surface.kind == "diffuse":
+                lobe = clustering.Lobe("diffuse")
+                if node.has("lobe") and node.get("lobe").text() != "diffuse":
+                    raise node.get("lobe").error(
+                        f"{name!r} has the diffuse surface {shapes[name].surface!r}: its lobe is "
+                        "diffuse (a glossy lobe needs a metal surface and its Fresnel)"
+                    )
+            else:
+                raise node.error(
+                    f"{name!r} has surface {shapes[name].surface!r} ({surface.kind}): a receiver "
+                    "is a diffuse or metal surface"
+                )
+            metric = "glossy_rmse" if lobe.glossy else "irradiance_error"
+            bounds = _budget(node.get("budget")) if node.has("budget") else default
+            if metric not in bounds:
+                raise node.error(
+                    f"no {metric} budget for this {lobe.name} receiver: give "
+                    f"`budget = {{ {metric} = ... }}` here or in `clustering.budget`"
+                )
+            budget = Budget({metric: bounds[metric]})
+            if lobe.glossy:
+                material = materials.require(surface.material, "the receiver's material")
+                metal = material.get("metal").text()
+                dataset = material.get("dataset", "").text()
+                spec = f"{metal}@{dataset}" if dataset else metal
+                identifier = FittedMetal(load_metal(spec), ()).identifier
+                out.append(
+                    Receiver(
+                        name,
+                        point.name,
+                        lobe,
+                        surface.material,
+                        spec,
+                        f"fresnel_{identifier}",
+                        None,
+                        budget,
+                        node,
+                    )
+                )
+            else:
+                out.append(
+                    Receiver(name, point.name, lobe, "", "", None, surface.albedo, budget, node)
+                )
+        knobs = tuple(knob(v, s) for v in variants for s in sides)
+        return ClusteringSetup(tuple(out), knobs, scene)
+
+    def read_gate(self, table: Node) -> ClusteringSetup:
+        raise table.error(
+            "clustering is gated through its scene: `shadefit run SCENE` checks and gates it "
+            "(exit status 1 on a breach), since it needs the scene's geometry"
+        )
+
+
+CLUSTERING = ClusteringEffect()
