@@ -82,6 +82,8 @@ LOBE_STUDY_POINTS = 48
 #: of a diffuse receiver's points.
 VISIBILITY_SIZE = 32
 VISIBILITY_POINTS = 96
+#: The image panels are scaled up (nearest) to at least this many pixels high.
+PANEL_HEIGHT = 160
 #: The exact Fresnel reflectance is tabulated at this many cosines for the JAX sums.
 FRESNEL_TABLE = 1025
 #: The GPU's reduction may differ from the JAX one on the same texels by this much
@@ -572,8 +574,14 @@ class ClusteringMeasured:
         else:
             size = np.maximum(np.linalg.norm(r.reference, axis=1), 1e-30)
             error[r.pixel] = np.linalg.norm(chosen - r.reference, axis=1) / size
-        limit = max(r.spec.budget[r.spec.metric], 1e-6) * (1.0 if r.spec.lobe.glossy else 5.0)
-        return panels_png(panels, error.reshape(shape)[rows, cols], limit)
+        limit = max(r.spec.budget[r.spec.metric], 1e-6) * (2.0 if r.spec.lobe.glossy else 5.0)
+        heat = error.reshape(shape)[rows, cols]
+        scale = max(1, -(-PANEL_HEIGHT // heat.shape[0]))  # nearest, whole texels
+
+        def up(a: NDArray[np.float64]) -> NDArray[np.float64]:
+            return np.repeat(np.repeat(a, scale, axis=0), scale, axis=1)
+
+        return panels_png([up(p) for p in panels], up(heat), limit)
 
     def _figures(self, context: RunContext) -> list[Figure]:
         pending: list[tuple[str, Any, str, str]] = []
@@ -601,7 +609,7 @@ class ClusteringMeasured:
                     f"{shape} ({r.spec.lobe.name}): the per-texel reference, the classical, "
                     f"point, disc and oriented variants at {side}×{side} clusters a face, and "
                     f"the chosen {r.emitted} as the GPU ran it, then its error (white: "
-                    + (f"{budget:g}" if r.spec.lobe.glossy else f"{5 * budget:.0%} relative")
+                    + (f"{2 * budget:g}" if r.spec.lobe.glossy else f"{5 * budget:.0%} relative")
                     + " or more).",
                     f"Clustered shading of {shape}: reference, four variants, chosen, error",
                 ),

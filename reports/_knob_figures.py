@@ -44,6 +44,7 @@ def knob_pareto_png(
     ax.set_ylabel(ylabel)
     ax.set_title(f"{title}: chosen {chosen} (ringed); dashed: budget", fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
     return _png(fig)
 
 
@@ -82,4 +83,5 @@ def knob_study_png(
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=6)
     ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
     return _png(fig)
