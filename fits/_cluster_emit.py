@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import clustering
 
-from ._glsl_text import comment, glsl_float, glsl_identifier
+from ._glsl_text import comment, glsl_float, glsl_identifier, glsl_vec3
 from ._shader_file import ShaderPart, version_line
 
 __all__ = ["EmittedReceiver", "clustering_part"]
@@ -46,10 +46,6 @@ class EmittedReceiver:
     @property
     def identifier(self) -> str:
         return glsl_identifier(self.name)
-
-
-def _vec3(values: Sequence[float]) -> str:
-    return f"vec3({', '.join(glsl_float(v) for v in values)})"
 
 
 def _loop(item: EmittedReceiver, prefix: str, name: str, fresnel: str | None) -> list[str]:
@@ -114,7 +110,7 @@ def clustering_part(receivers: Sequence[EmittedReceiver], target: str) -> Shader
             "",
             f"// {comment(item.name)}: {item.variant}, {item.lobe.name}, reference point "
             f"{comment(item.point)}",
-            f"const vec3 {prefix}_PROBE = {_vec3(item.probe)};",
+            f"const vec3 {prefix}_PROBE = {glsl_vec3(item.probe)};",
             f"const int {prefix}_SIDE = {item.side};",
             *(
                 [
@@ -133,7 +129,7 @@ def clustering_part(receivers: Sequence[EmittedReceiver], target: str) -> Shader
             scale = [a / math.pi for a in item.albedo]
             body += [
                 f"vec3 {name}(sampler2D clusters, vec3 position, vec3 normal, vec3 view) {{",
-                f"    return {_vec3(scale)} * {name}_lobe(clusters, position, normal, view);",
+                f"    return {glsl_vec3(scale)} * {name}_lobe(clusters, position, normal, view);",
                 "}",
             ]
         for function in (

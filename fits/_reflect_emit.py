@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import reflect
 
-from ._glsl_text import comment, glsl_float, glsl_identifier
+from ._glsl_text import comment, glsl_identifier, glsl_vec3
 from ._shader_file import ShaderPart, version_line
 
 __all__ = ["EmittedReflector", "reflect_part"]
@@ -43,10 +43,6 @@ class EmittedReflector:
     @property
     def identifier(self) -> str:
         return glsl_identifier(self.name)
-
-
-def _vec3(values: Sequence[float]) -> str:
-    return f"vec3({', '.join(glsl_float(v) for v in values)})"
 
 
 def _call(item: EmittedReflector, prefix: str) -> str:
@@ -88,12 +84,12 @@ def reflect_part(reflectors: Sequence[EmittedReflector], target: str) -> ShaderP
         body += [
             "",
             f"// {comment(item.name)}: {item.method.knob}, reference point {comment(item.point)}",
-            f"const vec3 {prefix}_PROBE = {_vec3(item.probe)};",
+            f"const vec3 {prefix}_PROBE = {glsl_vec3(item.probe)};",
         ]
         if item.method.name in ("box", "robust"):
             body += [
-                f"const vec3 {prefix}_BOX_MIN = {_vec3(low)};  // the room, from the probe",
-                f"const vec3 {prefix}_BOX_MAX = {_vec3(high)};",
+                f"const vec3 {prefix}_BOX_MIN = {glsl_vec3(low)};  // the room, from the probe",
+                f"const vec3 {prefix}_BOX_MAX = {glsl_vec3(high)};",
             ]
         body += [
             f"vec4 {name}_lookup(samplerCube environment, vec3 position, vec3 direction) {{",

@@ -40,8 +40,8 @@ from fits import (
 )
 from fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 
-from ._effect import CheckRow, Figure, RunContext, Section
-from ._images import panels_png
+from ._effect import CheckRow, Figure, RunContext, Section, table_section
+from ._images import crop_box, panels_png
 from ._knob_figures import knob_pareto_png, knob_study_png
 from ._schema import Node
 
@@ -395,14 +395,6 @@ def box_study() -> dict[str, Any]:
     }
 
 
-def _crop(mask: NDArray[np.bool_], margin: int = 6) -> tuple[slice, slice]:
-    rows, cols = np.nonzero(mask)
-    return (
-        slice(max(rows.min() - margin, 0), rows.max() + margin + 1),
-        slice(max(cols.min() - margin, 0), cols.max() + margin + 1),
-    )
-
-
 VARIANT_COLOURS = {
     "classical": "#7f7f7f",
     "point": "#1f77b4",
@@ -550,7 +542,7 @@ class ClusteringMeasured:
         shape = self.camera.shape.shape
         flat = np.zeros(self.camera.shape.size, bool)
         flat[r.pixel] = True
-        rows, cols = _crop(flat.reshape(shape), 6 * r.stride)
+        rows, cols = crop_box(flat.reshape(shape), 6 * r.stride)
         rows = slice(rows.start, rows.stop, r.stride)
         cols = slice(cols.start, cols.stop, r.stride)
 
@@ -836,19 +828,15 @@ class ClusteringMeasured:
                 f"{r.spec.shape} ({r.spec.lobe.name}, point {r.spec.point}, {len(r.x)} points): "
                 f"chosen {r.emitted}, {metric} {r.measured[r.emitted][metric]:.3g}.{extra}{gpu}"
             )
-        return Section(
-            "table.html.j2",
-            {
-                "title": "Glossy and diffuse reflections: clustered cube maps against the "
-                "per-texel sum (thesis III)",
-                "paragraphs": paragraphs,
-                "head": head,
-                "rows": table,
-                "figures": self.figures,
-            },
-            tuple(self.figures),
+        return table_section(
+            "Glossy and diffuse reflections: clustered cube maps against the "
+            "per-texel sum (thesis III)",
+            paragraphs,
+            head,
+            table,
+            self.figures,
             self.results(),
-            tuple(self.files),
+            self.files,
         )
 
 

@@ -107,6 +107,32 @@ class Section:
     files: tuple[tuple[str, bytes], ...] = ()
 
 
+def table_section(
+    title: str,
+    paragraphs: Sequence[str],
+    head: Sequence[str],
+    rows: Sequence[Sequence[Any]],
+    figures: Sequence[Figure],
+    results: dict[str, Any],
+    files: Sequence[tuple[str, bytes]] = (),
+) -> Section:
+    """A section of the shared table template (``table.html.j2``): a title, paragraphs,
+    one table and the figures below it."""
+    return Section(
+        "table.html.j2",
+        {
+            "title": title,
+            "paragraphs": list(paragraphs),
+            "head": list(head),
+            "rows": [list(r) for r in rows],
+            "figures": list(figures),
+        },
+        tuple(figures),
+        results,
+        tuple(files),
+    )
+
+
 class Measured(Protocol):
     """An effect's candidates, measured and chosen."""
 

@@ -19,7 +19,7 @@ import numpy as np
 import geometry
 from fits import ShaderPart
 
-from ._effect import CheckRow, Figure, RunContext, Section
+from ._effect import CheckRow, Figure, RunContext, Section, table_section
 from ._images import comparison_png, cube_cross
 
 __all__ = ["GeometryMeasured", "GeometrySetup"]
@@ -218,16 +218,12 @@ class GeometryMeasured:
             f"{geometry.RADIANCE_TOLERANCE:g} of the scene's brightest, normal to "
             f"{geometry.NORMAL_TOLERANCE:g}.",
         ]
-        return Section(
-            "table.html.j2",
-            {
-                "title": "Scene geometry: GPU renders against the exact tracer",
-                "paragraphs": paragraphs,
-                "head": head,
-                "rows": table,
-                "figures": self.figures,
-            },
-            tuple(self.figures),
+        return table_section(
+            "Scene geometry: GPU renders against the exact tracer",
+            paragraphs,
+            head,
+            table,
+            self.figures,
             self.results(),
         )
 

@@ -107,6 +107,16 @@ def comparison_png(
     return _png(side_by_side([_encode_srgb(traced), _encode_srgb(gpu), heat]))
 
 
+def crop_box(mask: NDArray[np.bool_], margin: int = 6) -> tuple[slice, slice]:
+    """The rows and columns around the True pixels of ``mask`` (non-empty), ``margin``
+    more on each side where the image has them."""
+    rows, cols = np.nonzero(mask)
+    return (
+        slice(max(rows.min() - margin, 0), rows.max() + margin + 1),
+        slice(max(cols.min() - margin, 0), cols.max() + margin + 1),
+    )
+
+
 def panels_png(
     radiance: Sequence[NDArray[np.float64]], difference: NDArray[np.float64], limit: float
 ) -> bytes:

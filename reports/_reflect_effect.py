@@ -38,8 +38,8 @@ from fits import (
 )
 from fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 
-from ._effect import CheckRow, Figure, RunContext, Section
-from ._images import panels_png
+from ._effect import CheckRow, Figure, RunContext, Section, table_section
+from ._images import crop_box, panels_png
 from ._reflect_figures import iterations_png, pareto_angle_png, resolution_png, study_png
 from ._schema import Node
 
@@ -275,14 +275,6 @@ def _study(
     return out
 
 
-def _crop(mask: NDArray[np.bool_], margin: int = 6) -> tuple[slice, slice]:
-    rows, cols = np.nonzero(mask)
-    return (
-        slice(max(rows.min() - margin, 0), rows.max() + margin + 1),
-        slice(max(cols.min() - margin, 0), cols.max() + margin + 1),
-    )
-
-
 @dataclass
 class ReflectMeasured:
     setup: ReflectSetup
@@ -417,7 +409,7 @@ class ReflectMeasured:
         flat = np.zeros(self.camera.shape.size, bool)
         flat[s.pixel] = True
         mask = flat.reshape(self.camera.shape.shape)
-        rows, cols = _crop(mask)
+        rows, cols = crop_box(mask)
 
         def picture(colour: NDArray[np.float64]) -> NDArray[np.float64]:
             image = self.camera.radiance.reshape(-1, 3).copy()
@@ -682,18 +674,14 @@ class ReflectMeasured:
                 f"rays, {hidden:.2%} of them hit what the reference point cannot see): chosen "
                 f"{r.choice.emitted.knob}; {dominated}.{gpu}"
             )
-        return Section(
-            "table.html.j2",
-            {
-                "title": "Reflections: distance impostors against the exact ray trace (thesis II)",
-                "paragraphs": paragraphs,
-                "head": head,
-                "rows": table,
-                "figures": self.figures,
-            },
-            tuple(self.figures),
+        return table_section(
+            "Reflections: distance impostors against the exact ray trace (thesis II)",
+            paragraphs,
+            head,
+            table,
+            self.figures,
             self.results(),
-            tuple(self.files),
+            self.files,
         )
 
 

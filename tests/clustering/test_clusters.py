@@ -12,18 +12,10 @@ import pytest
 import clustering
 import geometry
 
+from . import WALLS
+
 #: Agreement of two float64 evaluations of the same closed form.
 CLOSE = 1e-12
-WALLS = np.array(
-    [
-        [1.0, 0.9, 0.8],
-        [0.2, 0.25, 0.3],
-        [0.9, 0.9, 1.0],
-        [0.3, 0.25, 0.2],
-        [0.6, 0.6, 0.6],
-        [0.1, 0.1, 0.1],
-    ]
-)
 
 
 @pytest.mark.parametrize("size", [1, 2, 7, 16])

@@ -12,16 +12,8 @@ import pytest
 
 import clustering
 
-WALLS = np.array(
-    [
-        [1.0, 0.9, 0.8],
-        [0.2, 0.25, 0.3],
-        [0.9, 0.9, 1.0],
-        [0.3, 0.25, 0.2],
-        [0.6, 0.6, 0.6],
-        [0.1, 0.1, 0.1],
-    ]
-)
+from . import WALLS
+
 DIFFUSE = clustering.Lobe("diffuse")
 #: The issue's target: mean relative diffuse irradiance error up to s = 0.85.
 TARGET = 0.02

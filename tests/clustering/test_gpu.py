@@ -10,16 +10,8 @@ import pytest
 import clustering
 import fits
 
-WALLS = np.array(
-    [
-        [1.0, 0.9, 0.8],
-        [0.2, 0.25, 0.3],
-        [0.9, 0.9, 1.0],
-        [0.3, 0.25, 0.2],
-        [0.6, 0.6, 0.6],
-        [0.1, 0.1, 0.1],
-    ]
-)
+from . import WALLS
+
 #: float32 sums of up to 64² texels against float64 (2.4e-4 measured at M = 16).
 REDUCTION = 1e-3
 #: float32 shading against float64 on the same clusters (1.7e-5 measured).

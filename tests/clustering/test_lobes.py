@@ -14,6 +14,8 @@ import clustering
 import geometry
 from fresnel import float64
 
+from . import WALLS
+
 #: Quadrature over 6 × 256² directions with exact solid angles.
 QUADRATURE = 256
 
@@ -84,16 +86,7 @@ def test_a_sharp_lobe_tends_to_the_mirror(lobe: str) -> None:
     the wall in the mirror direction (Fresnel 1; normalised Phong's limit keeps the
     cosine of the mirror direction): widening the lobe for the clusters' size keeps the
     mirror instead of missing every cluster or spiking on one."""
-    walls = np.array(
-        [
-            [1.0, 0.9, 0.8],
-            [0.2, 0.25, 0.3],
-            [0.9, 0.9, 1.0],
-            [0.3, 0.25, 0.2],
-            [0.6, 0.6, 0.6],
-            [0.1, 0.1, 0.1],
-        ]
-    )
+    walls = WALLS
     clusters = clustering.reduce(clustering.box_texels(1.0, walls, 64), 16)
     n = np.array([[0.0, 0.0, 1.0]])
     view = np.array([[math.sin(0.3), 0.0, math.cos(0.3)]])  # mirror: towards +z, tilted to −x

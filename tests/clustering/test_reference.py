@@ -14,16 +14,8 @@ import clustering
 import geometry
 from reports import load_scene
 
-WALLS = np.array(
-    [
-        [1.0, 0.9, 0.8],
-        [0.2, 0.25, 0.3],
-        [0.9, 0.9, 1.0],
-        [0.3, 0.25, 0.2],
-        [0.6, 0.6, 0.6],
-        [0.1, 0.1, 0.1],
-    ]
-)
+from . import WALLS
+
 DIFFUSE = clustering.Lobe("diffuse")
 
 
