@@ -16,6 +16,7 @@ __all__ = [
     "MAX_FIT_SAMPLES",
     "MODEL_NAMES",
     "OBSERVER_NAMES",
+    "OUT_OF_GAMUT_POLICIES",
     "WEIGHTINGS",
 ]
 
@@ -33,7 +34,10 @@ GLSL_VERSIONS = ("330", "300es", "450")
 #: Linear RGB working spaces.
 COLOUR_SPACE_NAMES = ("srgb", "acescg", "display-p3")
 #: Colour-matching functions.
-OBSERVER_NAMES = ("cie1931-2", "cie1964-10")
+OBSERVER_NAMES = ("cie1931-2", "cie1964-10", "cie2015-2", "cie2015-10")
+#: What an OpenPBR export does with a colour outside [0, 1]: clip each channel, or divide
+#: F0 and F82 by the largest F0 channel (keeping the hue) and clip what is left.
+OUT_OF_GAMUT_POLICIES = ("clip", "normalise")
 DEFAULT_ILLUMINANT = "D65"
 #: Samples over cos θ ∈ [0, 1] a fit sees by default, and the most a user may ask for
 #: (a fit holds a few dense arrays of this length per candidate).

@@ -38,6 +38,10 @@ from ._model_table import MODELS as MODELS
 from ._model_table import Model as Model
 from ._model_table import model as model
 from ._model_table import model_cost as model_cost
+from ._openpbr import OpenPbrMetal as OpenPbrMetal
+from ._openpbr import openpbr_metal as openpbr_metal
+from ._openpbr import openpbr_pair as openpbr_pair
+from ._openpbr import openpbr_reflectance as openpbr_reflectance
 from ._reflect_emit import EmittedReflector as EmittedReflector
 from ._reflect_emit import reflect_part as reflect_part
 from ._shader_file import GLSL_TARGETS as GLSL_TARGETS

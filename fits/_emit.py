@@ -24,6 +24,7 @@ from fresnel import ColourSettings, Metal, float64, glsl_source
 from ._glsl_text import comment, glsl_float, glsl_identifier, glsl_int
 from ._model_fits import ModelFit
 from ._model_table import MODELS
+from ._openpbr import openpbr_metal
 from ._shader_file import GLSL_TARGETS, ShaderPart, assemble_glsl, version_line
 
 __all__ = [
@@ -242,8 +243,11 @@ def emit_glsl(
     )
 
 
-def results(metals: Sequence[FittedMetal], provenance: Provenance) -> dict[str, Any]:
-    """Every number of the fits, with the provenance: the JSON document."""
+def results(
+    metals: Sequence[FittedMetal], provenance: Provenance, out_of_gamut: str = "clip"
+) -> dict[str, Any]:
+    """Every number of the fits, with the provenance, and each metal's OpenPBR pair under
+    the ``out_of_gamut`` policy: the JSON document."""
     _check(metals)
     return {
         "schema": SCHEMA,
@@ -266,20 +270,28 @@ def results(metals: Sequence[FittedMetal], provenance: Provenance) -> dict[str, 
                 "citation": item.metal.constants.citation,
                 "source": item.metal.constants.source,
                 "models": {fit.model: fit.as_dict() for fit in item.fits},
+                "openpbr": openpbr_metal(item.metal, provenance.settings, out_of_gamut).as_dict(),
             }
             for item in metals
         ],
     }
 
 
-def emit_json(metals: Sequence[FittedMetal], provenance: Provenance) -> str:
-    return json.dumps(results(metals, provenance), indent=2, allow_nan=False) + "\n"
+def emit_json(
+    metals: Sequence[FittedMetal], provenance: Provenance, out_of_gamut: str = "clip"
+) -> str:
+    document = results(metals, provenance, out_of_gamut)
+    return json.dumps(document, indent=2, allow_nan=False) + "\n"
 
 
-def emit_materialx(metals: Sequence[FittedMetal], provenance: Provenance) -> str:
+def emit_materialx(
+    metals: Sequence[FittedMetal], provenance: Provenance, out_of_gamut: str = "clip"
+) -> str:
     """A MaterialX 1.39 document with one OpenPBR surface per metal: ``base_color`` = F0,
-    ``specular_color`` = the F82 tint (needs the ``f82`` fit; values clipped to [0, 1],
-    as OpenPBR requires, with a note where that happened)."""
+    ``specular_color`` = the F82 tint recomputed from the F0 exported, both in [0, 1]
+    under the ``out_of_gamut`` policy (:mod:`fits._openpbr`), every colour in the
+    document's ``colorspace``; each surface's ``doc`` names the policy's effect and the
+    exported pair's error against the exact curve."""
     _check(metals)
     colour = provenance.settings.describe()
     root = ET.Element(
@@ -289,23 +301,12 @@ def emit_materialx(metals: Sequence[FittedMetal], provenance: Provenance) -> str
         doc=comment(
             f"shadefit {provenance.version}: OpenPBR metal parameters (F82-tint), "
             f"{colour['space_name']}, illuminant {colour['illuminant']}, {colour['observer']}; "
-            f"command: {provenance.command}"
+            f"out of gamut: {out_of_gamut}; command: {provenance.command}"
         ),
     )
     for item in metals:
-        f82 = next((f for f in item.fits if f.model == "f82"), None)
-        if f82 is None:
-            raise ValueError(f"{item.metal.label}: MaterialX/OpenPBR output needs the f82 fit")
-        base = np.asarray(f82.params["f0"])
-        tint = np.asarray(f82.derived["tint"])
-        clipped = [
-            n
-            for n, v in (("base_color", base), ("specular_color", tint))
-            if np.any((v < 0) | (v > 1))
-        ]
-        note = f"{item.metal.label}: {item.metal.constants.citation}"
-        if clipped:
-            note += f"; clipped to [0, 1]: {', '.join(clipped)}"
+        pair = openpbr_metal(item.metal, provenance.settings, out_of_gamut)
+        note = f"{item.metal.label}: {item.metal.constants.citation}; {pair.describe()}"
         shader = ET.SubElement(
             root,
             "open_pbr_surface",
@@ -315,10 +316,10 @@ def emit_materialx(metals: Sequence[FittedMetal], provenance: Provenance) -> str
         )
         for name, kind, value in (
             ("base_weight", "float", "1"),
-            ("base_color", "color3", _colour3(base)),
+            ("base_color", "color3", _colour3(pair.base_color)),
             ("base_metalness", "float", "1"),
             ("specular_weight", "float", "1"),
-            ("specular_color", "color3", _colour3(tint)),
+            ("specular_color", "color3", _colour3(pair.specular_color)),
             ("specular_roughness", "float", "0"),
         ):
             ET.SubElement(shader, "input", name=name, type=kind, value=value)

@@ -5,6 +5,7 @@ Thesis result I (DESIGN.md, "I. Fresnel for metals"). Conventions: docs/conventi
 
 from ._atomic import write_atomically as write_atomically
 from ._colorimetry import COLOUR_SPACES as COLOUR_SPACES
+from ._colorimetry import OBSERVERS as OBSERVERS
 from ._colorimetry import ColourSettings as ColourSettings
 from ._colorimetry import delta_e_2000 as delta_e_2000
 from ._colorimetry import delta_e_2000_lab as delta_e_2000_lab

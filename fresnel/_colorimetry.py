@@ -54,7 +54,15 @@ COLOUR_SPACES: dict[str, str] = {
 OBSERVERS: dict[str, str] = {
     "cie1931-2": "CIE 1931 2 Degree Standard Observer",
     "cie1964-10": "CIE 1964 10 Degree Standard Observer",
+    # The physiologically based CMFs of CIE 170-1:2006 / CIE 2012 (LMS-based), adopted as
+    # the CIE 2015 observers; tabulated from 390 nm.
+    "cie2015-2": "CIE 2015 2 Degree Standard Observer",
+    "cie2015-10": "CIE 2015 10 Degree Standard Observer",
 }
+#: A grid may start up to this far (nm) below an observer's first tabulated wavelength;
+#: the colour-matching functions are zero there (the CIE 2015 observers are defined from
+#: 390 nm, where they have fallen to 1 % of their peak; the default grid starts at 380).
+CMF_ZERO_BELOW_NM = 10.0
 
 #: Tolerance for calling an RGB value out of gamut (below 0 or above 1).
 GAMUT_TOLERANCE = 1e-9
@@ -118,14 +126,19 @@ def _spectral_tables(settings: ColourSettings) -> tuple[FloatArray, FloatArray, 
         raise unknown_name("illuminant", settings.illuminant, illuminants)
     cmfs = colour.MSDS_CMFS[OBSERVERS[settings.observer]]
     illuminant = illuminants[settings.illuminant]
-    for what, domain in (("observer", cmfs.domain), ("illuminant", illuminant.domain)):
-        if grid.start_nm < domain[0] or grid.end_nm > domain[-1]:
+    for what, domain, allowance in (
+        ("observer", cmfs.domain, CMF_ZERO_BELOW_NM),
+        ("illuminant", illuminant.domain, 0.0),
+    ):
+        if grid.start_nm < domain[0] - allowance or grid.end_nm > domain[-1]:
             raise ValueError(
                 f"`grid` {grid} lies outside the {what}'s tabulation "
                 f"{domain[0]:g}-{domain[-1]:g} nm"
             )
     wl = grid.wavelengths_nm
-    cmf = np.asarray(cmfs[wl], dtype=np.float64)
+    inside = wl >= cmfs.domain[0]
+    cmf = np.zeros((len(wl), 3))
+    cmf[inside] = np.asarray(cmfs[wl[inside]], dtype=np.float64)
     spd = np.asarray(illuminant[wl], dtype=np.float64)
     xyz_weights = (spd[:, None] * cmf) / np.sum(spd * cmf[:, 1])
     return cmf, spd, xyz_weights.sum(axis=0)

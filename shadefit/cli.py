@@ -37,6 +37,7 @@ from data.options import (
     MAX_FIT_SAMPLES,
     MODEL_NAMES,
     OBSERVER_NAMES,
+    OUT_OF_GAMUT_POLICIES,
     WEIGHTINGS,
 )
 
@@ -333,9 +334,12 @@ def _cmd_glsl(args: argparse.Namespace) -> int:
         version=__version__,
     )
     if args.format == "json":
-        text = fits.emit_json(fitted, provenance)
+        text = fits.emit_json(fitted, provenance, args.out_of_gamut)
     elif args.format == "materialx":
-        text = fits.emit_materialx(fitted, provenance)
+        for item in fitted:
+            pair = fits.openpbr_metal(item.metal, settings, args.out_of_gamut)
+            args.say(f"{item.metal.label}: OpenPBR pair {pair.describe()}")
+        text = fits.emit_materialx(fitted, provenance, args.out_of_gamut)
     else:
         text = fits.emit_glsl(fitted, provenance, args.glsl, version_line=not args.bare)
     _emit(text, args.out)
@@ -546,6 +550,13 @@ def build_parser() -> argparse.ArgumentParser:
         choices=("glsl", "json", "materialx"),
         default="glsl",
         help="GLSL source, every number as JSON, or MaterialX OpenPBR parameters",
+    )
+    _choice_option(
+        glsl,
+        "--out-of-gamut",
+        OUT_OF_GAMUT_POLICIES,
+        "OpenPBR colours outside [0, 1] (materialx, json): clip each channel, or divide F0 "
+        "and F82 by the largest F0 channel first (keeps the hue)",
     )
     glsl.add_argument(
         "--bare",

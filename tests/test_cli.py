@@ -201,6 +201,23 @@ def test_glsl_json_and_materialx(capsys: pytest.CaptureFixture[str]) -> None:
     assert code == EXIT_OK and list(data["metals"][0]["models"]) == ["f82", "schlick"]
     code, out, _ = run(capsys, "glsl", "--metals", "Ag", "--format", "materialx")
     assert code == EXIT_OK and "<open_pbr_surface" in out and 'name="specular_color"' in out
+    code, out, _ = run(
+        capsys,
+        "glsl",
+        "--metals",
+        "Au",
+        "--model",
+        "schlick",
+        "--format",
+        "json",
+        "--out-of-gamut",
+        "normalise",
+        "--observer",
+        "cie2015-2",
+    )
+    block = json.loads(out)["metals"][0]["openpbr"]
+    assert code == EXIT_OK and block["out_of_gamut"] == "normalise"
+    assert block["base_color"][0] == 1.0 and block["normalised_by"] > 1
 
 
 def test_output_links_are_written_through(

@@ -41,6 +41,7 @@ def test_the_shared_name_lists_are_the_table_s() -> None:
     assert options.FIT_METHODS == fits.METHODS and options.WEIGHTINGS == fits.WEIGHTINGS
     assert options.GLSL_VERSIONS == tuple(fits.GLSL_TARGETS)
     assert options.COLOUR_SPACE_NAMES == tuple(fresnel.COLOUR_SPACES)
+    assert options.OBSERVER_NAMES == tuple(fresnel.OBSERVERS)
 
 
 def test_records_do_not_share_colours_or_functions() -> None:
