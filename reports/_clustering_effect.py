@@ -958,9 +958,14 @@ class ClusteringEffect:
                 raise point_node.error(str(error.args[0])) from None
             for side in sides:
                 if point.cube_size % side:
+                    default = (
+                        ""
+                        if table.has("sides")
+                        else f" (the default sides are {list(SIDES)}: list `sides` that divide it)"
+                    )
                     raise table.get("sides", sides).error(
                         f"{side} clusters a side do not divide point {point.name!r}'s "
-                        f"cube_size {point.cube_size}"
+                        f"cube_size {point.cube_size}{default}"
                     )
             if surface.kind == "metal":
                 lobe_node = node.require("lobe", "a glossy lobe: ggx:ALPHA or phong:EXPONENT")

@@ -156,6 +156,12 @@ def test_bad_clustering_tables_name_file_line_and_field(
     assert "scene.toml" in str(error.value)
 
 
+def test_the_default_sides_must_divide_the_cube_map(tmp_path: Path) -> None:
+    text = SCENE.replace("sides = [1, 2, 4, 8]\n", "").replace("cube_size = 32", "cube_size = 24")
+    with pytest.raises(DataError, match=r"16 clusters a side do not divide .*the default sides"):
+        load_scene(_write(tmp_path, text))
+
+
 def test_clustering_needs_a_camera_and_a_room(tmp_path: Path) -> None:
     start, end = SCENE.index("[camera]"), SCENE.index("[points.p]")
     with pytest.raises(DataError, match=r"`clustering`: clustering shades the receivers"):
