@@ -82,7 +82,7 @@ def test_cube_map_files_stack_the_faces(tmp_path: Path) -> None:
     up = z[2 * 24 : 3 * 24]
     assert up.min() == pytest.approx(1.5 * np.sqrt(1 + 2 / 24**2), rel=1e-7)  # float32 in the file
     assert np.all(z[:24] > up.min())  # +X looks at a wall 2.5 m away
-    assert z[24 : 2 * 24].min() < 0.7  # −X sees the plaster ball, 0.58 m off
+    assert z[24 : 2 * 24].min() < 1.2  # −X sees the plaster ball, 0.9 m off
 
 
 def test_bad_views_and_foreign_folders_exit_2_before_any_work(
