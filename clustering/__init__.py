@@ -31,6 +31,7 @@ from ._lobes import LOBES as LOBES
 from ._lobes import Lobe as Lobe
 from ._lobes import lobe_weights as lobe_weights
 from ._lobes import spread as spread
+from ._reference import MAX_REFERENCE_SIZE as MAX_REFERENCE_SIZE
 from ._reference import box_irradiance as box_irradiance
 from ._reference import sh_irradiance as sh_irradiance
 from ._reference import texel_quads as texel_quads

@@ -38,8 +38,10 @@ __all__ = ["CHUNK", "VARIANTS", "FresnelTable", "fresnel_rgb", "shade", "solid_a
 VARIANTS = ("classical", "point", "disc", "oriented")
 #: Distances from the shaded point to a cluster below this (metres) count as zero.
 MIN_DISTANCE = 1e-9
-#: Shaded points per evaluation (padded: one compilation for every count).
+#: Shaded points per evaluation at most (padded: one compilation for every count), and
+#: the (point, cluster) pairs an evaluation may hold (its arrays stay within ~200 MB).
 CHUNK = 256
+CHUNK_PAIRS = 1 << 20
 #: Cluster counts are padded to the first of these that holds them (with clusters of
 #: zero solid angle, which add nothing), so that a few compilations serve every M.
 CLUSTER_BUCKETS = (6 * 16 * 16, 6 * 32 * 32, 6 * 64 * 64)
@@ -184,10 +186,11 @@ def _chunks(
     widen = jnp.asarray(spread(side))
     arrays = Clusters(*(jnp.asarray(a) for a in padded(clusters)))
     parameter = jnp.asarray(lobe.parameter)
+    size = max(8, min(CHUNK, CHUNK_PAIRS // arrays.lights))
     out = np.zeros((len(xs), 3))
-    for start in range(0, len(xs), CHUNK):
-        stop = min(start + CHUNK, len(xs))
-        pad = CHUNK - (stop - start)
+    for start in range(0, len(xs), size):
+        stop = min(start + size, len(xs))
+        pad = size - (stop - start)
 
         def chunk(a: NDArray[np.float64], _s: int = start, _e: int = stop, _p: int = pad) -> Array:
             return jnp.asarray(np.concatenate([a[_s:_e], np.repeat(a[_s : _s + 1], _p, 0)]))

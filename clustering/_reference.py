@@ -35,6 +35,7 @@ from ._estimates import FresnelTable, fresnel_rgb
 from ._lobes import Lobe, kind_weights, spread
 
 __all__ = [
+    "MAX_REFERENCE_SIZE",
     "MAX_TRACED_POINTS",
     "box_irradiance",
     "sh_irradiance",
@@ -44,8 +45,12 @@ __all__ = [
 ]
 
 F64 = NDArray[np.float64]
-#: Shaded points per jitted batch of the texel reference.
+#: Shaded points per jitted batch of the texel reference at most, and the (point, texel)
+#: pairs a batch may hold (its arrays stay within a few hundred MB).
 REFERENCE_CHUNK = 16
+REFERENCE_PAIRS = 1 << 21
+#: The largest cube map the reference sums texel by texel (6 · 512² quads, 150 MB).
+MAX_REFERENCE_SIZE = 512
 #: A corner ray this close to parallel to its texel's plane is cut at the centre's distance.
 PARALLEL = 1e-9
 #: Shaded points one traced reference may cover (each traces 6 · size² rays).
@@ -129,16 +134,22 @@ def _texel_reference(
     view: ArrayLike | None,
     fresnel: FresnelTable | None,
 ) -> F64:
+    if texels.size > MAX_REFERENCE_SIZE:
+        raise ValueError(
+            f"a {texels.size}² cube map is too large to sum texel by texel "
+            f"(at most {MAX_REFERENCE_SIZE}²)"
+        )
     quads = jnp.asarray(texel_quads(texels))
     radiance = jnp.asarray(texels.radiance.reshape(-1, 3))
+    chunk = max(1, min(REFERENCE_CHUNK, REFERENCE_PAIRS // len(radiance)))
     xs = np.asarray(x, np.float64).reshape(-1, 3)
     ns = np.asarray(normal, np.float64).reshape(-1, 3)
     vs = ns if view is None else np.asarray(view, np.float64).reshape(-1, 3)
     table = None if fresnel is None else FresnelTable(*(jnp.asarray(a) for a in fresnel))
     out = np.zeros((len(xs), 3))
-    for start in range(0, len(xs), REFERENCE_CHUNK):
-        stop = min(start + REFERENCE_CHUNK, len(xs))
-        index = np.minimum(np.arange(start, start + REFERENCE_CHUNK), stop - 1)
+    for start in range(0, len(xs), chunk):
+        stop = min(start + chunk, len(xs))
+        index = np.minimum(np.arange(start, start + chunk), stop - 1)
         values = _texel_sum(
             lobe.kind,
             jnp.asarray(lobe.parameter),

@@ -956,16 +956,21 @@ class ClusteringEffect:
                 point = scene.point(point_node.text())
             except KeyError as error:
                 raise point_node.error(str(error.args[0])) from None
+            if point.cube_size > clustering.MAX_REFERENCE_SIZE:
+                raise point_node.error(
+                    f"point {point.name!r} has cube_size {point.cube_size}: the reference sums "
+                    f"every texel, at most {clustering.MAX_REFERENCE_SIZE} a side for a receiver"
+                )
             for side in sides:
                 if point.cube_size % side:
-                    default = (
+                    hint = (
                         ""
                         if table.has("sides")
                         else f" (the default sides are {list(SIDES)}: list `sides` that divide it)"
                     )
                     raise table.get("sides", sides).error(
                         f"{side} clusters a side do not divide point {point.name!r}'s "
-                        f"cube_size {point.cube_size}{default}"
+                        f"cube_size {point.cube_size}{hint}"
                     )
             if surface.kind == "metal":
                 lobe_node = node.require("lobe", "a glossy lobe: ggx:ALPHA or phong:EXPONENT")
