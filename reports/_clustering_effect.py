@@ -32,7 +32,6 @@ from fits import (
     Candidate,
     Choice,
     EmittedReceiver,
-    FittedMetal,
     ShaderPart,
     choose,
     clustering_part,
@@ -40,7 +39,7 @@ from fits import (
 )
 from fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 
-from ._effect import CheckRow, Figure, RunContext, Section, table_section
+from ._effect import CheckRow, Figure, RunContext, Section, metal_fresnel, table_section
 from ._images import crop_box, panels_png
 from ._knob_figures import knob_pareto_png, knob_study_png
 from ._schema import Node
@@ -1004,11 +1003,9 @@ class ClusteringEffect:
                 )
             budget = Budget({metric: bounds[metric]})
             if lobe.glossy:
-                material = materials.require(surface.material, "the receiver's material")
-                metal = material.get("metal").text()
-                dataset = material.get("dataset", "").text()
-                spec = f"{metal}@{dataset}" if dataset else metal
-                identifier = FittedMetal(load_metal(spec), ()).identifier
+                spec, function = metal_fresnel(
+                    materials, surface.material, "the receiver's material"
+                )
                 out.append(
                     Receiver(
                         name,
@@ -1016,7 +1013,7 @@ class ClusteringEffect:
                         lobe,
                         surface.material,
                         spec,
-                        f"fresnel_{identifier}",
+                        function,
                         None,
                         budget,
                         node,

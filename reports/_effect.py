@@ -17,8 +17,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
-from fits import ShaderPart, assemble_glsl
-from fresnel import ColourSettings
+from fits import FittedMetal, ShaderPart, assemble_glsl
+from fresnel import ColourSettings, load_metal
 
 from ._plotting import Plotter, _serial
 
@@ -105,6 +105,17 @@ class Section:
     results: dict[str, Any]  # the numbers behind the page, for results.json
     #: Further output files (name, bytes), e.g. the sample rays behind every statistic.
     files: tuple[tuple[str, bytes], ...] = ()
+
+
+def metal_fresnel(materials: Node, material: str, what: str) -> tuple[str, str]:
+    """The metal of the scene's ``[materials.<material>]`` (``"Au"`` or ``"Au@Johnson"``)
+    and the fresnel effect's GLSL function for it (``fresnel_au``), for the effects that
+    multiply by it; ``what`` names the material in the error when it is missing."""
+    node = materials.require(material, what)
+    metal = node.get("metal").text()
+    dataset = node.get("dataset", "").text()
+    spec = f"{metal}@{dataset}" if dataset else metal
+    return spec, f"fresnel_{FittedMetal(load_metal(spec), ()).identifier}"
 
 
 def table_section(

@@ -30,7 +30,6 @@ from fits import (
     Candidate,
     Choice,
     EmittedReflector,
-    FittedMetal,
     ShaderPart,
     choose,
     glsl_identifier,
@@ -38,7 +37,7 @@ from fits import (
 )
 from fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 
-from ._effect import CheckRow, Figure, RunContext, Section, table_section
+from ._effect import CheckRow, Figure, RunContext, Section, metal_fresnel, table_section
 from ._images import crop_box, panels_png
 from ._reflect_figures import iterations_png, pareto_angle_png, resolution_png, study_png
 from ._schema import Node
@@ -782,18 +781,14 @@ class ReflectEffect:
                 budget = default
             else:
                 raise node.error("no budget: give `budget` here or `reflect.budget`")
-            material = materials.require(surface.material, "the reflector's material")
-            metal = material.get("metal").text()
-            dataset = material.get("dataset", "").text()
-            spec = f"{metal}@{dataset}" if dataset else metal
-            identifier = FittedMetal(load_metal(spec), ()).identifier
+            spec, function = metal_fresnel(materials, surface.material, "the reflector's material")
             out.append(
                 Reflector(
                     name,
                     point_node.text(),
                     surface.material,
                     spec,
-                    f"fresnel_{identifier}",
+                    function,
                     budget,
                     node,
                 )
