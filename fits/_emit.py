@@ -24,7 +24,7 @@ from fresnel import ColourSettings, Metal, float64, glsl_source
 from ._glsl_text import comment, glsl_float, glsl_identifier, glsl_int
 from ._model_fits import ModelFit
 from ._model_table import MODELS
-from ._openpbr import openpbr_metal
+from ._openpbr import OpenPbrMetal, openpbr_metal
 from ._shader_file import GLSL_TARGETS, ShaderPart, assemble_glsl, version_line
 
 __all__ = [
@@ -285,13 +285,17 @@ def emit_json(
 
 
 def emit_materialx(
-    metals: Sequence[FittedMetal], provenance: Provenance, out_of_gamut: str = "clip"
+    metals: Sequence[FittedMetal],
+    provenance: Provenance,
+    out_of_gamut: str = "clip",
+    pairs: Sequence[OpenPbrMetal] | None = None,
 ) -> str:
     """A MaterialX 1.39 document with one OpenPBR surface per metal: ``base_color`` = F0,
     ``specular_color`` = the F82 tint recomputed from the F0 exported, both in [0, 1]
     under the ``out_of_gamut`` policy (:mod:`fits._openpbr`), every colour in the
     document's ``colorspace``; each surface's ``doc`` names the policy's effect and the
-    exported pair's error against the exact curve."""
+    exported pair's error against the exact curve. ``pairs``: the metals' pairs when the
+    caller has them already (:func:`openpbr_metal` with the same settings and policy)."""
     _check(metals)
     colour = provenance.settings.describe()
     root = ET.Element(
@@ -304,8 +308,11 @@ def emit_materialx(
             f"out of gamut: {out_of_gamut}; command: {provenance.command}"
         ),
     )
-    for item in metals:
-        pair = openpbr_metal(item.metal, provenance.settings, out_of_gamut)
+    if pairs is None:
+        pairs = [openpbr_metal(m.metal, provenance.settings, out_of_gamut) for m in metals]
+    if len(pairs) != len(metals):
+        raise ValueError(f"{len(pairs)} OpenPBR pairs for {len(metals)} metals")
+    for item, pair in zip(metals, pairs, strict=True):
         note = f"{item.metal.label}: {item.metal.constants.citation}; {pair.describe()}"
         shader = ET.SubElement(
             root,

@@ -185,21 +185,18 @@ def _fresnel_table(metal: str, settings: ColourSettings) -> clustering.FresnelTa
 def _camera_points(
     image: geometry.Images, eye: NDArray[np.float64], shape_id: int
 ) -> tuple[NDArray[np.int64], int, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """The receiver's camera pixels on the coarsest regular stride that keeps at most
-    :data:`MAX_RECEIVER_SAMPLES`: pixel indices, stride, points, normals, views."""
+    """The receiver's camera pixels on the finest regular stride (from the one its pixel
+    count asks for) that keeps at most :data:`MAX_RECEIVER_SAMPLES`: pixel indices,
+    stride, points, normals, views."""
     mask = image.shape == shape_id
     count = int(mask.sum())
     stride = 1
     while count and -(-count // (stride * stride)) > MAX_RECEIVER_SAMPLES:
         stride += 1
-    grid = np.zeros_like(mask)
-    grid[::stride, ::stride] = True
-    chosen = mask & grid
-    while chosen.sum() > MAX_RECEIVER_SAMPLES:  # a stride's rounding kept a few more
-        stride += 1
-        grid = np.zeros_like(mask)
-        grid[::stride, ::stride] = True
-        chosen = mask & grid
+    while np.count_nonzero(mask[::stride, ::stride]) > MAX_RECEIVER_SAMPLES:
+        stride += 1  # the grid's rounding kept a few more
+    chosen = np.zeros_like(mask)
+    chosen[::stride, ::stride] = mask[::stride, ::stride]
     pixel = np.flatnonzero(chosen.reshape(-1))
     x = image.position.reshape(-1, 3)[pixel]
     n = image.normal.reshape(-1, 3)[pixel]
@@ -232,6 +229,7 @@ def _shade(
 def _measure_receiver(
     spec: Receiver,
     texels: clustering.CubeTexels,
+    clusters: dict[int, clustering.Clusters],
     environment: geometry.CompiledScene,
     camera: tuple[geometry.Images, NDArray[np.float64]],
     shape_id: int,
@@ -250,7 +248,6 @@ def _measure_receiver(
     progress(f"clustering: {spec.shape}: {len(pixel)} points, {len(knobs)} candidates")
     table = _fresnel_table(spec.metal, settings) if spec.lobe.glossy else None
     reference = clustering.texel_reference(texels, spec.lobe, x, normal, view, table)
-    clusters = {side: clustering.reduce(texels, side) for side in {parse_knob(k)[1] for k in knobs}}
     estimates, measured, candidates = {}, {}, []
     for k in knobs:
         variant, side = parse_knob(k)
@@ -324,6 +321,7 @@ def _measure_receiver(
 
 def _offset_study(
     texels: clustering.CubeTexels,
+    clusters: dict[int, clustering.Clusters],
     environment: geometry.CompiledScene,
     room: tuple[NDArray[np.float64], NDArray[np.float64]],
     knobs: Sequence[str],
@@ -334,8 +332,6 @@ def _offset_study(
     o = texels.origin
     h = float(min(np.min(o - room[0]), np.min(room[1] - o)))
     rng = np.random.default_rng(STUDY_SEED)
-    sides = {parse_knob(k)[1] for k in knobs}
-    clusters = {side: clustering.reduce(texels, side) for side in sides}
     out: dict[str, list[float]] = {k: [] for k in knobs}
     out["sh9"] = []
     for s in STUDY_OFFSETS:
@@ -366,6 +362,7 @@ def box_study() -> dict[str, Any]:
     irradiance error of every variant at :data:`BOX_SIDES` over random points at each
     offset ``s`` (``|x| = s``) with random normals, in the box [−1, 1]³."""
     texels = clustering.box_texels(1.0, BOX_RADIANCE, BOX_SIZE)
+    clusters = {side: clustering.reduce(texels, side) for side in BOX_SIDES}
     rng = np.random.default_rng(STUDY_SEED)
     series: dict[str, list[float]] = {}
     for s in STUDY_OFFSETS:
@@ -376,9 +373,8 @@ def box_study() -> dict[str, Any]:
         x = s * u
         exact = clustering.box_irradiance(1.0, BOX_RADIANCE, x, n)
         for side in BOX_SIDES:
-            clusters = clustering.reduce(texels, side)
             for variant in clustering.VARIANTS:
-                value = clustering.shade(variant, clustering.Lobe("diffuse"), clusters, x, n)
+                value = clustering.shade(variant, clustering.Lobe("diffuse"), clusters[side], x, n)
                 series.setdefault(knob(variant, side), []).append(
                     errors(value, exact, False)["irradiance_error"]
                 )
@@ -449,6 +445,7 @@ class ClusteringMeasured:
         context.progress("clustering: reducing the GPU's cube maps and shading on the GPU")
         rows: list[CheckRow] = []
         faces: dict[str, clustering.CubeTexels] = {}
+        reduced: dict[tuple[str, int], tuple[clustering.Clusters, NDArray[np.float32], float]] = {}
         for r in self.receivers:
             spec = r.spec
             point = self.setup.scene.point(spec.point)
@@ -461,13 +458,16 @@ class ClusteringMeasured:
                 faces[spec.point] = clustering.cube_texels(geometry.gpu_set(views), point.position)
             texels = faces[spec.point]
             variant, side = parse_knob(r.emitted)
-            gpu_clusters, texture = clustering.run_reduction(texels, side)
-            jax_clusters = clustering.reduce(texels, side)
-            reduction = max(
-                float(np.max(np.abs(np.asarray(a) - np.asarray(b))))
-                / max(float(np.max(np.abs(np.asarray(b)))), 1e-30)
-                for a, b in zip(gpu_clusters[:5], jax_clusters[:5], strict=True)
-            )
+            if (spec.point, side) not in reduced:
+                on_gpu, image = clustering.run_reduction(texels, side)
+                in_jax = clustering.reduce(texels, side)
+                difference = max(
+                    float(np.max(np.abs(np.asarray(a) - np.asarray(b))))
+                    / max(float(np.max(np.abs(np.asarray(b)))), 1e-30)
+                    for a, b in zip(on_gpu[:5], in_jax[:5], strict=True)
+                )
+                reduced[spec.point, side] = (on_gpu, image, difference)
+            gpu_clusters, texture, reduction = reduced[spec.point, side]
             name = f"clustering_{glsl_identifier(spec.shape)}"
             eye_to_x = -r.view
             lobe_gpu = clustering.run_shading(
@@ -858,16 +858,20 @@ class ClusteringSetup:
         image = geometry.traced_set(camera)[0]
         eye = camera.views[0].eye
         texels: dict[str, clustering.CubeTexels] = {}
+        clusters: dict[str, dict[int, clustering.Clusters]] = {}
+        sides = sorted({parse_knob(k)[1] for k in self.knobs})
         results = []
         for spec in self.receivers:
             if spec.point not in texels:
                 point = self.scene.point(spec.point)
                 context.progress(f"clustering: tracing the cube map at {spec.point}")
                 texels[spec.point] = _texels(environment, point.position, point.cube_size)
+                clusters[spec.point] = {s: clustering.reduce(texels[spec.point], s) for s in sides}
             results.append(
                 _measure_receiver(
                     spec,
                     texels[spec.point],
+                    clusters[spec.point],
                     environment,
                     (image, eye),
                     names.index(spec.shape),
@@ -882,7 +886,8 @@ class ClusteringSetup:
         )
         context.progress("clustering: the offset and box studies")
         offsets = {
-            point: _offset_study(t, environment, room, self.knobs) for point, t in texels.items()
+            point: _offset_study(t, clusters[point], environment, room, self.knobs)
+            for point, t in texels.items()
         }
         return ClusteringMeasured(self, compiled, environment, image, results, offsets, box_study())
 

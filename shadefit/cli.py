@@ -336,10 +336,10 @@ def _cmd_glsl(args: argparse.Namespace) -> int:
     if args.format == "json":
         text = fits.emit_json(fitted, provenance, args.out_of_gamut)
     elif args.format == "materialx":
-        for item in fitted:
-            pair = fits.openpbr_metal(item.metal, settings, args.out_of_gamut)
+        pairs = [fits.openpbr_metal(m.metal, settings, args.out_of_gamut) for m in fitted]
+        for item, pair in zip(fitted, pairs, strict=True):
             args.say(f"{item.metal.label}: OpenPBR pair {pair.describe()}")
-        text = fits.emit_materialx(fitted, provenance, args.out_of_gamut)
+        text = fits.emit_materialx(fitted, provenance, args.out_of_gamut, pairs)
     else:
         text = fits.emit_glsl(fitted, provenance, args.glsl, version_line=not args.bare)
     _emit(text, args.out)
