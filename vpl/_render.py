@@ -1,0 +1,298 @@
+"""Thesis IV's image (DESIGN.md "IV."): the GPU marks the (pixel, VPL) pairs whose
+unoccluded contribution exceeds τ of the pixel's total; the CPU traces shadow rays with
+Embree for the marked pairs only, batch by batch, while the GPU marks the next batch
+(a worker thread: Embree and NumPy release the GIL). Unmarked pairs are
+
+- ``unoccluded``: added without a shadow ray (the thesis; biased bright by at most the
+  unmarked sum, per pixel);
+- ``ward``: added times the visible share of the pixel's traced pairs (Ward 1991,
+  "Adaptive shadow testing for ray tracing": the untested lights are assumed as
+  visible as the tested ones; no rays are added, and a pixel without a traced pair
+  counts as visible);
+- ``drop``: left out (biased dark by at most the unmarked sum);
+- ``skip``: traced with probability 1 − p and divided by it, else left out (unbiased:
+  pbrt-v2's instant global illumination integrator skips shadow rays this way).
+
+τ = 0 traces every pair whose float64 contribution is non-zero (the GPU's float32 test
+would miss grazing pairs whose cosine rounds to zero); τ = 1 marks none.
+
+The full-visibility image (every non-zero pair traced, on the CPU alone) is the
+reference the threshold's bias is measured against.
+"""
+
+from __future__ import annotations
+
+import time
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._gather import GBuffer, pair_contributions
+from ._gpu import BATCH, LIBRARY, GpuFunctions, mark_pass, total_pass, vpl_texture
+from ._paths import RAY_OFFSET, Vpls
+from ._scene import VplScene
+
+__all__ = ["MODES", "PAIR_CHUNK", "Settings", "VplImage", "full_visibility", "render"]
+
+F64 = NDArray[np.float64]
+#: How unmarked pairs are treated.
+MODES = ("unoccluded", "ward", "drop", "skip")
+#: (pixel, VPL) pairs at most in one CPU step (bounds its memory: ~200 bytes a pair).
+PAIR_CHUNK = 1 << 18
+
+
+@dataclass(frozen=True)
+class Settings:
+    """One candidate's knobs: τ (share of a pixel's total above which a pair gets a
+    shadow ray, in [0, 1]), ε (the clamp on |x − y|², m², ≥ 0), the mode and, for
+    ``skip``, p in [0, 1]."""
+
+    tau: float
+    epsilon: float
+    mode: str = "unoccluded"
+    p: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.tau <= 1.0:
+            raise ValueError(f"τ lies in [0, 1]; got {self.tau}")
+        if not (self.epsilon >= 0.0 and np.isfinite(self.epsilon)):
+            raise ValueError(f"ε is finite and ≥ 0; got {self.epsilon}")
+        if self.mode not in MODES:
+            raise ValueError(f"mode is one of {', '.join(MODES)}; got {self.mode!r}")
+        if not 0.0 <= self.p <= 1.0:
+            raise ValueError(f"p lies in [0, 1]; got {self.p}")
+
+    @property
+    def label(self) -> str:
+        mode = f"skip:{self.p:g}" if self.mode == "skip" else self.mode
+        return f"τ={self.tau:g} {mode}"
+
+
+@dataclass(frozen=True)
+class VplImage:
+    """A VPL image: RGB radiance per pixel (float64), the shadow rays traced per pixel,
+    the unmarked pairs' RGB sum per pixel (the bound on the thesis's bias), and the
+    seconds spent: on the GPU's passes, on the CPU's batches, and in all."""
+
+    radiance: F64  # (P, 3)
+    traced: NDArray[np.int64]  # (P,)
+    unmarked: F64  # (P, 3)
+    pairs: int  # non-zero (pixel, VPL) pairs: the shadow rays of full visibility
+    gpu_seconds: float
+    cpu_seconds: float
+    wall_seconds: float
+
+    @property
+    def rays(self) -> int:
+        return int(self.traced.sum())
+
+    @property
+    def saved(self) -> float:
+        """The share of full visibility's shadow rays not traced."""
+        return 1.0 - self.rays / self.pairs if self.pairs else 1.0
+
+
+def _traced_sum(
+    scene: VplScene,
+    gbuffer: GBuffer,
+    vpls: Vpls,
+    pixel: NDArray[np.int64],
+    vpl: NDArray[np.int64],
+    epsilon: float,
+    weight: float = 1.0,
+) -> tuple[F64, F64, NDArray[np.int64]]:
+    """Per pixel over the pairs ``(pixel[j], vpl[j])``: ``Σ c·V·weight``, ``Σ c·weight``
+    (unoccluded) and the shadow rays traced (Embree; a ray stops :data:`RAY_OFFSET` of
+    the scene's size short of each end)."""
+    count = len(gbuffer.position)
+    visible = np.zeros((count, 3))
+    unoccluded = np.zeros((count, 3))
+    traced = np.zeros(count, np.int64)
+    offset = RAY_OFFSET * scene.scale
+    for start in range(0, len(pixel), PAIR_CHUNK):
+        p, v = pixel[start : start + PAIR_CHUNK], vpl[start : start + PAIR_CHUNK]
+        x, y = gbuffer.position[p], vpls.position[v]
+        c = pair_contributions(
+            x, gbuffer.normal[p], gbuffer.albedo[p], y, vpls.normal[v], vpls.power[v], epsilon
+        )
+        live = c.max(axis=1) > 0
+        p, c, x, y = p[live], c[live] * weight, x[live], y[live]
+        w = y - x
+        d = np.linalg.norm(w, axis=1)
+        seen = ~scene.tracer.occluded(x, w / d[:, None], d - offset, t_min=offset)
+        np.add.at(visible, p[seen], c[seen])
+        np.add.at(unoccluded, p, c)
+        traced += np.bincount(p, minlength=count)
+    return visible, unoccluded, traced
+
+
+def _cpu_batch(
+    scene: VplScene,
+    gbuffer: GBuffer,
+    vpls: Vpls,
+    first: int,
+    marks: NDArray[np.int64],
+    settings: Settings,
+    seed: int,
+) -> tuple[F64, F64, NDArray[np.int64], float]:
+    """One batch's shadow rays: the visible and the unoccluded sums of what was traced
+    (marked pairs, and for ``skip`` the kept unmarked ones, weighted), the rays per
+    pixel, the seconds."""
+    started = time.perf_counter()
+    k = np.arange(BATCH)
+    in_batch = first + k < len(vpls)
+    if settings.tau == 0.0:  # every pair (the float64 gather skips the zero ones)
+        bits = in_batch[None] & gbuffer.valid[:, None]
+    else:
+        bits = ((marks[:, None] >> k[None]) & 1).astype(bool) & in_batch[None]
+    pixel, slot = np.nonzero(bits)
+    visible, marked, traced = _traced_sum(
+        scene, gbuffer, vpls, pixel, first + slot, settings.epsilon
+    )
+    if settings.mode == "skip" and settings.p < 1.0:
+        rng = np.random.default_rng([seed, first])
+        keep = ~bits & in_batch[None] & gbuffer.valid[:, None]
+        keep &= rng.random(keep.shape) >= settings.p
+        pixel, slot = np.nonzero(keep)
+        more, _, rays = _traced_sum(
+            scene, gbuffer, vpls, pixel, first + slot, settings.epsilon, 1.0 / (1.0 - settings.p)
+        )
+        visible += more
+        traced += rays
+    return visible, marked, traced, time.perf_counter() - started
+
+
+def _combine(visible: F64, marked: F64, unmarked: F64, mode: str) -> F64:
+    """The image from the traced pairs' visible and unoccluded sums and the GPU's
+    unmarked sum, by the mode."""
+    if mode == "unoccluded":
+        return visible + unmarked
+    if mode == "ward":
+        seen, total = visible.mean(axis=1), marked.mean(axis=1)
+        share = np.where(total > 0, seen / np.where(total > 0, total, 1.0), 1.0)
+        return visible + unmarked * np.clip(share, 0.0, 1.0)[:, None]
+    return visible  # drop; skip (its kept unmarked pairs are in ``visible``)
+
+
+def render(
+    scene: VplScene,
+    gbuffer: GBuffer,
+    vpls: Vpls,
+    settings: Settings,
+    *,
+    seed: int = 0,
+    parallel: bool = True,
+    functions: GpuFunctions = LIBRARY,
+) -> VplImage:
+    """The VPL image of ``vpls`` at the G-buffer's pixels under ``settings``: the GPU's
+    passes on this thread, the CPU's shadow rays on a worker (``parallel``: each batch
+    as soon as it is marked; else every batch after the GPU's last, the serial path)."""
+    started = time.perf_counter()
+    texture = vpl_texture(vpls)
+    gpu = time.perf_counter()
+    total = total_pass(functions, gbuffer, texture, settings.epsilon)
+    gpu_seconds = time.perf_counter() - gpu
+    count = len(gbuffer.position)
+    visible = np.zeros((count, 3))
+    traced_sum = np.zeros((count, 3))
+    traced = np.zeros(count, np.int64)
+    unmarked_sum = np.zeros((count, 3))
+    cpu_seconds = 0.0
+    marked: list[tuple[int, NDArray[np.int64]]] = []
+    futures: list[Future[tuple[F64, F64, NDArray[np.int64], float]]] = []
+    with ThreadPoolExecutor(1) as pool:
+        for first in range(0, len(vpls), BATCH):
+            gpu = time.perf_counter()
+            unmarked, marks = mark_pass(
+                functions, gbuffer, texture, total, first, settings.epsilon, settings.tau
+            )
+            gpu_seconds += time.perf_counter() - gpu
+            if settings.tau > 0.0:  # τ = 0 leaves nothing unmarked
+                unmarked_sum += unmarked
+            args = (scene, gbuffer, vpls, first, marks, settings, seed)
+            if parallel:
+                futures.append(pool.submit(_cpu_batch, *args))
+            else:
+                marked.append((first, marks))
+        results = (
+            [f.result() for f in futures]
+            if parallel
+            else [_cpu_batch(scene, gbuffer, vpls, first, m, settings, seed) for first, m in marked]
+        )
+    for seen, tested, rays, seconds in results:  # in batch order: the same sums every run
+        visible += seen
+        traced_sum += tested
+        traced += rays
+        cpu_seconds += seconds
+    radiance = _combine(visible, traced_sum, unmarked_sum, settings.mode)
+    pairs = _nonzero_pairs(gbuffer, vpls, settings.epsilon)
+    return VplImage(
+        radiance,
+        traced,
+        unmarked_sum,
+        pairs,
+        gpu_seconds,
+        cpu_seconds,
+        time.perf_counter() - started,
+    )
+
+
+def _nonzero_pairs(gbuffer: GBuffer, vpls: Vpls, epsilon: float) -> int:
+    """How many (pixel, VPL) pairs contribute at all (full visibility's shadow rays)."""
+    valid = np.flatnonzero(gbuffer.valid)
+    step = max(1, PAIR_CHUNK // max(len(vpls), 1))
+    pairs = 0
+    for start in range(0, len(valid), step):
+        p = valid[start : start + step]
+        c = pair_contributions(
+            gbuffer.position[p][:, None],
+            gbuffer.normal[p][:, None],
+            gbuffer.albedo[p][:, None],
+            vpls.position[None],
+            vpls.normal[None],
+            vpls.power[None],
+            epsilon,
+        )
+        pairs += int(np.count_nonzero(c.max(axis=2) > 0))
+    return pairs
+
+
+def full_visibility(
+    scene: VplScene, gbuffer: GBuffer, vpls: Vpls, epsilon: float, prefixes: tuple[int, ...]
+) -> dict[int, VplImage]:
+    """Every non-zero pair traced, for each prefix of ``prefixes`` (VPL counts, each a
+    ``len(vpls.first(n))``), in one pass over the VPLs: the image of the first ``m``
+    VPLs with their powers as ``vpls`` has them (rescale by the prefix's paths)."""
+    valid = np.flatnonzero(gbuffer.valid)
+    count = len(gbuffer.position)
+    step = max(1, PAIR_CHUNK // max(len(valid), 1))
+    radiance = np.zeros((count, 3))
+    traced = np.zeros(count, np.int64)
+    out: dict[int, VplImage] = {}
+    started = time.perf_counter()
+    marks = sorted(set(prefixes))
+    if not marks or marks[0] < 1 or marks[-1] > len(vpls):
+        raise ValueError(f"prefixes lie in 1 … {len(vpls)}; got {prefixes}")
+    done = 0
+    for end in marks:
+        for start in range(done, end, step):
+            stop = min(start + step, end)
+            pixel = np.repeat(valid, stop - start)
+            vpl = np.tile(np.arange(start, stop), len(valid))
+            part, _, rays = _traced_sum(scene, gbuffer, vpls, pixel, vpl, epsilon)
+            radiance += part
+            traced += rays
+        done = end
+        seconds = time.perf_counter() - started
+        out[end] = VplImage(
+            radiance.copy(),
+            traced.copy(),
+            np.zeros((count, 3)),
+            int(traced.sum()),
+            0.0,
+            seconds,
+            seconds,
+        )
+    return out
