@@ -52,3 +52,5 @@ from ._targets import TARGETS as TARGETS
 from ._targets import Target as Target
 from ._targets import evaluation_cosines as evaluation_cosines
 from ._targets import target as target
+from ._vpl_emit import EmittedVpl as EmittedVpl
+from ._vpl_emit import vpl_part as vpl_part

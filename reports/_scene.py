@@ -19,6 +19,7 @@ from ._geometry_effect import GeometrySetup
 from ._geometry_scene import GEOMETRY_TABLES, read_geometry
 from ._reflect_effect import REFLECT
 from ._schema import Node, read_toml
+from ._vpl_effect import VPL
 
 __all__ = ["DEFAULT_SCENE", "EFFECTS", "PLANNED_EFFECTS", "Scene", "colour_settings", "load_scene"]
 
@@ -28,9 +29,10 @@ EFFECTS: dict[str, Effect] = {
     FRESNEL.name: FRESNEL,
     REFLECT.name: REFLECT,
     CLUSTERING.name: CLUSTERING,
+    VPL.name: VPL,
 }
-#: Effects a scene may name that are not modelled yet (thesis IV).
-PLANNED_EFFECTS = ("vpl",)
+#: Effects a scene may name that are not modelled yet (none: theses I–IV are).
+PLANNED_EFFECTS: tuple[str, ...] = ()
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]*$")
 _HEADER = ("name", "glsl", "effects", "colour")
 

@@ -21,6 +21,8 @@ from ._glsl import glsl_source as glsl_source
 from ._gpu import BATCH as BATCH
 from ._gpu import LIBRARY as LIBRARY
 from ._gpu import GpuFunctions as GpuFunctions
+from ._gpu import total_pass as total_pass
+from ._gpu import vpl_texture as vpl_texture
 from ._paths import MAX_DEPTH as MAX_DEPTH
 from ._paths import MAX_PATHS as MAX_PATHS
 from ._paths import MAX_VPLS as MAX_VPLS
@@ -33,6 +35,7 @@ from ._render import MODES as MODES
 from ._render import Settings as Settings
 from ._render import VplImage as VplImage
 from ._render import full_visibility as full_visibility
+from ._render import nonzero_pairs as nonzero_pairs
 from ._render import render as render
 from ._scene import SPHERE_SEGMENTS as SPHERE_SEGMENTS
 from ._scene import Emitters as Emitters

@@ -22,7 +22,7 @@ from ._gather import GBuffer
 from ._glsl import glsl_source
 from ._paths import MAX_VPLS, Vpls
 
-__all__ = ["BATCH", "LIBRARY", "GpuFunctions", "mark_pass", "total_pass"]
+__all__ = ["BATCH", "LIBRARY", "GpuFunctions", "mark_pass", "total_pass", "vpl_texture"]
 
 #: VPLs per mark pass: the bits a float32 holds exactly.
 BATCH = 24

@@ -34,7 +34,15 @@ from ._gpu import BATCH, LIBRARY, GpuFunctions, mark_pass, total_pass, vpl_textu
 from ._paths import RAY_OFFSET, Vpls
 from ._scene import VplScene
 
-__all__ = ["MODES", "PAIR_CHUNK", "Settings", "VplImage", "full_visibility", "render"]
+__all__ = [
+    "MODES",
+    "PAIR_CHUNK",
+    "Settings",
+    "VplImage",
+    "full_visibility",
+    "nonzero_pairs",
+    "render",
+]
 
 F64 = NDArray[np.float64]
 #: How unmarked pairs are treated.
@@ -185,10 +193,13 @@ def render(
     seed: int = 0,
     parallel: bool = True,
     functions: GpuFunctions = LIBRARY,
+    pairs: int | None = None,
 ) -> VplImage:
     """The VPL image of ``vpls`` at the G-buffer's pixels under ``settings``: the GPU's
     passes on this thread, the CPU's shadow rays on a worker (``parallel``: each batch
-    as soon as it is marked; else every batch after the GPU's last, the serial path)."""
+    as soon as it is marked; else every batch after the GPU's last, the serial path).
+    ``pairs`` is full visibility's ray count (:func:`nonzero_pairs`, counted here when
+    not given, outside the timed work)."""
     started = time.perf_counter()
     texture = vpl_texture(vpls)
     gpu = time.perf_counter()
@@ -227,19 +238,13 @@ def render(
         traced += rays
         cpu_seconds += seconds
     radiance = _combine(visible, traced_sum, unmarked_sum, settings.mode)
-    pairs = _nonzero_pairs(gbuffer, vpls, settings.epsilon)
-    return VplImage(
-        radiance,
-        traced,
-        unmarked_sum,
-        pairs,
-        gpu_seconds,
-        cpu_seconds,
-        time.perf_counter() - started,
-    )
+    wall = time.perf_counter() - started
+    if pairs is None:
+        pairs = nonzero_pairs(gbuffer, vpls, settings.epsilon)
+    return VplImage(radiance, traced, unmarked_sum, pairs, gpu_seconds, cpu_seconds, wall)
 
 
-def _nonzero_pairs(gbuffer: GBuffer, vpls: Vpls, epsilon: float) -> int:
+def nonzero_pairs(gbuffer: GBuffer, vpls: Vpls, epsilon: float) -> int:
     """How many (pixel, VPL) pairs contribute at all (full visibility's shadow rays)."""
     valid = np.flatnonzero(gbuffer.valid)
     step = max(1, PAIR_CHUNK // max(len(vpls), 1))

@@ -71,7 +71,7 @@ def test_shipped_scene() -> None:
             r"line 2: `fresnel.budget.max_abs`: expected a finite positive number, got -0.1",
         ),
         ("glsl = 330\n", r"line 1: `glsl`: expected text, got int 330"),
-        ("effects = ['vpl']\n", r"line 1: `effects.0`: effect 'vpl' is not modelled by shadefit"),
+        ("effects = ['vpl']\n", r"missing `vpl` \(the vpl effect's table\)"),
         ("effects = ['fog']\n", r"unknown effect 'fog'"),
         ("[materials.gold]\nmetal = 'Au'\n", r"line 1: `materials.gold`: no budget"),
         ("name = 'x'\n", r"`materials`: a scene needs at least one material"),

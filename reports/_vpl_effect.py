@@ -1,0 +1,743 @@
+"""Thesis IV in ``shadefit run`` (the ``vpl`` effect): light paths shot once, every
+VPL count × τ × mode rendered through the GPU's marks and Embree's shadow rays at the
+camera's G-buffer, measured against the image with every shadow ray (the threshold's
+bias) and against a path-traced reference (the total error), the cheapest setting
+within the budget emitted (:func:`fits.vpl_part`), run again with the emitted functions
+on the GPU, gated and reported.
+
+Cost is deterministic, so a choice repeats: the shadow rays traced plus the GPU's pair
+evaluations (two a pair: the total pass and the mark pass) divided by
+:data:`PAIRS_PER_RAY`, the ratio of their measured costs (``benchmarks/bench_vpl.py``).
+Wall times (parallel and serial) are measured and reported, never used to choose.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+import geometry
+import vpl
+from fits import Budget, Candidate, Choice, EmittedVpl, ShaderPart, choose, vpl_part
+
+from ._effect import CheckRow, Figure, RunContext, Section, table_section
+from ._images import _encode_srgb, _heat, _png, side_by_side
+from ._knob_figures import knob_pareto_png, knob_study_png
+from ._schema import Node
+
+__all__ = ["VPL", "VplEffect", "VplSetup"]
+
+#: Defaults of the scene's ``[vpl]`` table.
+COUNTS = (128, 256, 512, 1024)
+TAUS = (0.0, 0.002, 0.005, 0.01, 0.02)
+MODES = ("unoccluded", "ward", "skip:0.5")
+EPSILON = 0.01
+RESOLUTION = (64, 64)
+REFERENCE_SAMPLES = 512
+SEED = 1
+#: Bounds on a scene's lists and sizes (every count is bounded: the run's time and
+#: memory grow with pixels × VPLs and pixels × samples).
+MAX_LIST = 12
+MAX_PIXELS = 1 << 16
+MAX_PAIRS = 1 << 26
+#: GPU pair evaluations that cost one Embree shadow ray (with its NumPy set-up), measured
+#: on llvmpipe and 2 cores by benchmarks/bench_vpl.py (median of 5).
+PAIRS_PER_RAY = 12.0
+#: The scene's budget keys, and the metrics they bound (``rays_saved`` is a floor).
+BUDGET_KEYS = ("relative_rmse", "rays_saved")
+#: The emitted functions run again on the GPU must give the measured image to this
+#: (relative to the image's largest value; the same float32 code, bound by constants).
+MIRROR_LIMIT = 1e-6
+#: The GPU's float32 unoccluded total against the float64 sum (relative per pixel).
+TOTAL_LIMIT = 1e-4
+#: Pixels whose totals the float64 sum checks.
+TOTAL_PIXELS = 256
+PANEL_HEIGHT = 192
+MODE_COLOURS = {
+    "unoccluded": "tab:blue",
+    "ward": "tab:green",
+    "drop": "tab:gray",
+    "skip": "tab:orange",
+    "full": "black",
+}
+
+
+def parse_mode(text: str) -> vpl.Settings:
+    """``unoccluded``, ``ward``, ``drop`` or ``skip:P`` as settings (τ and ε zero)."""
+    name, _, p = text.partition(":")
+    if name == "skip":
+        try:
+            value = float(p)
+        except ValueError:
+            raise ValueError(
+                f"skip takes a probability: skip:P, P in [0, 1]; got {text!r}"
+            ) from None
+        return vpl.Settings(0.0, 0.0, "skip", value)
+    if p or name not in vpl.MODES:
+        raise ValueError(f"expected unoccluded, ward, drop or skip:P; got {text!r}")
+    return vpl.Settings(0.0, 0.0, name)
+
+
+def knob(count: int, tau: float, mode: str) -> str:
+    """``512:0.001:ward``; τ = 0 traces every pair, whatever the mode (``512:0``)."""
+    return f"{count}:0" if tau == 0 else f"{count}:{tau:g}:{mode}"
+
+
+@dataclass(frozen=True)
+class VplSetup:
+    scene: geometry.SceneGeometry
+    budget: Budget
+    counts: tuple[int, ...]
+    taus: tuple[float, ...]
+    modes: tuple[str, ...]
+    epsilon: float
+    resolution: tuple[int, int]
+    samples: int
+    seed: int
+    drop: float
+    effect: str = "vpl"
+
+    def measure(self, context: RunContext) -> VplMeasured:
+        progress = context.progress
+        camera = self.scene.camera
+        assert camera is not None
+        scene = vpl.VplScene.from_compiled(self.scene.compile(), self.scene.lights)
+        gbuffer = vpl.camera_gbuffer(scene, camera, self.resolution)
+        valid = gbuffer.valid
+        progress(f"vpl: {max(self.counts)} light paths, the path-traced reference")
+        shot = vpl.shoot(scene, min(vpl.MAX_PATHS, max(self.counts)), self.seed)
+        shot = shot.dropped(self.drop)
+        sets = {n: shot.first(n) for n in self.counts}
+        reference = vpl.path_traced(scene, gbuffer, self.samples, self.seed + 1)
+        progress(f"vpl: full visibility at {len(self.counts)} VPL counts")
+        largest = sets[max(self.counts)]
+        prefixes = vpl.full_visibility(
+            scene, gbuffer, largest, self.epsilon, tuple(len(sets[n]) for n in self.counts)
+        )
+        full = {}
+        for n in self.counts:
+            image = prefixes[len(sets[n])]
+            scale = largest.paths / sets[n].paths
+            full[n] = vpl.VplImage(
+                image.radiance * scale, image.traced, image.unmarked, image.pairs, 0, 0, 0
+            )
+        measured: dict[str, dict[str, float]] = {}
+        images: dict[str, vpl.VplImage] = {}
+        for n in self.counts:
+            progress(f"vpl: {len(sets[n])} VPLs, {len(self.taus)} τ × {len(self.modes)} modes")
+            for tau in self.taus:
+                for mode in self.modes if tau > 0 else (self.modes[0],):
+                    k = knob(n, tau, mode)
+                    settings = _settings(tau, self.epsilon, mode)
+                    image = vpl.render(
+                        scene, gbuffer, sets[n], settings, seed=self.seed, pairs=full[n].pairs
+                    )
+                    images[k] = image
+                    measured[k] = _metrics(image, full[n], reference, valid, len(sets[n]))
+        candidates = [
+            Candidate(k, m, m["cost"], (float(k.split(":")[0]),)) for k, m in measured.items()
+        ]
+        choice = choose(candidates, self.budget)
+        emitted = choice.emitted.knob
+        n = int(emitted.split(":")[0])
+        progress("vpl: the chosen setting's serial and parallel paths at every τ")
+        timings = {}
+        for tau in self.taus:
+            mode = emitted.split(":")[2] if emitted.count(":") == 2 else self.modes[0]
+            settings = _settings(tau, self.epsilon, mode)
+            runs = {
+                name: vpl.render(
+                    scene,
+                    gbuffer,
+                    sets[n],
+                    settings,
+                    seed=self.seed,
+                    parallel=flag,
+                    pairs=full[n].pairs,
+                )
+                for name, flag in (("serial", False), ("parallel", True))
+            }
+            timings[f"{tau:g}"] = {
+                "serial_s": runs["serial"].wall_seconds,
+                "parallel_s": runs["parallel"].wall_seconds,
+                "gpu_s": runs["parallel"].gpu_seconds,
+                "cpu_s": runs["parallel"].cpu_seconds,
+            }
+        return VplMeasured(
+            self, scene, gbuffer, reference, sets, full, images, measured, choice, timings
+        )
+
+
+def _settings(tau: float, epsilon: float, mode: str) -> vpl.Settings:
+    parsed = parse_mode(mode)
+    return vpl.Settings(tau, epsilon, parsed.mode, parsed.p)
+
+
+def _metrics(
+    image: vpl.VplImage,
+    full: vpl.VplImage,
+    reference: vpl.Reference,
+    valid: NDArray[np.bool_],
+    count: int,
+) -> dict[str, float]:
+    """A candidate's errors (over the pixels that show a diffuse surface), rays and
+    cost. Against the reference the squared error is corrected for the reference's own
+    noise (its per-pixel variance of the mean subtracted: an unbiased estimate of the
+    squared error against the converged image)."""
+    ours, theirs = image.radiance[valid], reference.radiance[valid]
+    mean = max(float(theirs.mean()), 1e-30)
+    noise = float((reference.standard_error[valid] ** 2).mean())
+    squared = max(float(((ours - theirs) ** 2).mean()) - noise, 0.0)
+    added = float(np.sqrt(((ours - full.radiance[valid]) ** 2).mean()))
+    pixels = int(valid.sum())
+    rays = image.rays
+    return {
+        "relative_rmse": math.sqrt(squared) / mean,
+        "relative_mse": squared / max(float((theirs**2).mean()), 1e-30),
+        "added_rmse": added / max(float(full.radiance[valid].mean()), 1e-30),
+        "rays_traced": rays / image.pairs if image.pairs else 0.0,
+        "rays_saved": image.saved,
+        "rays": float(rays),
+        "pairs": float(image.pairs),
+        "vpls": float(count),
+        "cost": rays + 2.0 * pixels * count / PAIRS_PER_RAY,
+        "wall_s": image.wall_seconds,
+        "gpu_s": image.gpu_seconds,
+        "cpu_s": image.cpu_seconds,
+    }
+
+
+@dataclass
+class VplMeasured:
+    setup: VplSetup
+    scene: vpl.VplScene
+    gbuffer: vpl.GBuffer
+    reference: vpl.Reference
+    sets: dict[int, vpl.Vpls]
+    full: dict[int, vpl.VplImage]
+    images: dict[str, vpl.VplImage]
+    measured: dict[str, dict[str, float]]
+    choice: Choice
+    timings: dict[str, dict[str, float]]
+    effect: str = "vpl"
+    gpu: dict[str, Any] = field(default_factory=dict)
+    figures: list[Figure] = field(default_factory=list)
+
+    @property
+    def emitted(self) -> str:
+        return self.choice.emitted.knob
+
+    def _parts(self) -> tuple[int, float, str]:
+        parts = self.emitted.split(":")
+        mode = parts[2] if len(parts) == 3 else "every pair traced"
+        return int(parts[0]), float(parts[1]), mode
+
+    @property
+    def failures(self) -> list[str]:
+        if self.choice.chosen is not None:
+            return []
+        best = self.choice.best
+        return [
+            f"vpl: no VPL count, τ and mode meets {_describe(self.choice.budget)} (best "
+            f"{best.knob}: relative RMSE {best.metrics['relative_rmse']:.3g}, rays saved "
+            f"{best.metrics['rays_saved']:.1%})"
+        ]
+
+    def shader(self, context: RunContext) -> ShaderPart:
+        n, tau, mode = self._parts()
+        m = self.measured[self.emitted]
+        return vpl_part(
+            EmittedVpl(
+                len(self.sets[n]),
+                self.sets[n].paths,
+                tau,
+                self.setup.epsilon,
+                mode,
+                f"relative RMSE {m['relative_rmse']:.3g} against a path-traced reference, "
+                f"{m['rays_saved']:.1%} of the shadow rays saved",
+            ),
+            context.glsl,
+        )
+
+    def gpu_checks(self, glsl: str, context: RunContext) -> list[CheckRow]:
+        context.progress("vpl: the emitted functions on the GPU")
+        n, tau, mode = self._parts()
+        vpls = self.sets[n]
+        functions = vpl.GpuFunctions(
+            glsl, "vpl_contribution(x, nx, a, y, ny, power)", "vpl_marked(c, total)", False
+        )
+        settings = _settings(tau, self.setup.epsilon, mode if tau > 0 else self.setup.modes[0])
+        image = vpl.render(
+            self.scene,
+            self.gbuffer,
+            vpls,
+            settings,
+            seed=self.setup.seed,
+            functions=functions,
+            pairs=self.full[n].pairs,
+        )
+        measured = self.images[self.emitted]
+        scale = max(float(np.abs(measured.radiance).max()), 1e-30)
+        mirror = float(np.abs(image.radiance - measured.radiance).max()) / scale
+        if image.rays != measured.rays:
+            mirror = math.inf
+        finite = float(np.count_nonzero(~np.isfinite(image.radiance)))
+        rng = np.random.default_rng(self.setup.seed)
+        valid = np.flatnonzero(self.gbuffer.valid)
+        pixels = rng.choice(valid, size=min(TOTAL_PIXELS, len(valid)), replace=False)
+        exact = vpl.unoccluded(self.gbuffer, vpls, self.setup.epsilon, pixels)
+        gpu_total = vpl.total_pass(
+            functions, self.gbuffer, vpl.vpl_texture(vpls), self.setup.epsilon
+        )[pixels]
+        total = float(
+            (np.abs(gpu_total - exact).max(axis=1) / np.maximum(exact.max(axis=1), 1e-30)).max()
+        )
+        metrics = _metrics(image, self.full[n], self.reference, self.gbuffer.valid, len(vpls))
+        self.gpu = {
+            "function": "vpl_contribution, vpl_marked",
+            "mirror_difference": mirror,
+            "total_difference": total,
+            "metrics": metrics,
+            "radiance": image.radiance,
+        }
+        row = {
+            "effect": "vpl",
+            "item": "camera",
+            "candidate": self.emitted,
+            "function": "vpl_contribution",
+        }
+        rows = [
+            CheckRow(**row, check="finite", measured=finite, limit=0.0),
+            CheckRow(**row, check="mirror", measured=mirror, limit=MIRROR_LIMIT),
+            CheckRow(**row, check="total", measured=total, limit=TOTAL_LIMIT),
+        ]
+        for metric, limit in self.choice.budget.bounds.items():
+            rows.append(CheckRow(**row, check=metric, measured=metrics[metric], limit=limit))
+        return rows
+
+    def _npz(self) -> bytes:
+        width, height = self.gbuffer.size
+        arrays: dict[str, NDArray[Any]] = {
+            "size": np.array([width, height]),
+            "valid": self.gbuffer.valid,
+            "reference": self.reference.radiance,
+            "reference_standard_error": self.reference.standard_error,
+        }
+        for n, image in self.full.items():
+            arrays[f"full_{n}"] = image.radiance
+        for k, image in self.images.items():
+            key = k.replace(":", "_").replace(".", "p")
+            arrays[f"image_{key}"] = image.radiance
+            arrays[f"traced_{key}"] = image.traced
+        if self.gpu:
+            arrays["image_gpu"] = self.gpu["radiance"]
+        buffer = io.BytesIO()
+        np.savez_compressed(buffer, **arrays)  # type: ignore[arg-type]
+        return buffer.getvalue()
+
+    def _images_png(self) -> bytes:
+        width, height = self.gbuffer.size
+        n, _, _ = self._parts()
+        chosen = self.gpu["radiance"] if self.gpu else self.images[self.emitted].radiance
+        traced = self.images[self.emitted].traced
+        valid = self.gbuffer.valid
+        mean = max(float(self.reference.radiance[valid].mean()), 1e-30)
+
+        def picture(value: NDArray[np.float64]) -> NDArray[np.float64]:
+            return value.reshape(height, width, 3)
+
+        exposure = 0.5 / mean  # the mean at a middle grey
+        error = np.linalg.norm(chosen - self.reference.radiance, axis=1) / mean
+        count = max(len(self.sets[n]), 1)
+        scale = max(1, -(-PANEL_HEIGHT // height))
+
+        def up(a: NDArray[Any]) -> NDArray[Any]:
+            return np.repeat(np.repeat(a, scale, axis=0), scale, axis=1)
+
+        panels = [
+            _encode_srgb(up(picture(v)) * exposure)
+            for v in (self.reference.radiance, self.full[n].radiance, chosen)
+        ]
+        panels.append(_heat(up(error.reshape(height, width)), 0.5))
+        panels.append(_heat(up((traced / count).reshape(height, width)), 1.0))
+        return _png(side_by_side(panels))
+
+    def _figures(self, context: RunContext) -> list[Figure]:
+        n, _, mode = self._parts()
+        taus = list(self.setup.taus)
+        budget = self.choice.budget
+        rmse_budget = budget.bounds.get("relative_rmse")
+        modes = self.setup.modes
+        added = {m: [self.measured[knob(n, t, m)]["added_rmse"] for t in taus] for m in modes}
+        saved = {
+            m: [max(self.measured[knob(n, t, m)]["rays_traced"], 1e-6) for t in taus] for m in modes
+        }
+        totals = {
+            m: [self.measured[knob(c, t, m)]["relative_rmse"] for c in self.setup.counts]
+            for m in modes
+            for t in taus[-1:]
+        }
+        totals["full"] = [
+            self.measured[knob(c, 0.0, modes[0])]["relative_rmse"] for c in self.setup.counts
+        ]
+        points = [(k, m["wall_s"], m["relative_rmse"]) for k, m in self.measured.items()]
+        times = {
+            "serial": [self.timings[f"{t:g}"]["serial_s"] for t in taus],
+            "parallel": [self.timings[f"{t:g}"]["parallel_s"] for t in taus],
+        }
+        xs = [max(t, 1e-5) for t in taus]
+        pending = [
+            (
+                "vpl_images.png",
+                None,
+                f"The Cornell view at {self.gbuffer.size[0]}×{self.gbuffer.size[1]}: the "
+                f"path-traced reference ({self.reference.samples} samples a pixel), full "
+                f"visibility with {len(self.sets[n])} VPLs, the chosen {self.emitted} as the "
+                "GPU ran it, its error against the reference (white: half the mean radiance "
+                "or more), and where shadow rays were traced (white: a ray for every VPL).",
+                "VPL images: reference, full visibility, chosen, error, traced rays",
+            ),
+            (
+                "vpl_tau.png",
+                context.plot(
+                    knob_study_png,
+                    f"{len(self.sets[n])} VPLs: the threshold's bias against τ",
+                    "τ (share of the pixel's unoccluded total; 0 drawn at 1e-5)",
+                    "RMSE against full visibility / its mean",
+                    xs,
+                    added,
+                    MODE_COLOURS,
+                    1e-5,
+                    None,
+                ),
+                "Added error (RMSE against the image with every shadow ray, relative to its "
+                "mean) of each way of treating the unmarked pairs, against τ.",
+                "Added error against tau",
+            ),
+            (
+                "vpl_rays.png",
+                context.plot(
+                    knob_study_png,
+                    f"{len(self.sets[n])} VPLs: shadow rays traced against τ",
+                    "τ (0 drawn at 1e-5)",
+                    "rays traced / full visibility's",
+                    xs,
+                    saved,
+                    MODE_COLOURS,
+                    1e-6,
+                    1.0 - budget.bounds["rays_traced"] if "rays_traced" in budget.bounds else None,
+                ),
+                "Share of full visibility's shadow rays traced, against τ (skip traces part "
+                "of the unmarked pairs too); dashed: the budget's floor on rays saved.",
+                "Shadow rays traced against tau",
+            ),
+            (
+                "vpl_counts.png",
+                context.plot(
+                    knob_study_png,
+                    "total error against the VPL count",
+                    "VPLs",
+                    "relative RMSE against the path-traced reference",
+                    [len(self.sets[c]) for c in self.setup.counts],
+                    totals,
+                    MODE_COLOURS,
+                    1e-4,
+                    rmse_budget,
+                    True,
+                ),
+                f"Relative RMSE against the reference (its noise subtracted) with every shadow "
+                f"ray (full) and at τ = {taus[-1]:g} per mode, against the VPL count; dashed: "
+                "the budget.",
+                "Total error against VPL count",
+            ),
+            (
+                "vpl_pareto.png",
+                context.plot(
+                    knob_pareto_png,
+                    "VPL candidates",
+                    points,
+                    self.emitted,
+                    rmse_budget or 1.0,
+                    "wall time, parallel path (s)",
+                    "relative RMSE against the reference",
+                    {},
+                    1e-4,
+                    True,
+                ),
+                "Every candidate's wall time (GPU and CPU in parallel) and total error; the "
+                "choice (by the deterministic cost, rays + GPU pairs) ringed.",
+                "Time against error for every VPL candidate",
+            ),
+            (
+                "vpl_parallel.png",
+                context.plot(
+                    knob_study_png,
+                    f"{len(self.sets[n])} VPLs ({mode}): serial against parallel",
+                    "τ (0 drawn at 1e-5)",
+                    "wall time (s)",
+                    xs,
+                    times,
+                    {"serial": "tab:red", "parallel": "tab:blue"},
+                    1e-3,
+                    None,
+                ),
+                "Wall time of the serial path (every GPU batch, then every CPU batch) and the "
+                "parallel one (each batch's shadow rays traced while the GPU marks the next).",
+                "Serial against parallel wall time",
+            ),
+        ]
+        out = []
+        for name, wait, caption, alt in pending:
+            png = self._images_png() if wait is None else wait()
+            out.append(Figure(name, png, caption, alt))
+        return out
+
+    def summary_rows(self) -> list[str]:
+        m = self.measured[self.emitted]
+        gpu = self.gpu.get("metrics", {}).get("relative_rmse", float("nan"))
+        return [
+            "",
+            "| VPLs | budget | chosen | relative RMSE | added RMSE | rays saved | GPU RMSE |",
+            "|---|---|---|---|---|---|---|",
+            f"| {len(self.sets[self._parts()[0]])} | {_describe(self.choice.budget)} "
+            f"| {self.emitted}{'' if self.choice.chosen else ' (none meets)'} "
+            f"| {m['relative_rmse']:.3g} | {m['added_rmse']:.3g} | {m['rays_saved']:.1%} "
+            f"| {gpu:.3g} |",
+        ]
+
+    def results(self) -> dict[str, Any]:
+        valid = self.gbuffer.valid
+        return {
+            "budget": _budget_dict(self.choice.budget),
+            "chosen": self.choice.chosen.knob if self.choice.chosen else None,
+            "emitted": self.emitted,
+            "epsilon": self.setup.epsilon,
+            "resolution": list(self.setup.resolution),
+            "pixels": int(valid.sum()),
+            "seed": self.setup.seed,
+            "drop": self.setup.drop,
+            "pairs_per_ray": PAIRS_PER_RAY,
+            "vpls": {str(c): len(self.sets[c]) for c in self.setup.counts},
+            "paths": {str(c): self.sets[c].paths for c in self.setup.counts},
+            "reference": {
+                "samples": self.reference.samples,
+                "mean": float(self.reference.radiance[valid].mean()),
+                "noise_rmse": float(np.sqrt((self.reference.standard_error[valid] ** 2).mean())),
+            },
+            "candidates": self.measured,
+            "timings": self.timings,
+            "gpu": {k: v for k, v in self.gpu.items() if k != "radiance"},
+            "samples_file": "vpl.npz",
+        }
+
+    def section(self, glsl: str, rows: Sequence[CheckRow], context: RunContext) -> Section:
+        self.figures = self._figures(context)
+        head = ["candidate", "VPLs", "relative RMSE", "added RMSE", "rays saved", "cost", ""]
+        table = []
+        for k, m in self.measured.items():
+            candidate = next(c for c in self.choice.candidates if c.knob == k)
+            mark = (
+                "chosen" if k == self.emitted else ("meets" if self.choice.meets(candidate) else "")
+            )
+            table.append(
+                [
+                    k,
+                    int(m["vpls"]),
+                    f"{m['relative_rmse']:.3g}",
+                    f"{m['added_rmse']:.3g}",
+                    f"{m['rays_saved']:.1%}",
+                    f"{m['cost']:.3g}",
+                    mark,
+                ]
+            )
+        if self.gpu:
+            g = self.gpu["metrics"]
+            table.append(
+                [
+                    f"{self.emitted} on the GPU (emitted)",
+                    int(g["vpls"]),
+                    f"{g['relative_rmse']:.3g}",
+                    f"{g['added_rmse']:.3g}",
+                    f"{g['rays_saved']:.1%}",
+                    f"mirror {self.gpu['mirror_difference']:.1e}",
+                    f"total {self.gpu['total_difference']:.1e}",
+                ]
+            )
+        m = self.measured[self.emitted]
+        reference = self.results()["reference"]
+        timing = self.timings.get(self.emitted.split(":")[1], {})
+        paragraphs = [
+            "Light paths from the scene's lights leave VPLs; the GPU sums every VPL's "
+            "unoccluded contribution per pixel of the camera's G-buffer, then marks the "
+            "(pixel, VPL) pairs above τ of that total; Embree traces shadow rays for the "
+            "marked pairs on a worker thread while the GPU marks the next batch of "
+            f"{vpl.BATCH}. Unmarked pairs are added unoccluded (the thesis), scaled by the "
+            "visible share of the pixel's traced pairs (ward: Ward 1991), or traced with "
+            "probability 1 − p and divided by it (skip:p: unbiased, as pbrt-v2's instant "
+            "global illumination). τ = 0 traces every pair: full visibility.",
+            "Errors over the pixels that show a diffuse surface: relative RMSE against the "
+            f"path-traced reference ({self.reference.samples} samples a pixel; its own noise, "
+            f"{reference['noise_rmse'] / max(reference['mean'], 1e-30):.1%}"
+            " of the mean, subtracted in quadrature), and the added RMSE against full "
+            f"visibility with the same VPLs (the threshold's bias). Clamp ε = "
+            f"{self.setup.epsilon:g} m². Cost: shadow rays + GPU pair evaluations / "
+            f"{PAIRS_PER_RAY:g}.",
+            f"Chosen {self.emitted}: relative RMSE {m['relative_rmse']:.3g}, added "
+            f"{m['added_rmse']:.3g}, {m['rays_saved']:.1%} of the shadow rays saved"
+            + (
+                f"; wall time serial {timing['serial_s']:.2f} s, parallel "
+                f"{timing['parallel_s']:.2f} s"
+                if timing
+                else ""
+            )
+            + ".",
+        ]
+        return table_section(
+            "Virtual point lights with contribution-driven visibility (thesis IV)",
+            paragraphs,
+            head,
+            table,
+            self.figures,
+            self.results(),
+            [("vpl.npz", self._npz())],
+        )
+
+
+def _describe(budget: Budget) -> str:
+    parts = []
+    for metric, bound in budget.bounds.items():
+        if metric == "rays_traced":
+            parts.append(f"rays saved ≥ {1 - bound:.0%}")
+        else:
+            parts.append(f"{metric} ≤ {bound:g}")
+    return ", ".join(parts)
+
+
+def _budget_dict(budget: Budget) -> dict[str, float]:
+    return {
+        ("rays_saved" if k == "rays_traced" else k): (1 - v if k == "rays_traced" else v)
+        for k, v in budget.bounds.items()
+    }
+
+
+def _list(table: Node, key: str, default: tuple[Any, ...], read: Any) -> tuple[Any, ...]:
+    if not table.has(key):
+        return default
+    node = table.get(key)
+    if not isinstance(node.value, list) or not node.value:
+        raise node.error(f"expected a non-empty list of {key}")
+    if len(node.value) > MAX_LIST:
+        raise node.error(f"at most {MAX_LIST} {key}; got {len(node.value)}")
+    values = tuple(read(node.child(str(i), v)) for i, v in enumerate(node.value))
+    if len(set(values)) != len(values):
+        raise node.error(f"a value is listed twice: {list(node.value)}")
+    return values
+
+
+def _mode(node: Node) -> str:
+    text = node.text()
+    try:
+        parse_mode(text)
+    except ValueError as error:
+        raise node.error(str(error)) from None
+    return text
+
+
+class VplEffect:
+    """Reads the ``[vpl]`` table of a scene (schema: docs/scenes.md "Virtual point
+    lights")."""
+
+    name = "vpl"
+    scene_tables: tuple[str, ...] = ("vpl",)
+
+    def read_scene(self, root: Node, scene: geometry.SceneGeometry | None = None) -> VplSetup:
+        table = root.require("vpl", "the vpl effect's table").table(
+            (
+                "budget",
+                "counts",
+                "taus",
+                "modes",
+                "epsilon",
+                "resolution",
+                "reference_samples",
+                "seed",
+                "drop",
+            )
+        )
+        if scene is None:
+            raise table.error("vpl needs the scene's geometry: a [room] with its shapes")
+        if scene.camera is None:
+            raise table.error("vpl renders the [camera]'s view: add one")
+        if not scene.lights:
+            raise table.error("vpl shoots light paths from the scene's [[lights]]: add one")
+        if not any(s.kind == "diffuse" and max(s.albedo) > 0 for s in scene.surfaces.values()):
+            raise table.error("vpl lights diffuse surfaces: the scene has none with albedo > 0")
+        budget_node = table.require("budget", "{ relative_rmse = ..., rays_saved = ... }")
+        budget_node.table(BUDGET_KEYS)
+        if not budget_node.value:
+            raise budget_node.error(f"bound at least one of {', '.join(BUDGET_KEYS)}")
+        bounds: dict[str, float] = {}
+        if budget_node.has("relative_rmse"):
+            bounds["relative_rmse"] = budget_node.get("relative_rmse").number()
+        if budget_node.has("rays_saved"):
+            floor = budget_node.get("rays_saved").real(0.0, 1.0)
+            if floor >= 1.0:
+                raise budget_node.get("rays_saved").error(
+                    "a floor on the share of rays saved below 1 (1 would trace none)"
+                )
+            bounds["rays_traced"] = 1.0 - floor
+        counts = _list(table, "counts", COUNTS, lambda n: n.integer(1, vpl.MAX_VPLS))
+        taus = _list(table, "taus", TAUS, lambda n: n.real(0.0, 1.0))
+        modes = _list(table, "modes", MODES, _mode)
+        epsilon = table.get("epsilon", EPSILON).real(0.0, 1e6)
+        resolution: tuple[int, int] = RESOLUTION
+        if table.has("resolution"):
+            node = table.get("resolution")
+            if not isinstance(node.value, list) or len(node.value) != 2:
+                raise node.error("expected [width, height]")
+            w, h = (node.child(str(i), v).integer(1, 4096) for i, v in enumerate(node.value))
+            if w * h > MAX_PIXELS:
+                raise node.error(f"at most {MAX_PIXELS} pixels; got {w} × {h}")
+            resolution = (w, h)
+        pixels = resolution[0] * resolution[1]
+        if pixels * max(counts) > MAX_PAIRS:
+            raise table.get("counts", list(counts)).error(
+                f"{pixels} pixels × {max(counts)} VPLs is over {MAX_PAIRS} pairs (full "
+                "visibility traces each): fewer VPLs or a smaller resolution"
+            )
+        samples_node = table.get("reference_samples", REFERENCE_SAMPLES)
+        samples = samples_node.integer(1, vpl.MAX_SAMPLES)
+        if pixels * samples > MAX_PAIRS:
+            raise samples_node.error(
+                f"{pixels} pixels × {samples} samples is over {MAX_PAIRS} paths: fewer samples "
+                "or a smaller resolution"
+            )
+        seed = table.get("seed", SEED).integer(0, 2**31 - 1)
+        drop = table.get("drop", 0.0).real(0.0, 0.999)
+        return VplSetup(
+            scene,
+            Budget(bounds),
+            tuple(counts),
+            tuple(sorted(taus)),
+            tuple(modes),
+            epsilon,
+            resolution,
+            samples,
+            seed,
+            drop,
+        )
+
+    def read_gate(self, table: Node) -> VplSetup:
+        raise table.error(
+            "vpl is gated through its scene: `shadefit run SCENE` checks and gates it (exit "
+            "status 1 on a breach), since it needs the scene's geometry and lights"
+        )
+
+
+VPL = VplEffect()
