@@ -1,9 +1,14 @@
 """Thesis IV's wall time on the shipped Cornell box: the serial path (every GPU batch,
 then every CPU batch) against the parallel one (each batch's shadow rays traced on a
-worker while the GPU marks the next), at several τ and G-buffer sizes, interleaved so
+worker while the GPU marks the next), at two VPL counts and three settings, interleaved so
 that load drifts hit both alike (median of repeats, ratio measured in the same run);
 and the cost of one GPU pair evaluation against one Embree shadow ray with its NumPy
-set-up, whose ratio is the run's ``PAIRS_PER_RAY``. Writes benchmarks/results_vpl.json.
+set-up, whose ratio is the run's ``PAIRS_PER_RAY``.
+
+llvmpipe's "GPU" runs on the same cores as Embree. Each setting is measured twice, in a
+process of its own: with every core shared (llvmpipe and Embree each take them all),
+and with one core each (``LP_NUM_THREADS=1``, one Embree thread), where the two sides
+can overlap as a GPU and a CPU would. Writes benchmarks/results_vpl.json.
 
     PYTHONPATH=. .venv/bin/python benchmarks/bench_vpl.py [--repeats 5]
 """
@@ -11,48 +16,48 @@ set-up, whose ratio is the run's ``PAIRS_PER_RAY``. Writes benchmarks/results_vp
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import platform
 import statistics
+import subprocess
+import sys
 from pathlib import Path
 
 import vpl
 from reports._geometry_scene import read_geometry
 from reports._schema import read_toml
 
-SIZES = ((64, 64), (128, 128))
-COUNT = 1024
-TAUS = (0.0, 0.002, 0.005)
+SIZE = (64, 64)
+COUNTS = (1024, 4096)
+#: τ and mode: every pair, the thesis's, and the shipped box's choice.
+SETTINGS = ((0.0, "unoccluded", 1), (0.005, "unoccluded", 1), (0.02, "ratio", 8))
 EPSILON = 0.01
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=5)
-    args = parser.parse_args()
+def measure(repeats: int, workers: int | None) -> list[dict[str, object]]:
+    """The rows of one configuration (in this process)."""
     geometry = read_geometry(read_toml(None, "cornell.toml"), ())
     assert geometry is not None and geometry.camera is not None
     scene = vpl.VplScene.from_compiled(geometry.compile(), geometry.lights)
-    vpls = vpl.shoot(scene, COUNT, 1).first(COUNT)
+    scene = dataclasses.replace(scene, workers=workers)
+    shot = vpl.shoot(scene, max(COUNTS), 1)
+    gbuffer = vpl.camera_gbuffer(scene, geometry.camera, SIZE)
     rows = []
-    for size in SIZES:
-        gbuffer = vpl.camera_gbuffer(scene, geometry.camera, size)
+    for count in COUNTS:
+        vpls = shot.first(count)
         pairs = vpl.nonzero_pairs(gbuffer, vpls, EPSILON)
         full = vpl.full_visibility(scene, gbuffer, vpls, EPSILON, (len(vpls),))[len(vpls)]
         vpl.render(scene, gbuffer, vpls, vpl.Settings(0.01, EPSILON), pairs=pairs)  # warm
-        for tau in TAUS:
+        for tau, mode, stride in SETTINGS:
+            settings = vpl.Settings(tau, EPSILON, mode, stride=stride)
             times: dict[str, list[float]] = {"serial": [], "parallel": [], "gpu": [], "cpu": []}
             rays = 0
-            for _ in range(args.repeats):
+            for _ in range(repeats):
                 for name, parallel in (("serial", False), ("parallel", True)):
                     image = vpl.render(
-                        scene,
-                        gbuffer,
-                        vpls,
-                        vpl.Settings(tau, EPSILON),
-                        parallel=parallel,
-                        pairs=pairs,
+                        scene, gbuffer, vpls, settings, parallel=parallel, pairs=pairs
                     )
                     times[name].append(image.wall_seconds)
                     if parallel:
@@ -62,9 +67,9 @@ def main() -> None:
             median = {k: statistics.median(v) for k, v in times.items()}
             gpu_pairs = 2 * int(gbuffer.valid.sum()) * len(vpls)
             row = {
-                "size": list(size),
+                "size": list(SIZE),
                 "vpls": len(vpls),
-                "tau": tau,
+                "settings": settings.label,
                 "rays": rays,
                 "pairs": pairs,
                 "serial_s": median["serial"],
@@ -76,13 +81,39 @@ def main() -> None:
                 "full_visibility_ns_per_ray": 1e9 * full.wall_seconds / max(full.rays, 1),
             }
             rows.append(row)
-            print(json.dumps(row))
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--one-core-each", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.child:  # one configuration, its rows on stdout
+        rows = measure(args.repeats, 1 if args.one_core_each else None)
+        print(json.dumps(rows))
+        return
+    configurations = {}
+    for name, flag, env in (
+        ("shared cores", [], {}),
+        ("one core each", ["--one-core-each"], {"LP_NUM_THREADS": "1"}),
+    ):
+        command = [sys.executable, __file__, "--child", "--repeats", str(args.repeats), *flag]
+        done = subprocess.run(
+            command, env={**os.environ, **env}, capture_output=True, text=True, check=True
+        )
+        configurations[name] = json.loads(done.stdout.strip().splitlines()[-1])
+        for row in configurations[name]:
+            print(name, json.dumps(row))
+    rows = configurations["shared cores"]
     per_pair = statistics.median(r["gpu_ns_per_pair"] for r in rows)
     per_ray = statistics.median(r["full_visibility_ns_per_ray"] for r in rows)
     out = {
         "machine": f"{platform.machine()}, {len(os.sched_getaffinity(0))} cores, llvmpipe",
         "repeats": args.repeats,
         "rows": rows,
+        "one_core_each": configurations["one core each"],
         "pairs_per_ray": per_ray / per_pair,
     }
     path = Path(__file__).with_name("results_vpl.json")

@@ -34,9 +34,9 @@ from ._schema import Node
 __all__ = ["VPL", "VplEffect", "VplSetup"]
 
 #: Defaults of the scene's ``[vpl]`` table.
-COUNTS = (128, 256, 512, 1024)
-TAUS = (0.0, 0.002, 0.005, 0.01, 0.02)
-MODES = ("unoccluded", "ward", "skip:0.5")
+COUNTS = (256, 1024, 4096)
+TAUS = (0.0, 0.005, 0.02)
+MODES = ("unoccluded", "skip:0.5", "ratio:6", "ratio:8")
 EPSILON = 0.01
 RESOLUTION = (64, 64)
 REFERENCE_SAMPLES = 512
@@ -44,13 +44,16 @@ SEED = 1
 #: Bounds on a scene's lists and sizes (every count is bounded: the run's time and
 #: memory grow with pixels × VPLs and pixels × samples).
 MAX_LIST = 12
+MAX_STRIDE = 1000
 MAX_PIXELS = 1 << 16
 MAX_PAIRS = 1 << 26
-#: GPU pair evaluations that cost one Embree shadow ray (with its NumPy set-up), measured
-#: on llvmpipe and 2 cores by benchmarks/bench_vpl.py (median of 5).
-PAIRS_PER_RAY = 12.0
+#: GPU pair evaluations that cost one Embree shadow ray (with its NumPy set-up): 29.3
+#: measured on the shipped box at 64² pixels, llvmpipe and 2 cores by
+#: benchmarks/bench_vpl.py (22 ns a pair, 650 ns a ray; medians of 5,
+#: benchmarks/results_vpl.json).
+PAIRS_PER_RAY = 30.0
 #: The scene's budget keys, and the metrics they bound (``rays_saved`` is a floor).
-BUDGET_KEYS = ("relative_rmse", "rays_saved")
+BUDGET_KEYS = ("relative_rmse", "added_rmse", "rays_saved")
 #: The emitted functions run again on the GPU must give the measured image to this
 #: (relative to the image's largest value; the same float32 code, bound by constants).
 MIRROR_LIMIT = 1e-6
@@ -64,29 +67,44 @@ MODE_COLOURS = {
     "ward": "tab:green",
     "drop": "tab:gray",
     "skip": "tab:orange",
+    "ratio": "tab:purple",
     "full": "black",
 }
 
 
 def parse_mode(text: str) -> vpl.Settings:
-    """``unoccluded``, ``ward``, ``drop`` or ``skip:P`` as settings (τ and ε zero)."""
-    name, _, p = text.partition(":")
+    """``unoccluded``, ``ward``, ``drop``, ``skip:P`` or ``ratio:K`` as settings (τ and
+    ε zero)."""
+    name, _, value = text.partition(":")
     if name == "skip":
         try:
-            value = float(p)
+            p = float(value)
         except ValueError:
             raise ValueError(
                 f"skip takes a probability: skip:P, P in [0, 1]; got {text!r}"
             ) from None
-        return vpl.Settings(0.0, 0.0, "skip", value)
-    if p or name not in vpl.MODES:
-        raise ValueError(f"expected unoccluded, ward, drop or skip:P; got {text!r}")
+        return vpl.Settings(0.0, 0.0, "skip", p)
+    if name == "ratio":
+        if not value.isdigit() or not 1 <= int(value) <= MAX_STRIDE:
+            raise ValueError(
+                f"ratio takes a stride: ratio:K, K a whole number in [1, {MAX_STRIDE}]; "
+                f"got {text!r}"
+            )
+        return vpl.Settings(0.0, 0.0, "ratio", stride=int(value))
+    if value or name not in ("unoccluded", "ward", "drop"):
+        raise ValueError(f"expected unoccluded, ward, drop, skip:P or ratio:K; got {text!r}")
     return vpl.Settings(0.0, 0.0, name)
 
 
 def knob(count: int, tau: float, mode: str) -> str:
     """``512:0.001:ward``; τ = 0 traces every pair, whatever the mode (``512:0``)."""
     return f"{count}:0" if tau == 0 else f"{count}:{tau:g}:{mode}"
+
+
+def parse_knob(text: str) -> tuple[int, float, str | None]:
+    """The VPL count, τ and mode (None for τ = 0) of a :func:`knob`."""
+    count, tau, *mode = text.split(":", 2)
+    return int(count), float(tau), mode[0] if mode else None
 
 
 @dataclass(frozen=True)
@@ -141,16 +159,15 @@ class VplSetup:
                     images[k] = image
                     measured[k] = _metrics(image, full[n], reference, valid, len(sets[n]))
         candidates = [
-            Candidate(k, m, m["cost"], (float(k.split(":")[0]),)) for k, m in measured.items()
+            Candidate(k, m, m["cost"], (float(parse_knob(k)[0]),)) for k, m in measured.items()
         ]
         choice = choose(candidates, self.budget)
         emitted = choice.emitted.knob
-        n = int(emitted.split(":")[0])
-        progress("vpl: the chosen setting's serial and parallel paths at every τ")
+        n, _, chosen_mode = parse_knob(emitted)
+        progress("vpl: the chosen setting's serial and parallel paths at every τ > 0")
         timings = {}
-        for tau in self.taus:
-            mode = emitted.split(":")[2] if emitted.count(":") == 2 else self.modes[0]
-            settings = _settings(tau, self.epsilon, mode)
+        for tau in (t for t in self.taus if t > 0):
+            settings = _settings(tau, self.epsilon, chosen_mode or self.modes[0])
             runs = {
                 name: vpl.render(
                     scene,
@@ -176,7 +193,7 @@ class VplSetup:
 
 def _settings(tau: float, epsilon: float, mode: str) -> vpl.Settings:
     parsed = parse_mode(mode)
-    return vpl.Settings(tau, epsilon, parsed.mode, parsed.p)
+    return vpl.Settings(tau, epsilon, parsed.mode, parsed.p, parsed.stride)
 
 
 def _metrics(
@@ -234,9 +251,8 @@ class VplMeasured:
         return self.choice.emitted.knob
 
     def _parts(self) -> tuple[int, float, str]:
-        parts = self.emitted.split(":")
-        mode = parts[2] if len(parts) == 3 else "every pair traced"
-        return int(parts[0]), float(parts[1]), mode
+        n, tau, mode = parse_knob(self.emitted)
+        return n, tau, mode or "every pair traced"
 
     @property
     def failures(self) -> list[str]:
@@ -387,9 +403,10 @@ class VplMeasured:
             self.measured[knob(c, 0.0, modes[0])]["relative_rmse"] for c in self.setup.counts
         ]
         points = [(k, m["wall_s"], m["relative_rmse"]) for k, m in self.measured.items()]
+        timed = [t for t in taus if f"{t:g}" in self.timings]
         times = {
-            "serial": [self.timings[f"{t:g}"]["serial_s"] for t in taus],
-            "parallel": [self.timings[f"{t:g}"]["parallel_s"] for t in taus],
+            "serial": [self.timings[f"{t:g}"]["serial_s"] for t in timed],
+            "parallel": [self.timings[f"{t:g}"]["parallel_s"] for t in timed],
         }
         xs = [max(t, 1e-5) for t in taus]
         pending = [
@@ -474,24 +491,28 @@ class VplMeasured:
                 "choice (by the deterministic cost, rays + GPU pairs) ringed.",
                 "Time against error for every VPL candidate",
             ),
-            (
-                "vpl_parallel.png",
-                context.plot(
-                    knob_study_png,
-                    f"{len(self.sets[n])} VPLs ({mode}): serial against parallel",
-                    "τ (0 drawn at 1e-5)",
-                    "wall time (s)",
-                    xs,
-                    times,
-                    {"serial": "tab:red", "parallel": "tab:blue"},
-                    1e-3,
-                    None,
-                ),
-                "Wall time of the serial path (every GPU batch, then every CPU batch) and the "
-                "parallel one (each batch's shadow rays traced while the GPU marks the next).",
-                "Serial against parallel wall time",
-            ),
         ]
+        if timed:
+            pending.append(
+                (
+                    "vpl_parallel.png",
+                    context.plot(
+                        knob_study_png,
+                        f"{len(self.sets[n])} VPLs ({mode}): serial against parallel",
+                        "τ",
+                        "wall time (s)",
+                        timed,
+                        times,
+                        {"serial": "tab:red", "parallel": "tab:blue"},
+                        1e-3,
+                        None,
+                    ),
+                    "Wall time of the serial path (every GPU batch, then every CPU batch) and "
+                    "the parallel one (each batch's shadow rays traced while the GPU marks the "
+                    "next), at each τ > 0.",
+                    "Serial against parallel wall time",
+                )
+            )
         out = []
         for name, wait, caption, alt in pending:
             png = self._images_png() if wait is None else wait()
@@ -571,16 +592,18 @@ class VplMeasured:
             )
         m = self.measured[self.emitted]
         reference = self.results()["reference"]
-        timing = self.timings.get(self.emitted.split(":")[1], {})
+        timing = self.timings.get(f"{parse_knob(self.emitted)[1]:g}", {})
         paragraphs = [
             "Light paths from the scene's lights leave VPLs; the GPU sums every VPL's "
             "unoccluded contribution per pixel of the camera's G-buffer, then marks the "
             "(pixel, VPL) pairs above τ of that total; Embree traces shadow rays for the "
             "marked pairs on a worker thread while the GPU marks the next batch of "
             f"{vpl.BATCH}. Unmarked pairs are added unoccluded (the thesis), scaled by the "
-            "visible share of the pixel's traced pairs (ward: Ward 1991), or traced with "
+            "visible share of the pixel's traced pairs (ward: Ward 1991), traced with "
             "probability 1 − p and divided by it (skip:p: unbiased, as pbrt-v2's instant "
-            "global illumination). τ = 0 traces every pair: full visibility.",
+            "global illumination), or one in K traced and the rest scaled by their visible "
+            "share, for the VPLs on lights and those of bounces apart (ratio:K). τ = 0 "
+            "traces every pair: full visibility.",
             "Errors over the pixels that show a diffuse surface: relative RMSE against the "
             f"path-traced reference ({self.reference.samples} samples a pixel; its own noise, "
             f"{reference['noise_rmse'] / max(reference['mean'], 1e-30):.1%}"
@@ -678,13 +701,16 @@ class VplEffect:
             raise table.error("vpl shoots light paths from the scene's [[lights]]: add one")
         if not any(s.kind == "diffuse" and max(s.albedo) > 0 for s in scene.surfaces.values()):
             raise table.error("vpl lights diffuse surfaces: the scene has none with albedo > 0")
-        budget_node = table.require("budget", "{ relative_rmse = ..., rays_saved = ... }")
+        budget_node = table.require(
+            "budget", "{ relative_rmse = ..., added_rmse = ..., rays_saved = ... }"
+        )
         budget_node.table(BUDGET_KEYS)
         if not budget_node.value:
             raise budget_node.error(f"bound at least one of {', '.join(BUDGET_KEYS)}")
         bounds: dict[str, float] = {}
-        if budget_node.has("relative_rmse"):
-            bounds["relative_rmse"] = budget_node.get("relative_rmse").number()
+        for key in ("relative_rmse", "added_rmse"):
+            if budget_node.has(key):
+                bounds[key] = budget_node.get(key).number()
         if budget_node.has("rays_saved"):
             floor = budget_node.get("rays_saved").real(0.0, 1.0)
             if floor >= 1.0:

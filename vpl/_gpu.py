@@ -57,6 +57,7 @@ void main() {
 _MARK = """
 uniform sampler2D sf_total;
 uniform int sf_first;
+uniform int sf_end;
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy);
     vec3 x = texelFetch(sf_gposition, p, 0).xyz;
@@ -67,7 +68,7 @@ void main() {
     int mask = 0;
     for (int k = 0; k < BATCH_SIZE; ++k) {
         int i = sf_first + k;
-        if (i >= sf_count) {
+        if (i >= sf_end) {
             break;
         }
         vec3 y = texelFetch(sf_vpls, ivec2(i, 0), 0).xyz;
@@ -152,16 +153,16 @@ def mark_pass(
     texture: NDArray[np.float32],
     total: NDArray[np.float32],
     first: int,
+    end: int,
     epsilon: float,
     tau: float,
 ) -> tuple[NDArray[np.float32], NDArray[np.int64]]:
-    """VPLs ``first … first + BATCH − 1``: per pixel the RGB sum of the unmarked pairs
-    ``(P, 3)`` and the marks ``(P,)`` (bit k: VPL ``first + k``)."""
+    """VPLs ``first`` to ``min(first + BATCH, end) − 1``: per pixel the RGB sum of the
+    unmarked pairs ``(P, 3)`` and the marks ``(P,)`` (bit k: VPL ``first + k``)."""
     width, height = gbuffer.size
-    uniforms: dict[str, float | tuple[float, ...]] = {
-        "sf_count": texture.shape[1],
-        "sf_first": first,
-    }
+    if not 0 <= first < end <= texture.shape[1]:
+        raise ValueError(f"a batch within the {texture.shape[1]} VPLs; got {first} to {end}")
+    uniforms: dict[str, float | tuple[float, ...]] = {"sf_first": first, "sf_end": end}
     if functions.uniform:
         uniforms["sf_epsilon"] = epsilon
         uniforms["sf_tau"] = tau

@@ -70,19 +70,23 @@ class Vpls:
             last + 1,
         )
 
+    def take(self, index: NDArray[np.int64]) -> Vpls:
+        """The VPLs at ``index``, in that order (for the same paths)."""
+        return Vpls(
+            self.position[index],
+            self.normal[index],
+            self.power[index],
+            self.depth[index],
+            self.path[index],
+            self.paths,
+        )
+
     def dropped(self, fraction: float) -> Vpls:
         """Without the VPLs whose power (the mean of RGB) is below ``fraction`` of the
         largest (thesis IV's drop threshold; 0 drops only black VPLs)."""
         weight = self.power.mean(axis=1)
         keep = weight > fraction * (float(weight.max()) if len(weight) else 0.0)
-        return Vpls(
-            self.position[keep],
-            self.normal[keep],
-            self.power[keep],
-            self.depth[keep],
-            self.path[keep],
-            self.paths,
-        )
+        return self.take(np.flatnonzero(keep))
 
 
 def shoot(scene: VplScene, paths: int, seed: int, max_depth: int = MAX_DEPTH) -> Vpls:

@@ -89,6 +89,8 @@ class VplScene:
     shape: NDArray[np.int32]
     lights: tuple[Light, ...] = ()
     emission: F64 = field(default_factory=lambda: np.zeros((0, 3)))
+    #: Embree's threads (None: one a core).
+    workers: int | None = None
 
     def __post_init__(self) -> None:
         m = len(self.triangles)
@@ -119,7 +121,7 @@ class VplScene:
 
     @cached_property
     def tracer(self) -> EmbreeTracer:
-        return EmbreeTracer(self.triangles)
+        return EmbreeTracer(self.triangles, self.workers)
 
     @cached_property
     def normals(self) -> F64:

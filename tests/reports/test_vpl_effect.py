@@ -21,10 +21,10 @@ SHIPPED = data.read_text("cornell.toml")
 SMALL = SHIPPED.replace(
     SHIPPED[SHIPPED.index("[vpl]") : SHIPPED.index("[room]")],
     """[vpl]
-budget = { relative_rmse = 0.6, rays_saved = 0.3 }
+budget = { relative_rmse = 0.6, added_rmse = 0.2, rays_saved = 0.3 }
 counts = [64, 128]
 taus = [0.0, 0.005, 0.02]
-modes = ["unoccluded", "skip:0.5"]
+modes = ["unoccluded", "skip:0.5", "ratio:4"]
 epsilon = 0.01
 resolution = [32, 32]
 reference_samples = 64
@@ -49,6 +49,7 @@ def test_the_shipped_box_reads() -> None:
     ("old", "new", "message"),
     [
         ("relative_rmse = 0.6, ", "rmse = 0.6, ", r"`vpl.budget.rmse`: unknown key"),
+        ("added_rmse = 0.2", "added_rmse = 0", r"`vpl.budget.added_rmse`: expected a"),
         ("rays_saved = 0.3", "rays_saved = 1.0", r"`vpl.budget.rays_saved`: a floor .* below 1"),
         ("relative_rmse = 0.6", "relative_rmse = -1", r"`vpl.budget.relative_rmse`: expected a"),
         ("counts = [64, 128]", "counts = [0]", r"`vpl.counts.0`: expected a whole number in \[1,"),
@@ -56,7 +57,9 @@ def test_the_shipped_box_reads() -> None:
         ("taus = [0.0, 0.005, 0.02]", "taus = [1.5]", r"`vpl.taus.0`: expected a number in"),
         ('"skip:0.5"', '"skip:x"', r"`vpl.modes.1`: skip takes a probability"),
         ('"skip:0.5"', '"skip:2"', r"`vpl.modes.1`: p lies in \[0, 1\]"),
-        ('"skip:0.5"', '"sometimes"', r"`vpl.modes.1`: expected unoccluded, ward, drop or skip"),
+        ('"skip:0.5"', '"sometimes"', r"`vpl.modes.1`: expected unoccluded, ward, drop, skip"),
+        ('"ratio:4"', '"ratio:0"', r"`vpl.modes.2`: ratio takes a stride"),
+        ('"ratio:4"', '"ratio:x"', r"`vpl.modes.2`: ratio takes a stride"),
         ("epsilon = 0.01", "epsilon = -0.01", r"`vpl.epsilon`: expected a number in"),
         ("resolution = [32, 32]", "resolution = [512, 512]", r"`vpl.resolution`: at most 65536"),
         ("reference_samples = 64", "reference_samples = 0", r"`vpl.reference_samples`: expected"),
@@ -116,10 +119,10 @@ def test_a_run_chooses_emits_gates_and_writes_recomputable_images(tmp_path: Path
     part = results["effects"]["vpl"]
     chosen = part["chosen"]
     candidates = part["candidates"]
-    assert len(candidates) == 2 * (1 + 2 * 2)
+    assert len(candidates) == 2 * (1 + 2 * 3)
     cost = candidates[chosen]["cost"]
     for knob, c in candidates.items():  # nothing cheaper meets the budget
-        meets = c["relative_rmse"] <= 0.6 and c["rays_saved"] >= 0.3
+        meets = c["relative_rmse"] <= 0.6 and c["added_rmse"] <= 0.2 and c["rays_saved"] >= 0.3
         assert not (meets and c["cost"] < cost), knob
         assert np.isfinite(c["relative_rmse"]) and 0.0 <= c["rays_saved"] <= 1.0
     assert candidates[chosen]["relative_rmse"] <= 0.6
@@ -152,6 +155,7 @@ def test_a_run_chooses_emits_gates_and_writes_recomputable_images(tmp_path: Path
         "mirror",
         "total",
         "relative_rmse",
+        "added_rmse",
         "rays_traced",
     }
     assert all(r["passed"] for r in rows)

@@ -130,6 +130,7 @@ def test_bad_input_is_refused_with_its_name() -> None:
         ({"tau": 0.1, "epsilon": float("nan")}, "ε"),
         ({"tau": 0.1, "epsilon": 0.0, "mode": "maybe"}, "mode"),
         ({"tau": 0.1, "epsilon": 0.0, "mode": "skip", "p": 2.0}, "p"),
+        ({"tau": 0.1, "epsilon": 0.0, "mode": "ratio", "stride": 0}, "stride"),
     ):
         with pytest.raises(ValueError, match=match):
             vpl.Settings(**kwargs)

@@ -35,8 +35,8 @@ def _slack(image: vpl.VplImage) -> np.ndarray:
 def test_the_bias_is_bounded_by_the_unmarked_sum(setup: tuple, tau: float) -> None:
     scene, gbuffer, vpls, full = setup
     images = {
-        mode: vpl.render(scene, gbuffer, vpls, vpl.Settings(tau, EPSILON, mode))
-        for mode in ("unoccluded", "ward", "drop")
+        mode: vpl.render(scene, gbuffer, vpls, vpl.Settings(tau, EPSILON, mode, stride=3))
+        for mode in ("unoccluded", "ward", "drop", "ratio")
     }
     bright, dark = images["unoccluded"], images["drop"]
     assert bright.rays == dark.rays > 0 and bright.saved > 0
@@ -47,10 +47,18 @@ def test_the_bias_is_bounded_by_the_unmarked_sum(setup: tuple, tau: float) -> No
     # drop leaves them out: 0 ≤ full − it ≤ unmarked.
     lack = full.radiance - dark.radiance
     assert np.all(lack >= -_slack(dark)) and np.all(lack <= dark.unmarked + _slack(dark))
-    # Ward's estimate lies between the two.
-    ward = images["ward"].radiance
-    assert np.all(ward >= dark.radiance - _slack(dark))
-    assert np.all(ward <= bright.radiance + _slack(bright))
+    # Ward's estimate and the sampled ratio lie between the two; the ratio traces a
+    # third of the unmarked pairs besides.
+    for mode in ("ward", "ratio"):
+        estimate = images[mode].radiance
+        assert np.all(estimate >= dark.radiance - _slack(dark)), mode
+        assert np.all(estimate <= bright.radiance + _slack(bright)), mode
+    assert images["ward"].rays == bright.rays < images["ratio"].rays < full.rays
+    unmarked_pairs = full.rays - bright.rays
+    assert images["ratio"].rays - bright.rays == pytest.approx(unmarked_pairs / 3, rel=0.05)
+    # The ratio keeps the shadows that unoccluded fills in.
+    error = {m: np.abs(images[m].radiance - full.radiance).mean() for m in images}
+    assert error["ratio"] < error["unoccluded"]
     assert bright.pairs == full.pairs
 
 
@@ -73,7 +81,11 @@ def test_tau_zero_traces_every_pair_and_tau_one_none(setup: tuple) -> None:
 @pytest.mark.gl
 def test_the_parallel_path_gives_the_serial_image(setup: tuple) -> None:
     scene, gbuffer, vpls, _ = setup
-    for settings in (vpl.Settings(0.002, EPSILON), vpl.Settings(0.002, EPSILON, "skip", 0.5)):
+    for settings in (
+        vpl.Settings(0.002, EPSILON),
+        vpl.Settings(0.002, EPSILON, "skip", 0.5),
+        vpl.Settings(0.002, EPSILON, "ratio", stride=4),
+    ):
         parallel = vpl.render(scene, gbuffer, vpls, settings, seed=3)
         serial = vpl.render(scene, gbuffer, vpls, settings, seed=3, parallel=False)
         np.testing.assert_array_equal(parallel.radiance, serial.radiance)
@@ -99,6 +111,15 @@ def test_skip_is_full_visibility_at_p_zero_and_drop_at_p_one(setup: tuple) -> No
     assert drop.rays < half[0].rays < full.rays
     means = [h.radiance[gbuffer.valid].mean() for h in half]
     assert np.mean(means) == pytest.approx(full.radiance[gbuffer.valid].mean(), rel=0.01)
+
+
+@pytest.mark.gl
+def test_ratio_with_stride_one_is_full_visibility(setup: tuple) -> None:
+    """Every unmarked pair sampled: nothing is left to estimate."""
+    scene, gbuffer, vpls, full = setup
+    every = vpl.render(scene, gbuffer, vpls, vpl.Settings(0.005, EPSILON, "ratio", stride=1))
+    assert every.rays == full.rays
+    np.testing.assert_allclose(every.radiance, full.radiance, rtol=FLOAT32, atol=1e-12)
 
 
 def test_prefixes_are_the_first_vpls(setup: tuple) -> None:
