@@ -15,6 +15,7 @@ for every image and the reference, so their differences are the method's alone).
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,6 +34,7 @@ __all__ = [
     "GBuffer",
     "camera_gbuffer",
     "pair_contributions",
+    "pixel_blocks",
     "unoccluded",
 ]
 
@@ -41,6 +43,8 @@ F64 = NDArray[np.float64]
 MAX_PIXELS = 1 << 18
 #: A VPL this close to x (squared distance, m²) sends nothing.
 COINCIDENT = 1e-24
+#: (pixel, VPL) pairs at most in one block of the unoccluded gather (~100 MB).
+PAIR_BLOCK = 1 << 20
 
 
 @dataclass(frozen=True)
@@ -95,20 +99,31 @@ def pair_contributions(
     return power * (g / np.pi)[..., None] * albedo
 
 
+def pixel_blocks(
+    gbuffer: GBuffer, vpls: Vpls, epsilon: float, pixels: NDArray[np.int64]
+) -> Iterator[tuple[slice, F64]]:
+    """Every VPL's contribution to ``pixels`` ``(K,)``, unoccluded, in blocks of
+    :data:`PAIR_BLOCK` pairs at most: ``(rows of pixels, (k, N, 3))`` each."""
+    step = max(1, PAIR_BLOCK // max(len(vpls), 1))
+    for start in range(0, len(pixels), step):
+        p = pixels[start : start + step]
+        yield (
+            slice(start, start + len(p)),
+            pair_contributions(
+                gbuffer.position[p][:, None],
+                gbuffer.normal[p][:, None],
+                gbuffer.albedo[p][:, None],
+                vpls.position[None],
+                vpls.normal[None],
+                vpls.power[None],
+                epsilon,
+            ),
+        )
+
+
 def unoccluded(gbuffer: GBuffer, vpls: Vpls, epsilon: float, pixels: NDArray[np.int64]) -> F64:
     """Every VPL's unoccluded sum at ``pixels`` ``(K,)``: ``(K, 3)``, float64."""
     out = np.zeros((len(pixels), 3))
-    step = max(1, (1 << 20) // max(len(vpls), 1))
-    for start in range(0, len(pixels), step):
-        p = pixels[start : start + step]
-        c = pair_contributions(
-            gbuffer.position[p][:, None],
-            gbuffer.normal[p][:, None],
-            gbuffer.albedo[p][:, None],
-            vpls.position[None],
-            vpls.normal[None],
-            vpls.power[None],
-            epsilon,
-        )
-        out[start : start + step] = c.sum(axis=1)
+    for rows, c in pixel_blocks(gbuffer, vpls, epsilon, pixels):
+        out[rows] = c.sum(axis=1)
     return out

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ._gather import GBuffer, pair_contributions
+from ._gather import GBuffer, pair_contributions, pixel_blocks
 from ._gpu import BATCH, LIBRARY, GpuFunctions, mark_pass, total_pass, vpl_texture
 from ._paths import RAY_OFFSET, Vpls
 from ._scene import VplScene
@@ -335,21 +335,8 @@ def render(
 def nonzero_pairs(gbuffer: GBuffer, vpls: Vpls, epsilon: float) -> int:
     """How many (pixel, VPL) pairs contribute at all (full visibility's shadow rays)."""
     valid = np.flatnonzero(gbuffer.valid)
-    step = max(1, PAIR_CHUNK // max(len(vpls), 1))
-    pairs = 0
-    for start in range(0, len(valid), step):
-        p = valid[start : start + step]
-        c = pair_contributions(
-            gbuffer.position[p][:, None],
-            gbuffer.normal[p][:, None],
-            gbuffer.albedo[p][:, None],
-            vpls.position[None],
-            vpls.normal[None],
-            vpls.power[None],
-            epsilon,
-        )
-        pairs += int(np.count_nonzero(c.max(axis=2) > 0))
-    return pairs
+    blocks = pixel_blocks(gbuffer, vpls, epsilon, valid)
+    return sum(int(np.count_nonzero(c.max(axis=2) > 0)) for _, c in blocks)
 
 
 def full_visibility(
