@@ -17,6 +17,7 @@ __all__ = [
     "MODEL_NAMES",
     "OBSERVER_NAMES",
     "OUT_OF_GAMUT_POLICIES",
+    "SHADER_TARGETS",
     "WEIGHTINGS",
 ]
 
@@ -31,6 +32,8 @@ MODEL_NAMES = ("schlick", "f82", "lazanyi_int", "lazanyi", "exact_rgb", "gulbran
 WEIGHTINGS = ("cos", "angle", "hemisphere")
 #: GLSL targets: OpenGL 3.3 core, OpenGL ES 3.0 (WebGL 2), OpenGL 4.5 core.
 GLSL_VERSIONS = ("330", "300es", "450")
+#: Shader targets (fits.SHADER_TARGETS; a test holds them equal).
+SHADER_TARGETS = ("glsl330", "glsl300es", "glsl450", "hlsl", "msl", "wgsl")
 #: Linear RGB working spaces.
 COLOUR_SPACE_NAMES = ("srgb", "acescg", "display-p3")
 #: Colour-matching functions.

@@ -31,6 +31,11 @@ from ._fresnel_fits import sample_cosines as sample_cosines
 from ._glsl_text import comment as comment
 from ._glsl_text import glsl_float as glsl_float
 from ._glsl_text import glsl_identifier as glsl_identifier
+from ._languages import LANGUAGES as LANGUAGES
+from ._languages import SHADER_TARGETS as SHADER_TARGETS
+from ._languages import Language as Language
+from ._languages import parse_target as parse_target
+from ._languages import target_language as target_language
 from ._model_fits import ModelFit as ModelFit
 from ._model_fits import fit_model as fit_model
 from ._model_fits import fit_models as fit_models
@@ -47,6 +52,10 @@ from ._reflect_emit import reflect_part as reflect_part
 from ._shader_file import GLSL_TARGETS as GLSL_TARGETS
 from ._shader_file import ShaderPart as ShaderPart
 from ._shader_file import assemble_glsl as assemble_glsl
+from ._shader_file import assemble_shader as assemble_shader
+from ._target_checks import TARGET_TOLERANCE as TARGET_TOLERANCE
+from ._target_checks import TargetAgreement as TargetAgreement
+from ._target_checks import check_targets as check_targets
 from ._targets import FIT_SAMPLES as FIT_SAMPLES
 from ._targets import TARGETS as TARGETS
 from ._targets import Target as Target

@@ -19,13 +19,14 @@ from typing import Any
 import numpy as np
 
 from data.options import EVALUATION_SAMPLES
-from fresnel import ColourSettings, Metal, float64, glsl_source
+from fresnel import ColourSettings, Metal, float64, shader_source
 
-from ._glsl_text import comment, glsl_float, glsl_identifier, glsl_int
+from ._glsl_text import comment, glsl_float, glsl_identifier
+from ._languages import target_language
 from ._model_fits import ModelFit
 from ._model_table import MODELS
 from ._openpbr import OpenPbrMetal, openpbr_metal
-from ._shader_file import GLSL_TARGETS, ShaderPart, assemble_glsl, version_line
+from ._shader_file import GLSL_TARGETS, ShaderPart, assemble_shader, version_line
 
 __all__ = [
     "GLSL_TARGETS",
@@ -96,12 +97,6 @@ def _check(metals: Sequence[FittedMetal]) -> None:
         seen[item.identifier] = item.metal.label
 
 
-def _vector(values: np.ndarray, integer: bool) -> str:
-    if integer:
-        return f"ivec3({', '.join(glsl_int(v) for v in values)})"
-    return f"vec3({', '.join(glsl_float(v) for v in values)})"
-
-
 def _errors_line(fit: ModelFit) -> str:
     e = fit.errors
 
@@ -167,8 +162,11 @@ def constant_name(item: FittedMetal, model: str, parameter: str) -> str:
 
 def fresnel_part(metals: Sequence[FittedMetal], provenance: Provenance, target: str) -> ShaderPart:
     """The Fresnel effect's share of a shader file: the generic ``sf_*`` functions of the
-    models used, each metal's constants and its ``fresnel_<metal>_<model>`` functions."""
-    version_line(target)
+    models used, each metal's constants and its ``fresnel_<metal>_<model>`` functions, in
+    the language of ``target`` (a GLSL version, ``hlsl``, ``msl`` or ``wgsl``)."""
+    language, glsl = target_language(target)
+    if glsl is not None:
+        version_line(glsl)
     _check(metals)
     models: list[str] = []
     for item in metals:
@@ -176,10 +174,10 @@ def fresnel_part(metals: Sequence[FittedMetal], provenance: Provenance, target: 
             if fit.target != "rgb":
                 raise ValueError(
                     f"{fit.metal}: {fit.model} was fitted per wavelength ({fit.target}); "
-                    "GLSL takes RGB fits (use the JSON output for spectral renderers)"
+                    "shaders take RGB fits (use the JSON output for spectral renderers)"
                 )
-            if target not in MODEL_TARGETS[fit.model]:
-                raise ValueError(f"model {fit.model!r} is not available for GLSL {target}")
+            if glsl is not None and glsl not in MODEL_TARGETS[fit.model]:
+                raise ValueError(f"model {fit.model!r} is not available for GLSL {glsl}")
             if fit.model not in models:
                 models.append(fit.model)
     out: list[str] = []
@@ -198,28 +196,27 @@ def fresnel_part(metals: Sequence[FittedMetal], provenance: Provenance, target: 
                     continue
                 emitted[name] = value
                 integer = parameter in spec.integer_parameters
-                kind = "ivec3" if integer else "vec3"
-                out.append(f"const {kind} {name} = {_vector(value, integer)};")
+                out.append(language.constant(name, value, integer))
             if fit.model == "f82":  # OpenPBR's form: F0 and the tint at 82 degrees
                 tint = fit.derived["tint"].astype(np.float32)
-                out.append(f"const vec3 {prefix}_F82_TINT = {_vector(tint, False)};")
+                out.append(language.constant(f"{prefix}_F82_TINT", tint))
         for fit in item.fits:
             spec = MODELS[fit.model]
             names = {p: constant_name(item, fit.model, p) for p in spec.parameters}
-            out += [
-                f"vec3 fresnel_{item.identifier}_{fit.model}(float cos_theta) {{",
-                f"    return {spec.glsl_call('cos_theta', names)};",
-                "}",
-            ]
-        out += [
-            f"vec3 fresnel_{item.identifier}(float cos_theta) {{",
-            f"    return fresnel_{item.identifier}_{item.fits[0].model}(cos_theta);",
-            "}",
-        ]
+            out += language.function(
+                f"fresnel_{item.identifier}_{fit.model}",
+                "cos_theta",
+                spec.glsl_call("cos_theta", names),
+            )
+        out += language.function(
+            f"fresnel_{item.identifier}",
+            "cos_theta",
+            f"fresnel_{item.identifier}_{item.fits[0].model}(cos_theta)",
+        )
     return ShaderPart(
         title="Fresnel approximations for metals (thesis result I)",
         header=tuple(_header(metals, provenance)),
-        library=glsl_source([MODELS[m].glsl_function for m in models]),
+        library=shader_source([MODELS[m].glsl_function for m in models], language.name),
         body="\n".join(out),
     )
 
@@ -231,9 +228,10 @@ def emit_glsl(
     *,
     version_line: bool = True,
 ) -> str:
-    """The GLSL file for ``metals``; ``version_line=False`` leaves out ``#version`` (and
-    the ES precision statements) for pasting into a larger shader."""
-    return assemble_glsl(
+    """The shader file for ``metals`` in ``target`` (a GLSL version, old or new spelling,
+    or ``hlsl``, ``msl``, ``wgsl``); ``version_line=False`` leaves out ``#version`` (and
+    the ES precision statements, or Metal's include) for pasting into a larger shader."""
+    return assemble_shader(
         [fresnel_part(metals, provenance, target)],
         version=provenance.version,
         command=provenance.command,

@@ -18,7 +18,21 @@ from glrun import es_header
 
 from ._glsl_text import comment
 
-__all__ = ["GLSL_TARGETS", "ShaderPart", "assemble_glsl", "version_line"]
+__all__ = [
+    "GLSL_TARGETS",
+    "TARGET_NAMES",
+    "ShaderPart",
+    "assemble_glsl",
+    "assemble_shader",
+    "version_line",
+]
+
+#: How the header names each language's target.
+TARGET_NAMES = {
+    "hlsl": "HLSL (Shader Model 5.0 and later; checked through glslang's HLSL front end)",
+    "msl": "Metal Shading Language 2 (checked as C++ on the CPU)",
+    "wgsl": "WGSL (WebGPU; validated by naga)",
+}
 
 #: GLSL targets (data.options.GLSL_VERSIONS, a test holds them equal): the version line.
 GLSL_TARGETS: dict[str, str] = {
@@ -72,6 +86,50 @@ def assemble_glsl(
     out += [f"// {comment(text)}".rstrip() for text in header]
     if with_version and len(es_header(line)) > 1:
         out += ["", *es_header(line)[1:]]
+    for part in parts:
+        out += ["", part.library.rstrip("\n"), *([part.body.rstrip("\n")] if part.body else [])]
+    return "\n".join(out) + "\n"
+
+
+def assemble_shader(
+    parts: Sequence[ShaderPart],
+    *,
+    version: str,
+    command: str,
+    settings: ColourSettings,
+    target: str,
+    with_version: bool = True,
+) -> str:
+    """The shader file for any target of :data:`fits.SHADER_TARGETS` (the old GLSL
+    spelling too): :func:`assemble_glsl` for GLSL, else the same header and the parts
+    (written in that language) behind the language's prologue (Metal's include)."""
+    from ._languages import target_language
+
+    language, glsl = target_language(target)
+    if glsl is not None:
+        return assemble_glsl(
+            parts,
+            version=version,
+            command=command,
+            settings=settings,
+            target=glsl,
+            with_version=with_version,
+        )
+    if not parts:
+        raise ValueError("nothing to emit: no shader parts")
+    colour = settings.describe()
+    header = [
+        f"shadefit {version}: {'; '.join(p.title for p in parts)}.",
+        "Generated; do not edit. Regenerate with the command below.",
+        f"command: {command}",
+        f"target: {TARGET_NAMES[language.name]}; colour: "
+        f"{colour['space_name']}, illuminant {colour['illuminant']}, {colour['observer']}, "
+        f"{colour['wavelengths_nm']}, {colour['normalisation']}",
+        *(text for part in parts for text in part.header),
+    ]
+    out = [f"// {comment(text)}".rstrip() for text in header]
+    if with_version and language.prologue:
+        out += ["", *language.prologue]
     for part in parts:
         out += ["", part.library.rstrip("\n"), *([part.body.rstrip("\n")] if part.body else [])]
     return "\n".join(out) + "\n"

@@ -1,4 +1,6 @@
-"""The GLSL twins of the cheap models (``fresnel/glsl/*.glsl``, one function a file)."""
+"""The shader twins of the cheap models, one function a file: GLSL (``fresnel/glsl``),
+and, written natively for engines that take them, HLSL (``fresnel/hlsl``), Metal
+(``fresnel/msl``) and WGSL (``fresnel/wgsl``)."""
 
 from __future__ import annotations
 
@@ -7,10 +9,30 @@ from importlib import resources
 
 import glrun
 
-__all__ = ["glsl_source"]
+__all__ = ["LANGUAGE_FOLDERS", "glsl_source", "shader_source"]
+
+#: Each language's folder and file suffix.
+LANGUAGE_FOLDERS = {
+    "glsl": ("glsl", ".glsl"),
+    "hlsl": ("hlsl", ".hlsl"),
+    "msl": ("msl", ".metal"),
+    "wgsl": ("wgsl", ".wgsl"),
+}
 
 
 def glsl_source(functions: Sequence[str]) -> str:
     """The GLSL of ``functions`` of ``fresnel/glsl`` and everything they require, each once,
     dependencies first (resolved by :func:`glrun.glsl_library`)."""
     return glrun.glsl_library(functions, resources.files(__package__).joinpath("glsl"))
+
+
+def shader_source(functions: Sequence[str], language: str) -> str:
+    """:func:`glsl_source` for ``language`` (``glsl``, ``hlsl``, ``msl``, ``wgsl``; WGSL
+    unguarded: it has no preprocessor)."""
+    folder, suffix = LANGUAGE_FOLDERS[language]
+    return glrun.glsl_library(
+        functions,
+        resources.files(__package__).joinpath(folder),
+        suffix,
+        guards=language != "wgsl",
+    )

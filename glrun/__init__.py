@@ -25,6 +25,11 @@ from ._source import numbered as numbered
 from ._source import split_version as split_version
 from ._spirv import SpirvCost as SpirvCost
 from ._spirv import spirv_cost as spirv_cost
+from ._spirv import spirv_cost_hlsl as spirv_cost_hlsl
+from ._targets import LANGUAGES as LANGUAGES
+from ._targets import TARGET_TOOLS as TARGET_TOOLS
+from ._targets import run_function as run_function
+from ._targets import target_tools as target_tools
 from ._transform import SilentFailureError as SilentFailureError
 from ._transform import Timing as Timing
 from ._transform import evaluate as evaluate

@@ -13,20 +13,25 @@ __all__ = ["REQUIRES", "glsl_library"]
 REQUIRES = "// requires:"
 
 
-def _read(folder: Traversable, function: str) -> str:
+def _read(folder: Traversable, function: str, suffix: str) -> str:
+    language = "GLSL" if suffix == ".glsl" else suffix.lstrip(".").upper()
     if not function.replace("_", "").isalnum() or not function.islower():
-        raise ValueError(f"not a GLSL function name of {folder}: {function!r}")
-    path = folder.joinpath(f"{function}.glsl")
+        raise ValueError(f"not a {language} function name of {folder}: {function!r}")
+    path = folder.joinpath(f"{function}{suffix}")
     if not path.is_file():
-        raise ValueError(f"{folder}: no GLSL function {function!r} ({function}.glsl)")
+        raise ValueError(f"{folder}: no {language} function {function!r} ({function}{suffix})")
     return path.read_text(encoding="utf-8")
 
 
-def glsl_library(functions: Sequence[str], folder: Traversable) -> str:
+def glsl_library(
+    functions: Sequence[str], folder: Traversable, suffix: str = ".glsl", guards: bool = True
+) -> str:
     """The GLSL of ``functions`` (files ``folder/<name>.glsl``) and everything they
     require, each once, dependencies first, without the ``// requires:`` lines. Each is
     guarded (``#ifndef SF_SCHLICK`` … ``#endif``), so several generated files that share
-    library functions can be included in one shader."""
+    library functions can be included in one shader. The same resolver reads the other
+    languages' twins (``suffix`` ``.hlsl``, ``.metal``, ``.wgsl``; WGSL has no
+    preprocessor: ``guards=False``)."""
     ordered: list[str] = []
     texts: dict[str, str] = {}
 
@@ -35,7 +40,7 @@ def glsl_library(functions: Sequence[str], folder: Traversable) -> str:
             return
         if name in stack:
             raise ValueError(f"{folder}: cyclic requirement {' -> '.join((*stack, name))}")
-        text = _read(folder, name)
+        text = _read(folder, name, suffix)
         for line in text.splitlines():
             if line.startswith(REQUIRES):
                 for dependency in line[len(REQUIRES) :].split(","):
@@ -45,7 +50,13 @@ def glsl_library(functions: Sequence[str], folder: Traversable) -> str:
 
     for function in functions:
         visit(function, ())
-    return "\n\n".join(_guarded(name, texts[name].strip("\n")) for name in ordered) + "\n"
+    return (
+        "\n\n".join(
+            _guarded(name, texts[name].strip("\n")) if guards else texts[name].strip("\n")
+            for name in ordered
+        )
+        + "\n"
+    )
 
 
 def _guarded(name: str, text: str) -> str:

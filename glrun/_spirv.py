@@ -260,22 +260,45 @@ def spirv_cost(library: str, expression: str, *, name: str = "shader") -> SpirvC
     return cost
 
 
-def _measure(source: str, tools: list[str], name: str) -> SpirvCost:
+def spirv_cost_hlsl(library: str, expression: str, *, name: str = "shader") -> SpirvCost:
+    """:func:`spirv_cost` of the HLSL ``float3 expression`` of ``float x`` given the
+    HLSL ``library``: compiled by glslang's HLSL front end, optimised and counted alike,
+    so the same function should cost the same in both languages."""
+    source = (
+        f"{library}\n"
+        "float4 main(float x : TEXCOORD0) : SV_Target {\n"
+        f"    return float4({expression}, 1.0);\n"
+        "}\n"
+    )
+    tools = [_tool(t) for t in _TOOLS]
+    key = _cache_key("hlsl\n" + source, tools)
+    cached = _cached(key)
+    if cached is not None:
+        return cached
+    cost = _measure(source, tools, name, hlsl=True)
+    _store(key, cost)
+    return cost
+
+
+def _measure(source: str, tools: list[str], name: str, hlsl: bool = False) -> SpirvCost:
     validator, optimiser, disassembler = tools
     with tempfile.TemporaryDirectory(prefix="shadefit-spirv-") as folder:
         root = Path(folder)
-        (root / "cost.frag").write_text(source, encoding="utf-8")
+        file = root / ("cost.hlsl" if hlsl else "cost.frag")
+        file.write_text(source, encoding="utf-8")
+        front = ["-D", "-S", "frag", "-e", "main"] if hlsl else []
         _run(
             [
                 validator,
+                *front,
                 "-V",
                 "--target-env",
                 "vulkan1.0",
-                str(root / "cost.frag"),
+                str(file),
                 "-o",
                 str(root / "cost.spv"),
             ],
-            f"{name}: glslangValidator -V",
+            f"{name}: glslangValidator -V" + (" -D (HLSL)" if hlsl else ""),
             source,
         )
         _run(

@@ -28,12 +28,15 @@ import glrun
 from data.options import FIT_METHODS, FIT_SAMPLES, WEIGHTINGS
 from fits import (
     MODELS,
+    SHADER_TARGETS,
+    TARGET_TOLERANCE,
     Budget,
     Candidate,
     Choice,
     FittedMetal,
     Provenance,
     ShaderPart,
+    check_targets,
     choose,
     emit_glsl,
     fit_models,
@@ -90,6 +93,8 @@ class FresnelSetup:
     weighting: str
     gate: bool  # emit every model (a gate file), not the cheapest within budget
     effect: str = "fresnel"
+    #: Shader targets beyond the GLSL whose every function is checked against it.
+    targets: tuple[str, ...] = ()
 
     def measure(self, context: RunContext) -> FresnelMeasured:
         say = context.progress
@@ -232,6 +237,21 @@ class FresnelMeasured:
                     )
                 )
         self.checks[:] = checks  # the raw figures, for results.json and the page
+        if self.setup.targets:
+            context.progress(f"running every function in {', '.join(self.setup.targets)}")
+            names = {item.label: item.name for item in self.setup.items}
+            for a in check_targets(self.emitted, self.provenance, self.setup.targets):
+                rows.append(
+                    CheckRow(
+                        self.effect,
+                        names.get(a.metal, a.metal),
+                        a.model,
+                        a.function,
+                        f"target_{a.target}",
+                        a.glsl_difference,
+                        TARGET_TOLERANCE,
+                    )
+                )
         return rows
 
     # -- reporting -------------------------------------------------------------------
@@ -521,7 +541,12 @@ class FresnelEffect:
         return FresnelSetup(tuple(items), models, method, weighting, gate=False)
 
     def read_gate(self, table: Node) -> FresnelSetup:
-        table.table(("metals", "models", "method", "weighting", "budget", "overrides"))
+        table.table(("metals", "models", "method", "weighting", "budget", "overrides", "targets"))
+        targets: tuple[str, ...] = ()
+        if table.has("targets"):
+            targets = table.get("targets").names(
+                [t for t in SHADER_TARGETS if not t.startswith("glsl")], "shader target"
+            )
         metals = table.require("metals", "registry keys or Key@Dataset").names(what="metal")
         models = _read_models(table.get("models"))
         method = table.get("method", FIT_METHODS[0]).text(FIT_METHODS)
@@ -553,7 +578,7 @@ class FresnelEffect:
                         f"or overrides.{spec}.{name}"
                     )
             items.append(Item(spec, spec, labels[spec], budgets))
-        return FresnelSetup(tuple(items), models, method, weighting, gate=True)
+        return FresnelSetup(tuple(items), models, method, weighting, gate=True, targets=targets)
 
 
 FRESNEL = FresnelEffect()

@@ -38,6 +38,7 @@ from data.options import (
     MODEL_NAMES,
     OBSERVER_NAMES,
     OUT_OF_GAMUT_POLICIES,
+    SHADER_TARGETS,
     WEIGHTINGS,
 )
 
@@ -300,10 +301,11 @@ def _cmd_glsl(args: argparse.Namespace) -> int:
     import fresnel
 
     models = _split(args.model, "--model")
+    target = args.target or f"glsl{args.glsl}"
     for name in models:
         fits.model(name)
-        if args.glsl not in fits.MODEL_TARGETS[name]:
-            raise UsageError(f"model {name!r} is not available for GLSL {args.glsl}")
+        if target.startswith("glsl") and target[4:] not in fits.MODEL_TARGETS[name]:
+            raise UsageError(f"model {name!r} is not available for GLSL {target[4:]}")
     if not 8 <= args.samples <= MAX_FIT_SAMPLES:
         raise UsageError(f"`--samples` must lie in [8, {MAX_FIT_SAMPLES}], got {args.samples}")
     metals = [fresnel.load_material(spec) for spec in _split(args.metals, "--metals")]
@@ -341,7 +343,7 @@ def _cmd_glsl(args: argparse.Namespace) -> int:
             args.say(f"{item.metal.label}: OpenPBR pair {pair.describe()}")
         text = fits.emit_materialx(fitted, provenance, args.out_of_gamut, pairs)
     else:
-        text = fits.emit_glsl(fitted, provenance, args.glsl, version_line=not args.bare)
+        text = fits.emit_glsl(fitted, provenance, target, version_line=not args.bare)
     _emit(text, args.out)
     return EXIT_OK
 
@@ -544,7 +546,14 @@ def build_parser() -> argparse.ArgumentParser:
         default=FIT_SAMPLES,
         help=f"fit samples over [0, 1], at most {MAX_FIT_SAMPLES} (default: {FIT_SAMPLES})",
     )
-    _choice_option(glsl, "--glsl", GLSL_VERSIONS, "GLSL target")
+    _choice_option(glsl, "--glsl", GLSL_VERSIONS, "GLSL target (the old spelling of --target)")
+    glsl.add_argument(
+        "--target",
+        choices=SHADER_TARGETS,
+        default=None,
+        help="shader language and version: glsl330, glsl300es, glsl450, hlsl, msl (Metal) or "
+        "wgsl (default: glsl and --glsl's version); every target computes the GLSL's numbers",
+    )
     glsl.add_argument(
         "--format",
         choices=("glsl", "json", "materialx"),

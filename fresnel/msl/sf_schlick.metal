@@ -1,0 +1,7 @@
+// Schlick 1994 with F0 the exact reflectance at normal incidence (thesis I):
+// F0 + (1 - F0)(1 - c)^5, the fifth power by multiplication.
+float3 sf_schlick(float cos_theta, float3 f0) {
+    float m = 1.0 - clamp(cos_theta, 0.0, 1.0);
+    float m2 = m * m;
+    return f0 + (1.0 - f0) * (m2 * m2 * m);
+}
