@@ -58,6 +58,25 @@ def version_line(target: str) -> str:
     return GLSL_TARGETS[target]
 
 
+def _header(
+    parts: Sequence[ShaderPart], version: str, command: str, settings: ColourSettings, target: str
+) -> list[str]:
+    """The provenance header's comment lines (every line escaped)."""
+    if not parts:
+        raise ValueError("nothing to emit: no shader parts")
+    colour = settings.describe()
+    header = [
+        f"shadefit {version}: {'; '.join(p.title for p in parts)}.",
+        "Generated; do not edit. Regenerate with the command below.",
+        f"command: {command}",
+        f"target: {target}; colour: "
+        f"{colour['space_name']}, illuminant {colour['illuminant']}, {colour['observer']}, "
+        f"{colour['wavelengths_nm']}, {colour['normalisation']}",
+        *(text for part in parts for text in part.header),
+    ]
+    return [f"// {comment(text)}".rstrip() for text in header]
+
+
 def assemble_glsl(
     parts: Sequence[ShaderPart],
     *,
@@ -69,21 +88,9 @@ def assemble_glsl(
 ) -> str:
     """The shader file: ``#version`` (and ES precision) unless ``with_version`` is False,
     the provenance header, then each part's library and body."""
-    if not parts:
-        raise ValueError("nothing to emit: no shader parts")
     line = version_line(target)
-    colour = settings.describe()
-    header = [
-        f"shadefit {version}: {'; '.join(p.title for p in parts)}.",
-        "Generated; do not edit. Regenerate with the command below.",
-        f"command: {command}",
-        f"target: {line.removeprefix('#version ')}; colour: "
-        f"{colour['space_name']}, illuminant {colour['illuminant']}, {colour['observer']}, "
-        f"{colour['wavelengths_nm']}, {colour['normalisation']}",
-        *(text for part in parts for text in part.header),
-    ]
     out = [line] if with_version else []
-    out += [f"// {comment(text)}".rstrip() for text in header]
+    out += _header(parts, version, command, settings, line.removeprefix("#version "))
     if with_version and len(es_header(line)) > 1:
         out += ["", *es_header(line)[1:]]
     for part in parts:
@@ -115,19 +122,7 @@ def assemble_shader(
             target=glsl,
             with_version=with_version,
         )
-    if not parts:
-        raise ValueError("nothing to emit: no shader parts")
-    colour = settings.describe()
-    header = [
-        f"shadefit {version}: {'; '.join(p.title for p in parts)}.",
-        "Generated; do not edit. Regenerate with the command below.",
-        f"command: {command}",
-        f"target: {TARGET_NAMES[language.name]}; colour: "
-        f"{colour['space_name']}, illuminant {colour['illuminant']}, {colour['observer']}, "
-        f"{colour['wavelengths_nm']}, {colour['normalisation']}",
-        *(text for part in parts for text in part.header),
-    ]
-    out = [f"// {comment(text)}".rstrip() for text in header]
+    out = _header(parts, version, command, settings, TARGET_NAMES[language.name])
     if with_version and language.prologue:
         out += ["", *language.prologue]
     for part in parts:

@@ -36,12 +36,16 @@ from fits import (
     FittedMetal,
     Provenance,
     ShaderPart,
+    TargetAgreement,
+    assemble_shader,
     check_targets,
     choose,
     emit_glsl,
     fit_models,
     fresnel_part,
+    target_language,
 )
+from fits._target_checks import CHECKED
 from fresnel import UnknownNameError, load_metal
 from geometry import SceneGeometry
 
@@ -187,6 +191,7 @@ class FresnelMeasured:
     provenance: Provenance
     effect: str = "fresnel"
     checks: list[GPUCheck] = field(default_factory=list)  # filled by gpu_checks
+    agreements: list[TargetAgreement] = field(default_factory=list)  # further targets
 
     @property
     def emitted(self) -> list[FittedMetal]:
@@ -240,7 +245,8 @@ class FresnelMeasured:
         if self.setup.targets:
             context.progress(f"running every function in {', '.join(self.setup.targets)}")
             names = {item.label: item.name for item in self.setup.items}
-            for a in check_targets(self.emitted, self.provenance, self.setup.targets):
+            self.agreements[:] = check_targets(self.emitted, self.provenance, self.setup.targets)
+            for a in self.agreements:
                 rows.append(
                     CheckRow(
                         self.effect,
@@ -317,7 +323,23 @@ class FresnelMeasured:
                     )
                 ]
             }
-        return common | items | {"gpu_checks": [c.as_dict() for c in self.checks]}
+        targets = {
+            t: {
+                "checked": CHECKED[target_language(t)[0].name],
+                "functions": sum(a.target == t for a in self.agreements),
+                "worst_glsl_difference": max(
+                    (a.glsl_difference for a in self.agreements if a.target == t), default=None
+                ),
+                "worst_reference_difference": max(
+                    (a.reference_difference for a in self.agreements if a.target == t),
+                    default=None,
+                ),
+            }
+            for t in self.setup.targets
+        }
+        return (
+            common | items | {"gpu_checks": [c.as_dict() for c in self.checks], "targets": targets}
+        )
 
     def section(self, glsl: str, rows: Sequence[CheckRow], context: RunContext) -> Section:
         context.progress("rendering swatches and plotting")
@@ -479,10 +501,35 @@ def _section(
             "gpu_samples": measured.checks[0].samples if measured.checks else 0,
             "parity_tolerance": PARITY_TOLERANCE,
             "reproduce_tolerance": REPRODUCE_TOLERANCE,
+            "targets": {
+                t: {**v, "file": f"fresnel{target_language(t)[0].suffix}"}
+                for t, v in results["targets"].items()
+                if v["functions"]
+            },
         },
         figures=tuple(resolved[id(p)] for p in [*scene_figures, *figures]),
         results=results,
+        files=tuple(_target_files(measured, context)),
     )
+
+
+def _target_files(measured: FresnelMeasured, context: RunContext) -> list[tuple[str, bytes]]:
+    """A scene's further targets: ``fresnel.hlsl``, ``fresnel.metal``, ``fresnel.wgsl``
+    beside the GLSL file (a gate writes none)."""
+    if measured.setup.gate:
+        return []
+    out = []
+    for target in measured.setup.targets:
+        language, _ = target_language(target)
+        text = assemble_shader(
+            [fresnel_part(measured.emitted, measured.provenance, target)],
+            version=context.version,
+            command=context.command,
+            settings=context.settings,
+            target=target,
+        )
+        out.append((f"fresnel{language.suffix}", text.encode("utf-8")))
+    return out
 
 
 def _metric(choice: Choice, knob: str) -> float | None:

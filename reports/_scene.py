@@ -5,10 +5,16 @@ read by that effect through the one schema layer (:mod:`._schema`)."""
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
-from data.options import COLOUR_SPACE_NAMES, DEFAULT_ILLUMINANT, GLSL_VERSIONS, OBSERVER_NAMES
+from data.options import (
+    COLOUR_SPACE_NAMES,
+    DEFAULT_ILLUMINANT,
+    GLSL_VERSIONS,
+    OBSERVER_NAMES,
+    SHADER_TARGETS,
+)
 from fresnel import ColourSettings, UnknownNameError, rgb_weights
 from geometry import SceneGeometry
 
@@ -46,6 +52,8 @@ class Scene:
     settings: ColourSettings
     setups: tuple[EffectSetup, ...]  # the geometry's checks (with a room), then each effect
     geometry: SceneGeometry | None = None
+    #: Shader targets written beside the GLSL file (hlsl, msl, wgsl).
+    targets: tuple[str, ...] = ()
 
 
 def colour_settings(node: Node) -> ColourSettings:
@@ -79,6 +87,31 @@ def effect_names(node: Node) -> tuple[str, ...]:
     return names
 
 
+def _targets(node: Node, effects: tuple[str, ...]) -> tuple[str, tuple[str, ...]]:
+    """The ``glsl`` key: one GLSL version (``"330"``), or a list of shader targets with
+    exactly one GLSL target (the file the GPU checks run) and any of ``hlsl``, ``msl``,
+    ``wgsl`` (written beside it, each function checked against it)."""
+    if not isinstance(node.value, list):
+        return node.text(GLSL_VERSIONS), ()
+    valid = [*SHADER_TARGETS, *GLSL_VERSIONS]
+    names = node.names(valid, "shader target")
+    glsl = [n.removeprefix("glsl") for n in names if n in GLSL_VERSIONS or n.startswith("glsl")]
+    if len(glsl) != 1:
+        raise node.error(
+            f"list exactly one GLSL target (the file the GPU checks run), got {len(glsl)}: "
+            f"{list(names)}"
+        )
+    others = tuple(n for n in names if not (n in GLSL_VERSIONS or n.startswith("glsl")))
+    beyond = [e for e in effects if e != "fresnel"]
+    if others and (beyond or "fresnel" not in effects):
+        raise node.error(
+            f"{', '.join(others)}: only the fresnel effect's functions are written in HLSL, "
+            f"Metal and WGSL so far; this scene also uses {', '.join(beyond) or 'no fresnel'} "
+            "(list only a GLSL target)"
+        )
+    return glsl[0], others
+
+
 def load_scene(path: str | Path | None = None) -> Scene:
     """Read and validate a scene (default: the shipped ``data/scene.toml``)."""
     root = read_toml(path, DEFAULT_SCENE)
@@ -95,11 +128,16 @@ def load_scene(path: str | Path | None = None) -> Scene:
     name = root.get("name", Path(root.source).stem)
     if not _NAME.match(name.text()):
         raise name.error(f"expected [a-z0-9_-] (a folder name), got {name.value!r}")
-    glsl = root.get("glsl", GLSL_VERSIONS[0]).text(GLSL_VERSIONS)
+    glsl, targets = _targets(root.get("glsl", GLSL_VERSIONS[0]), effects)
     settings = colour_settings(root.get("colour", {}))
     materials = tuple(root.get("materials", {}).table().value) if "fresnel" in effects else ()
     scene_geometry = read_geometry(root, materials)
     setups = tuple(EFFECTS[e].read_scene(root, scene_geometry) for e in effects)
+    if targets:  # the fresnel effect writes and checks them
+        setups = tuple(
+            replace(s, targets=targets) if s.effect == "fresnel" else s  # type: ignore[type-var]
+            for s in setups
+        )
     if scene_geometry is not None:
         setups = (GeometrySetup(scene_geometry), *setups)
     return Scene(
@@ -110,4 +148,5 @@ def load_scene(path: str | Path | None = None) -> Scene:
         settings=settings,
         setups=setups,
         geometry=scene_geometry,
+        targets=targets,
     )
