@@ -56,6 +56,7 @@ from ._shader_file import assemble_shader as assemble_shader
 from ._target_checks import TARGET_TOLERANCE as TARGET_TOLERANCE
 from ._target_checks import TargetAgreement as TargetAgreement
 from ._target_checks import check_targets as check_targets
+from ._target_checks import check_vpl_targets as check_vpl_targets
 from ._targets import FIT_SAMPLES as FIT_SAMPLES
 from ._targets import TARGETS as TARGETS
 from ._targets import Target as Target

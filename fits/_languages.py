@@ -54,6 +54,37 @@ class Language:
             return f"const {name}: {kind} = {literal};"
         return f"const {kind} {name} = {literal};"
 
+    def type_name(self, glsl: str) -> str:
+        """A GLSL type's name in this language (``vec3`` → ``float3``)."""
+        names = {"vec3": self.float3, "ivec3": self.int3, "float": self.float_}
+        names["int"] = "i32" if self.name == "wgsl" else "int"
+        names["bool"] = "bool"
+        return names[glsl]
+
+    def scalar(self, glsl_type: str, name: str, literal: str) -> str:
+        """A scalar constant (``const float SF_VPL_TAU = 0.02;``)."""
+        kind = self.type_name(glsl_type)
+        if self.name == "hlsl":
+            return f"static const {kind} {name} = {literal};"
+        if self.name == "msl":
+            return f"constant {kind} {name} = {literal};"
+        if self.name == "wgsl":
+            return f"const {name}: {kind} = {literal};"
+        return f"const {kind} {name} = {literal};"
+
+    def define(
+        self, returns: str, name: str, parameters: Sequence[tuple[str, str]], expression: str
+    ) -> list[str]:
+        """A function of GLSL-typed ``parameters`` ``(type, name)`` that returns
+        ``expression`` (a call, the same in every language)."""
+        if self.name == "wgsl":
+            args = ", ".join(f"{n}: {self.type_name(t)}" for t, n in parameters)
+            head = f"fn {name}({args}) -> {self.type_name(returns)} {{"
+        else:
+            args = ", ".join(f"{self.type_name(t)} {n}" for t, n in parameters)
+            head = f"{self.type_name(returns)} {name}({args}) {{"
+        return [head, f"    return {expression};", "}"]
+
     def function(self, name: str, argument: str, expression: str) -> list[str]:
         """``float3 name(float argument) { return expression; }`` in this language."""
         if self.name == "wgsl":

@@ -14,13 +14,22 @@ from dataclasses import dataclass
 import numpy as np
 
 import glrun
-from fresnel import float64
+from fresnel import ColourSettings, float64
 
 from ._emit import FittedMetal, Provenance, emit_glsl
-from ._languages import target_language
+from ._languages import Language, target_language
 from ._model_table import MODELS
+from ._shader_file import assemble_shader
+from ._vpl_emit import EmittedVpl, vpl_part
 
-__all__ = ["CHECKED", "SAMPLES", "TARGET_TOLERANCE", "TargetAgreement", "check_targets"]
+__all__ = [
+    "CHECKED",
+    "SAMPLES",
+    "TARGET_TOLERANCE",
+    "TargetAgreement",
+    "check_targets",
+    "check_vpl_targets",
+]
 
 #: Every target against the GLSL on the GPU (largest absolute difference of a channel;
 #: measured 2.4e-7, one float32 ulp at 4).
@@ -42,7 +51,8 @@ CHECKED = {
 @dataclass(frozen=True)
 class TargetAgreement:
     """One function in one target: its largest absolute difference from the GLSL on the
-    GPU and from the float64 model."""
+    GPU and from the float64 model (the VPL functions': relative to the GLSL's largest
+    value)."""
 
     target: str
     metal: str
@@ -94,4 +104,92 @@ def check_targets(
                         float(np.max(np.abs(values - reference))),
                     )
                 )
+    return out
+
+
+#: The VPL functions' sample inputs, in GLSL (``c`` in [0, 1]): a Lambertian VPL and
+#: an isotropic one moving over a receiver, and the shadow-ray test crossing τ.
+_VPL_CALLS = {
+    "vpl_contribution": "vpl_contribution(vec3(0.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), "
+    "vec3(0.8, 0.6, 0.4), vec3(c - 0.5, 1.0 - 0.5 * c, 0.3), vec3(0.1, -1.0, 0.2 * c), "
+    "vec3(1.0, 2.0, 3.0))",
+    "vpl_contribution_isotropic": "vpl_contribution(vec3(0.0, 0.0, 0.0), "
+    "vec3(0.0, 1.0, 0.0), vec3(0.8, 0.6, 0.4), vec3(0.2, 0.05 + c, -0.1), "
+    "vec3(0.0, 0.0, 0.0), vec3(1.0, 2.0, 3.0))",
+    "vpl_marked": "vpl_marked(vec3(c, c, c), vec3(1.0, 1.0, 1.0))",
+}
+
+
+def _vpl_call(name: str, language: Language) -> str:
+    call = _VPL_CALLS[name].replace("vec3(", f"{language.float3}(")
+    if name != "vpl_marked":
+        return call
+    one, zero = (f"{language.float3}({v}, {v}, {v})" for v in ("1.0", "0.0"))
+    if language.name == "wgsl":
+        return f"select({zero}, {one}, {call})"
+    return f"({call} ? {one} : {zero})"
+
+
+def _vpl_reference(name: str, c: np.ndarray, tau: float, epsilon: float) -> np.ndarray:
+    """The float64 value of a sample call (``vpl.pair_contributions``; the τ test)."""
+    import vpl as vpl_module
+
+    n = len(c)
+    ones = np.ones(n)
+    zero = np.zeros((n, 3))
+    if name == "vpl_marked":
+        return np.repeat((c > tau)[:, None], 3, axis=1).astype(np.float64)
+    if name == "vpl_contribution":
+        y = np.stack([c - 0.5, 1.0 - 0.5 * c, 0.3 * ones], axis=1)
+        ny = np.stack([0.1 * ones, -ones, 0.2 * c], axis=1)
+    else:
+        y = np.stack([0.2 * ones, 0.05 + c, -0.1 * ones], axis=1)
+        ny = zero
+    return vpl_module.pair_contributions(
+        zero,
+        np.tile([0.0, 1.0, 0.0], (n, 1)),
+        np.tile([0.8, 0.6, 0.4], (n, 1)),
+        y,
+        ny,
+        np.tile([1.0, 2.0, 3.0], (n, 1)),
+        epsilon,
+    )
+
+
+def check_vpl_targets(item: EmittedVpl, targets: Sequence[str]) -> list[TargetAgreement]:
+    """The VPL functions of ``item`` in every target of ``targets``, over sample inputs,
+    against the GLSL on the GPU and the float64 gather."""
+    settings = ColourSettings()
+    files = {
+        t: assemble_shader(
+            [vpl_part(item, t)], version="check", command="check", settings=settings, target=t
+        )
+        for t in {*targets, "glsl330"}
+    }
+    cosines = np.arange(SAMPLES, dtype=np.float32) / np.float32(SAMPLES - 1)
+    out = []
+    for name in _VPL_CALLS:
+        glsl_language = target_language("glsl330")[0]
+        glsl = glrun.run_function(
+            "glsl", files["glsl330"], _vpl_call(name, glsl_language), SAMPLES, name=name
+        )
+        reference = _vpl_reference(
+            name, cosines.astype(np.float64), float(np.float32(item.tau)), item.epsilon
+        )
+        for target in targets:
+            language, _ = target_language(target)
+            values = glrun.run_function(
+                language.name, files[target], _vpl_call(name, language), SAMPLES, name=name
+            )
+            scale = max(float(np.max(np.abs(glsl))), 1e-30)
+            out.append(
+                TargetAgreement(
+                    target,
+                    "vpl",
+                    item.mode,
+                    name,
+                    float(np.max(np.abs(values.astype(np.float64) - glsl))) / scale,
+                    float(np.max(np.abs(values - reference))) / scale,
+                )
+            )
     return out

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import vpl
 
 from ._glsl_text import comment, glsl_float, glsl_int
+from ._languages import target_language
 from ._shader_file import ShaderPart, version_line
 
 __all__ = ["EmittedVpl", "vpl_part"]
@@ -34,8 +35,11 @@ class EmittedVpl:
 
 
 def vpl_part(item: EmittedVpl, target: str) -> ShaderPart:
-    """The constants and the two functions, and the library they call."""
-    version_line(target)
+    """The constants and the two functions, and the library they call, in the language
+    of ``target`` (a GLSL version, ``hlsl``, ``msl`` or ``wgsl``)."""
+    language, glsl = target_language(target)
+    if glsl is not None:
+        version_line(glsl)
     settings = vpl.Settings(item.tau, item.epsilon)  # validates τ and ε
     if item.count < 1 or item.paths < 1:
         raise ValueError(f"a VPL set has VPLs and paths; got {item.count}, {item.paths}")
@@ -46,21 +50,31 @@ def vpl_part(item: EmittedVpl, target: str) -> ShaderPart:
         f"{settings.tau:g}, epsilon {settings.epsilon:g} m^2, unmarked pairs "
         f"{comment(item.mode)}; {comment(item.errors)}"
     ]
+    vectors = [("vec3", n) for n in ("x", "nx", "albedo", "y", "ny", "power")]
     body = [
         "",
-        f"const int SF_VPL_COUNT = {glsl_int(item.count)};  // VPLs the choice was measured with",
-        f"const float SF_VPL_TAU = {glsl_float(settings.tau)};  // share of a pixel's total",
-        f"const float SF_VPL_EPSILON = {glsl_float(settings.epsilon)};  // clamp on |x - y|^2, m^2",
-        "vec3 vpl_contribution(vec3 x, vec3 nx, vec3 albedo, vec3 y, vec3 ny, vec3 power) {",
-        "    return sf_vpl_contribution(x, nx, albedo, y, ny, power, SF_VPL_EPSILON);",
-        "}",
-        "bool vpl_marked(vec3 c, vec3 total) {",
-        "    return sf_vpl_marked(c, total, SF_VPL_TAU);",
-        "}",
+        language.scalar("int", "SF_VPL_COUNT", glsl_int(item.count))
+        + "  // VPLs the choice was measured with",
+        language.scalar("float", "SF_VPL_TAU", glsl_float(settings.tau))
+        + "  // share of a pixel's total",
+        language.scalar("float", "SF_VPL_EPSILON", glsl_float(settings.epsilon))
+        + "  // clamp on |x - y|^2, m^2",
+        *language.define(
+            "vec3",
+            "vpl_contribution",
+            vectors,
+            "sf_vpl_contribution(x, nx, albedo, y, ny, power, SF_VPL_EPSILON)",
+        ),
+        *language.define(
+            "bool",
+            "vpl_marked",
+            [("vec3", "c"), ("vec3", "total")],
+            "sf_vpl_marked(c, total, SF_VPL_TAU)",
+        ),
     ]
     return ShaderPart(
         "virtual point lights with contribution-driven visibility (thesis result IV)",
         tuple(header),
-        vpl.glsl_source(["sf_vpl_contribution", "sf_vpl_marked"]),
+        vpl.shader_source(["sf_vpl_contribution", "sf_vpl_marked"], language.name),
         "\n".join(body) + "\n",
     )

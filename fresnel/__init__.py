@@ -24,7 +24,6 @@ from ._errors import UnknownNameError as UnknownNameError
 from ._errors import UserError as UserError
 from ._errors import close_matches as close_matches
 from ._errors import unknown_name as unknown_name
-from ._glsl import LANGUAGE_FOLDERS as LANGUAGE_FOLDERS
 from ._glsl import glsl_source as glsl_source
 from ._glsl import shader_source as shader_source
 from ._models import F82_COS as F82_COS

@@ -9,15 +9,7 @@ from importlib import resources
 
 import glrun
 
-__all__ = ["LANGUAGE_FOLDERS", "glsl_source", "shader_source"]
-
-#: Each language's folder and file suffix.
-LANGUAGE_FOLDERS = {
-    "glsl": ("glsl", ".glsl"),
-    "hlsl": ("hlsl", ".hlsl"),
-    "msl": ("msl", ".metal"),
-    "wgsl": ("wgsl", ".wgsl"),
-}
+__all__ = ["glsl_source", "shader_source"]
 
 
 def glsl_source(functions: Sequence[str]) -> str:
@@ -27,12 +19,5 @@ def glsl_source(functions: Sequence[str]) -> str:
 
 
 def shader_source(functions: Sequence[str], language: str) -> str:
-    """:func:`glsl_source` for ``language`` (``glsl``, ``hlsl``, ``msl``, ``wgsl``; WGSL
-    unguarded: it has no preprocessor)."""
-    folder, suffix = LANGUAGE_FOLDERS[language]
-    return glrun.glsl_library(
-        functions,
-        resources.files(__package__).joinpath(folder),
-        suffix,
-        guards=language != "wgsl",
-    )
+    """:func:`glsl_source` for ``language`` (``glsl``, ``hlsl``, ``msl``, ``wgsl``)."""
+    return glrun.shader_library(functions, resources.files(__package__), language)

@@ -7,7 +7,15 @@ from __future__ import annotations
 from collections.abc import Sequence
 from importlib.resources.abc import Traversable
 
-__all__ = ["REQUIRES", "glsl_library"]
+__all__ = ["LANGUAGE_FILES", "REQUIRES", "glsl_library", "shader_library"]
+
+#: Each shading language's folder beside a package's Python, and its file suffix.
+LANGUAGE_FILES = {
+    "glsl": ("glsl", ".glsl"),
+    "hlsl": ("hlsl", ".hlsl"),
+    "msl": ("msl", ".metal"),
+    "wgsl": ("wgsl", ".wgsl"),
+}
 
 #: The line that names a function's dependencies.
 REQUIRES = "// requires:"
@@ -62,3 +70,12 @@ def glsl_library(
 def _guarded(name: str, text: str) -> str:
     guard = name.upper()
     return f"#ifndef {guard}\n#define {guard}\n{text}\n#endif"
+
+
+def shader_library(functions: Sequence[str], package: Traversable, language: str) -> str:
+    """:func:`glsl_library` of ``package``'s folder for ``language`` (``glsl/``,
+    ``hlsl/``, ``msl/``, ``wgsl/``); WGSL unguarded, as it has no preprocessor."""
+    if language not in LANGUAGE_FILES:
+        raise ValueError(f"language is one of {', '.join(LANGUAGE_FILES)}; got {language!r}")
+    folder, suffix = LANGUAGE_FILES[language]
+    return glsl_library(functions, package.joinpath(folder), suffix, guards=language != "wgsl")

@@ -17,7 +17,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
-from fits import FittedMetal, ShaderPart, assemble_glsl
+from fits import FittedMetal, ShaderPart, assemble_shader
 from fresnel import ColourSettings, load_metal
 
 from ._plotting import Plotter, _serial
@@ -207,8 +207,9 @@ class Effect(Protocol):
 
 
 def shader_file(measured: Sequence[Measured], context: RunContext) -> str:
-    """The one shader file of a run or gate: every effect's part, one header."""
-    return assemble_glsl(
+    """The one shader file of a run or gate: every effect's part, one header, in the
+    target of ``context.glsl`` (a GLSL version, or hlsl, msl, wgsl)."""
+    return assemble_shader(
         [part for m in measured if (part := m.shader(context)) is not None],
         version=context.version,
         command=context.command,

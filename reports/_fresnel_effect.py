@@ -37,7 +37,6 @@ from fits import (
     Provenance,
     ShaderPart,
     TargetAgreement,
-    assemble_shader,
     check_targets,
     choose,
     emit_glsl,
@@ -509,27 +508,7 @@ def _section(
         },
         figures=tuple(resolved[id(p)] for p in [*scene_figures, *figures]),
         results=results,
-        files=tuple(_target_files(measured, context)),
     )
-
-
-def _target_files(measured: FresnelMeasured, context: RunContext) -> list[tuple[str, bytes]]:
-    """A scene's further targets: ``fresnel.hlsl``, ``fresnel.metal``, ``fresnel.wgsl``
-    beside the GLSL file (a gate writes none)."""
-    if measured.setup.gate:
-        return []
-    out = []
-    for target in measured.setup.targets:
-        language, _ = target_language(target)
-        text = assemble_shader(
-            [fresnel_part(measured.emitted, measured.provenance, target)],
-            version=context.version,
-            command=context.command,
-            settings=context.settings,
-            target=target,
-        )
-        out.append((f"fresnel{language.suffix}", text.encode("utf-8")))
-    return out
 
 
 def _metric(choice: Choice, knob: str) -> float | None:

@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import glrun
+from fits import target_language
 
 from ._effect import RunContext, shader_file
 from ._folders import Staging, check_output_folder
@@ -88,6 +90,14 @@ def _run(scene: Scene, staging: Staging, context: RunContext, device: str) -> Ru
     folder, command, version = staging.folder, context.command, context.version
     measured = [setup.measure(context) for setup in scene.setups]
     glsl = shader_file(measured, context)
+    # The scene's further targets: the same parts in HLSL, Metal, WGSL (their effects
+    # check each function against the GLSL among their GPU checks).
+    others = {
+        f"{Path(SHADER_FILE).stem}{target_language(t)[0].suffix}": shader_file(
+            measured, replace(context, glsl=t)
+        )
+        for t in scene.targets
+    }
     outcomes = []
     for m in measured:
         rows = tuple(m.gpu_checks(glsl, context))
@@ -101,18 +111,20 @@ def _run(scene: Scene, staging: Staging, context: RunContext, device: str) -> Ru
         "name": scene.name,
         "device": result.device,
         "glsl": scene.glsl,
+        "targets": list(scene.targets),
         "colour": scene.settings.describe(),
         "passed": result.passed,
         "verdict": result.verdict,
         "effects": {o.measured.effect: o.section.results for o in outcomes},
         "gate": [row.as_dict() for row in result.rows],
         "figures": sorted(f"figures/{f.name}" for o in outcomes for f in o.section.figures),
-        "files": sorted(name for o in outcomes for name, _ in o.section.files),
+        "files": sorted([*others, *(name for o in outcomes for name, _ in o.section.files)]),
     }
     context.progress(f"writing {folder}")
     staging.commit(
         {
             SHADER_FILE: glsl,
+            **others,
             "results.json": json.dumps(document, indent=1, allow_nan=False) + "\n",
             "summary.md": _summary(result, command),
             "report.html": report_html(result, command, version),

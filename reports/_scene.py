@@ -39,6 +39,8 @@ EFFECTS: dict[str, Effect] = {
 }
 #: Effects a scene may name that are not modelled yet (none: theses I–IV are).
 PLANNED_EFFECTS: tuple[str, ...] = ()
+#: The effects whose functions are written in every shader target (the others: GLSL).
+TARGET_EFFECTS = ("fresnel", "vpl")
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]*$")
 _HEADER = ("name", "glsl", "effects", "colour")
 
@@ -102,12 +104,12 @@ def _targets(node: Node, effects: tuple[str, ...]) -> tuple[str, tuple[str, ...]
             f"{list(names)}"
         )
     others = tuple(n for n in names if not (n in GLSL_VERSIONS or n.startswith("glsl")))
-    beyond = [e for e in effects if e != "fresnel"]
-    if others and (beyond or "fresnel" not in effects):
+    beyond = [e for e in effects if e not in TARGET_EFFECTS]
+    if others and beyond:
         raise node.error(
-            f"{', '.join(others)}: only the fresnel effect's functions are written in HLSL, "
-            f"Metal and WGSL so far; this scene also uses {', '.join(beyond) or 'no fresnel'} "
-            "(list only a GLSL target)"
+            f"{', '.join(others)}: only the {' and '.join(TARGET_EFFECTS)} effects' functions "
+            f"are written in HLSL, Metal and WGSL so far; this scene also uses "
+            f"{', '.join(beyond)} (list only a GLSL target)"
         )
     return glsl[0], others
 
@@ -133,9 +135,9 @@ def load_scene(path: str | Path | None = None) -> Scene:
     materials = tuple(root.get("materials", {}).table().value) if "fresnel" in effects else ()
     scene_geometry = read_geometry(root, materials)
     setups = tuple(EFFECTS[e].read_scene(root, scene_geometry) for e in effects)
-    if targets:  # the fresnel effect writes and checks them
+    if targets:  # each effect checks its functions in them
         setups = tuple(
-            replace(s, targets=targets) if s.effect == "fresnel" else s  # type: ignore[type-var]
+            replace(s, targets=targets) if s.effect in TARGET_EFFECTS else s  # type: ignore[type-var]
             for s in setups
         )
     if scene_geometry is not None:

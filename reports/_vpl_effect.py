@@ -24,7 +24,20 @@ from numpy.typing import NDArray
 
 import geometry
 import vpl
-from fits import Budget, Candidate, Choice, EmittedVpl, ShaderPart, choose, vpl_part
+from fits import (
+    TARGET_TOLERANCE,
+    Budget,
+    Candidate,
+    Choice,
+    EmittedVpl,
+    ShaderPart,
+    TargetAgreement,
+    check_vpl_targets,
+    choose,
+    target_language,
+    vpl_part,
+)
+from fits._target_checks import CHECKED
 
 from ._effect import CheckRow, Figure, RunContext, Section, table_section
 from ._images import _encode_srgb, _heat, _png, side_by_side
@@ -120,6 +133,8 @@ class VplSetup:
     seed: int
     drop: float
     effect: str = "vpl"
+    #: Shader targets beyond the GLSL whose functions are checked against it.
+    targets: tuple[str, ...] = ()
 
     def measure(self, context: RunContext) -> VplMeasured:
         progress = context.progress
@@ -245,6 +260,7 @@ class VplMeasured:
     effect: str = "vpl"
     gpu: dict[str, Any] = field(default_factory=dict)
     figures: list[Figure] = field(default_factory=list)
+    agreements: list[TargetAgreement] = field(default_factory=list)
 
     @property
     def emitted(self) -> str:
@@ -266,19 +282,19 @@ class VplMeasured:
         ]
 
     def shader(self, context: RunContext) -> ShaderPart:
+        return vpl_part(self._item(), context.glsl)
+
+    def _item(self) -> EmittedVpl:
         n, tau, mode = self._parts()
         m = self.measured[self.emitted]
-        return vpl_part(
-            EmittedVpl(
-                len(self.sets[n]),
-                self.sets[n].paths,
-                tau,
-                self.setup.epsilon,
-                mode,
-                f"relative RMSE {m['relative_rmse']:.3g} against a path-traced reference, "
-                f"{m['rays_saved']:.1%} of the shadow rays saved",
-            ),
-            context.glsl,
+        return EmittedVpl(
+            len(self.sets[n]),
+            self.sets[n].paths,
+            tau,
+            self.setup.epsilon,
+            mode,
+            f"relative RMSE {m['relative_rmse']:.3g} against a path-traced reference, "
+            f"{m['rays_saved']:.1%} of the shadow rays saved",
         )
 
     def gpu_checks(self, glsl: str, context: RunContext) -> list[CheckRow]:
@@ -335,6 +351,21 @@ class VplMeasured:
         ]
         for metric, limit in self.choice.budget.bounds.items():
             rows.append(CheckRow(**row, check=metric, measured=metrics[metric], limit=limit))
+        if self.setup.targets:
+            context.progress(f"vpl: the functions in {', '.join(self.setup.targets)}")
+            self.agreements = check_vpl_targets(self._item(), self.setup.targets)
+            for a in self.agreements:
+                rows.append(
+                    CheckRow(
+                        "vpl",
+                        "camera",
+                        self.emitted,
+                        a.function,
+                        f"target_{a.target}",
+                        a.glsl_difference,
+                        TARGET_TOLERANCE,
+                    )
+                )
         return rows
 
     def _npz(self) -> bytes:
@@ -554,6 +585,17 @@ class VplMeasured:
             "candidates": self.measured,
             "timings": self.timings,
             "gpu": {k: v for k, v in self.gpu.items() if k != "radiance"},
+            "targets": {
+                t: {
+                    "checked": CHECKED[target_language(t)[0].name],
+                    "functions": sorted({a.function for a in self.agreements if a.target == t}),
+                    "worst_glsl_difference": max(
+                        (a.glsl_difference for a in self.agreements if a.target == t),
+                        default=None,
+                    ),
+                }
+                for t in self.setup.targets
+            },
             "samples_file": "vpl.npz",
         }
 

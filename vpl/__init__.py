@@ -18,6 +18,7 @@ from ._gather import camera_gbuffer as camera_gbuffer
 from ._gather import pair_contributions as pair_contributions
 from ._gather import unoccluded as unoccluded
 from ._glsl import glsl_source as glsl_source
+from ._glsl import shader_source as shader_source
 from ._gpu import BATCH as BATCH
 from ._gpu import LIBRARY as LIBRARY
 from ._gpu import GpuFunctions as GpuFunctions

@@ -1,5 +1,6 @@
-"""The GLSL of thesis IV (``vpl/glsl/*.glsl``, one function a file): a VPL's
-unoccluded contribution and the shadow-ray test."""
+"""The shader functions of thesis IV, one function a file: a VPL's unoccluded
+contribution and the shadow-ray test, in GLSL (``vpl/glsl``) and, written natively,
+HLSL, Metal and WGSL (``vpl/hlsl``, ``vpl/msl``, ``vpl/wgsl``)."""
 
 from __future__ import annotations
 
@@ -8,10 +9,15 @@ from importlib import resources
 
 import glrun
 
-__all__ = ["glsl_source"]
+__all__ = ["glsl_source", "shader_source"]
 
 
 def glsl_source(functions: Sequence[str]) -> str:
     """The GLSL of ``functions`` of ``vpl/glsl`` and everything they require, each once,
     dependencies first (resolved by :func:`glrun.glsl_library`)."""
     return glrun.glsl_library(functions, resources.files(__package__).joinpath("glsl"))
+
+
+def shader_source(functions: Sequence[str], language: str) -> str:
+    """:func:`glsl_source` for ``language`` (``glsl``, ``hlsl``, ``msl``, ``wgsl``)."""
+    return glrun.shader_library(functions, resources.files(__package__), language)

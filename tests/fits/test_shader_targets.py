@@ -199,3 +199,19 @@ def test_gate_files_name_a_bad_target(tmp_path: Path) -> None:
         fresnel.DataError, match=r"`fresnel.targets.1`: unknown shader target 'cuda'"
     ):
         load_budgets(gate)
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("target", ["hlsl", "msl", "wgsl"])
+def test_the_vpl_functions_compute_the_glsls_numbers(target: str) -> None:
+    _tools(target)
+    item = fits.EmittedVpl(4099, 4096, 0.02, 0.01, "ratio:8", "test")
+    agreements = fits.check_vpl_targets(item, [target])
+    assert {a.function for a in agreements} == {
+        "vpl_contribution",
+        "vpl_contribution_isotropic",
+        "vpl_marked",
+    }
+    for a in agreements:  # relative to the largest value
+        assert a.glsl_difference <= fits.TARGET_TOLERANCE, (a.function, a.glsl_difference)
+        assert a.reference_difference <= 1e-6, (a.function, a.reference_difference)

@@ -47,7 +47,7 @@ def test_bad_target_lists_are_named(tmp_path: Path, old: str, new: str, message:
 def test_other_effects_keep_to_glsl_for_now(tmp_path: Path) -> None:
     shipped = Path(__file__).parents[2] / "data" / "scene.toml"
     text = shipped.read_text(encoding="utf-8").replace('glsl = "330"', 'glsl = ["330", "hlsl"]')
-    with pytest.raises(DataError, match=r"hlsl: only the fresnel effect's functions"):
+    with pytest.raises(DataError, match=r"hlsl: only the fresnel and vpl effects' functions"):
         load_scene(_write(tmp_path, text))
 
 

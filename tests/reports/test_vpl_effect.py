@@ -177,3 +177,28 @@ def test_the_emitted_functions_compile_on_every_target(glslang: None) -> None:
             [part], version="test", command="test", settings=ColourSettings(), target=target
         )
         glrun.validate_glsl(source + "\nvoid main() {}\n", "frag")
+
+
+@pytest.mark.gl
+def test_a_run_writes_the_vpl_functions_in_every_target(tmp_path: Path) -> None:
+    text = SMALL.replace('glsl = "330"', 'glsl = ["glsl330", "hlsl", "msl", "wgsl"]')
+    text = text.replace("counts = [64, 128]", "counts = [64]")
+    assert 'glsl = ["glsl330"' in text
+    out = tmp_path / "out"
+    assert main(["run", str(_write(tmp_path, text)), "--out", str(out), "--quiet"]) == 0
+    for name, needle in (
+        ("fresnel.hlsl", "float3 vpl_contribution(float3 x, float3 nx"),
+        ("fresnel.metal", "constant float SF_VPL_TAU"),
+        ("fresnel.wgsl", "fn vpl_marked(c: vec3<f32>, total: vec3<f32>) -> bool {"),
+    ):
+        assert needle in (out / name).read_text(encoding="utf-8")
+    results = json.loads((out / "results.json").read_text(encoding="utf-8"))
+    rows = [r for r in results["gate"] if r["check"].startswith("target_")]
+    assert {r["function"] for r in rows} == {
+        "vpl_contribution",
+        "vpl_contribution_isotropic",
+        "vpl_marked",
+    }
+    assert len(rows) == 9 and all(r["passed"] for r in rows)
+    assert results["targets"] == ["hlsl", "msl", "wgsl"]
+    assert set(results["effects"]["vpl"]["targets"]) == {"hlsl", "msl", "wgsl"}
