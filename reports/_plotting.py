@@ -15,6 +15,8 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+import signal
+import threading
 from collections.abc import Callable, Iterator
 from typing import Any, Protocol
 
@@ -70,6 +72,44 @@ def figure_workers() -> int:
     return max(0, min(MAX_WORKERS, cores - 1))
 
 
+def _start_pool(workers: int) -> Any:
+    """The spawn pool, with SIGINT and SIGTERM held back while its workers are launched:
+    an exception raised in the middle of writing a worker's start-up data leaves the
+    worker reading a cut pickle, and it prints a traceback as it dies. A signal that
+    arrives meanwhile goes to the previous handler once they are all started (and the
+    pool is stopped if that raises)."""
+    context = multiprocessing.get_context("spawn")
+    if threading.current_thread() is not threading.main_thread():
+        return context.Pool(workers, initializer=_warm)
+    caught: list[int] = []
+    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    for held in previous:
+        signal.signal(held, lambda signum, frame: caught.append(signum))
+    pool = None
+    try:
+        pool = context.Pool(workers, initializer=_warm)
+    finally:
+        for held, handler in previous.items():
+            signal.signal(held, handler)
+        if caught:
+            try:
+                _deliver(caught[0], previous[signal.Signals(caught[0])])
+            except BaseException:
+                if pool is not None:
+                    pool.terminate()
+                    pool.join()
+                raise
+    return pool
+
+
+def _deliver(number: int, handler: Any) -> None:
+    """Run the handler a held signal would have reached."""
+    if callable(handler):
+        handler(number, None)
+    elif handler == signal.SIG_DFL:
+        signal.raise_signal(number)
+
+
 @contextlib.contextmanager
 def plotter(workers: int = 0) -> Iterator[Plotter]:
     """A :class:`Plotter` over ``workers`` processes (:func:`figure_workers` uses every
@@ -78,7 +118,7 @@ def plotter(workers: int = 0) -> Iterator[Plotter]:
         yield _serial
         return
     try:
-        pool = multiprocessing.get_context("spawn").Pool(workers, initializer=_warm)
+        pool = _start_pool(workers)
     except (OSError, NotImplementedError):  # no semaphores or processes here
         yield _serial
         return
