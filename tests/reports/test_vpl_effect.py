@@ -157,6 +157,9 @@ def test_a_run_chooses_emits_gates_and_writes_recomputable_images(tmp_path: Path
         "relative_rmse",
         "added_rmse",
         "rays_traced",
+        "target_hlsl",  # the shipped box lists HLSL, Metal and WGSL besides its GLSL
+        "target_msl",
+        "target_wgsl",
     }
     assert all(r["passed"] for r in rows)
     for name in ("images", "tau", "rays", "counts", "pareto", "parallel"):
