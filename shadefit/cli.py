@@ -691,13 +691,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     from glrun import GLUnavailableError, ToolMissingError
 
     enable_compilation_cache()
+    _PENDING.clear()
     previous = signal.signal(signal.SIGTERM, _terminated)
     try:
         _check_outputs(args)
         from ._progress import progress
 
         with progress(args.command, getattr(args, "quiet", False)) as say:
-            args.say = say
+
+            def checked_say(message: str) -> None:
+                _raise_pending()
+                say(message)
+
+            args.say = checked_say
             return int(args.run(args))
     except KeyboardInterrupt:
         print(
@@ -736,8 +742,35 @@ class Terminated(BaseException):
     temporary files, worker processes) runs before the exit."""
 
 
-def _terminated(signum: int, frame: object) -> None:
-    raise Terminated(signum)
+#: SIGTERMs received. The handler runs in whatever frame Python is in; inside a
+#: garbage-collection callback or a ``__del__`` an exception is printed and dropped, so
+#: there it only records the signal, and the next progress step (the run reports one
+#: before each phase and before committing its outputs) raises.
+_PENDING: list[int] = []
+
+
+def _terminated(signum: int, frame: Any) -> None:
+    _PENDING.append(signum)
+    if not _in_finaliser(frame):
+        raise Terminated(signum)
+
+
+def _in_finaliser(frame: Any) -> bool:
+    """Whether ``frame`` runs inside a gc callback or a ``__del__`` (where an exception
+    would be dropped)."""
+    import gc
+
+    callbacks = {getattr(c, "__code__", None) for c in gc.callbacks}
+    while frame is not None:
+        if frame.f_code in callbacks or frame.f_code.co_name == "__del__":
+            return True
+        frame = frame.f_back
+    return False
+
+
+def _raise_pending() -> None:
+    if _PENDING:
+        raise Terminated(_PENDING[0])
 
 
 def _check_outputs(args: argparse.Namespace) -> None:

@@ -347,3 +347,35 @@ def test_tradeoff_keeps_a_users_file_in_its_folder(
     code, _, err = run(capsys, "tradeoff", "--metals", "Xx", "--out", str(tmp_path))
     assert code == EXIT_BAD_INPUT and "tradeoff.csv: exists and was not written by shadefit" in err
     assert (tmp_path / "tradeoff.csv").read_text() == "model,price\n"
+
+
+def test_a_sigterm_inside_a_gc_callback_is_raised_at_the_next_step() -> None:
+    """Raising in a gc callback is printed and dropped by Python: the handler records
+    the signal there, and the next progress step raises it (seen once: a run that went
+    on to exit 0 after SIGTERM)."""
+    import gc
+    import sys as system
+
+    from shadefit import cli
+
+    cli._PENDING.clear()
+    seen: list[bool] = []
+
+    def callback(phase: str, info: dict) -> None:
+        try:
+            cli._terminated(15, system._getframe())
+            seen.append(False)
+        except cli.Terminated:
+            seen.append(True)
+
+    gc.callbacks.append(callback)
+    try:
+        gc.collect()
+    finally:
+        gc.callbacks.remove(callback)
+    assert seen and not any(seen)  # not raised inside the callback
+    with pytest.raises(cli.Terminated):
+        cli._raise_pending()
+    with pytest.raises(cli.Terminated):  # anywhere else it raises at once
+        cli._terminated(15, system._getframe())
+    cli._PENDING.clear()
