@@ -44,8 +44,11 @@ class Language:
         return f"{kind}({', '.join(parts)})"
 
     def constant(self, name: str, values: np.ndarray, integer: bool = False) -> str:
+        """A three-vector constant (``const vec3 SF_AU_F0 = vec3(...);``)."""
         kind = self.int3 if integer else self.float3
-        literal = self.vector(values, integer)
+        return self._declare(kind, name, self.vector(values, integer))
+
+    def _declare(self, kind: str, name: str, literal: str) -> str:
         if self.name == "hlsl":
             return f"static const {kind} {name} = {literal};"
         if self.name == "msl":
@@ -63,14 +66,7 @@ class Language:
 
     def scalar(self, glsl_type: str, name: str, literal: str) -> str:
         """A scalar constant (``const float SF_VPL_TAU = 0.02;``)."""
-        kind = self.type_name(glsl_type)
-        if self.name == "hlsl":
-            return f"static const {kind} {name} = {literal};"
-        if self.name == "msl":
-            return f"constant {kind} {name} = {literal};"
-        if self.name == "wgsl":
-            return f"const {name}: {kind} = {literal};"
-        return f"const {kind} {name} = {literal};"
+        return self._declare(self.type_name(glsl_type), name, literal)
 
     def define(
         self, returns: str, name: str, parameters: Sequence[tuple[str, str]], expression: str
