@@ -57,6 +57,7 @@ from ._target_checks import TARGET_TOLERANCE as TARGET_TOLERANCE
 from ._target_checks import TargetAgreement as TargetAgreement
 from ._target_checks import check_targets as check_targets
 from ._target_checks import check_vpl_targets as check_vpl_targets
+from ._target_checks import checked as checked
 from ._targets import FIT_SAMPLES as FIT_SAMPLES
 from ._targets import TARGETS as TARGETS
 from ._targets import Target as Target

@@ -29,6 +29,7 @@ __all__ = [
     "TargetAgreement",
     "check_targets",
     "check_vpl_targets",
+    "checked",
 ]
 
 #: Every target against the GLSL on the GPU (largest absolute difference of a channel;
@@ -63,7 +64,12 @@ class TargetAgreement:
 
     @property
     def checked(self) -> str:
-        return CHECKED[target_language(self.target)[0].name]
+        return checked(self.target)
+
+
+def checked(target: str) -> str:
+    """What is checked of ``target``'s functions, in the words of the report."""
+    return CHECKED[target_language(target)[0].name]
 
 
 def check_targets(

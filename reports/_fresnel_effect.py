@@ -38,13 +38,13 @@ from fits import (
     ShaderPart,
     TargetAgreement,
     check_targets,
+    checked,
     choose,
     emit_glsl,
     fit_models,
     fresnel_part,
     target_language,
 )
-from fits._target_checks import CHECKED
 from fresnel import UnknownNameError, load_metal
 from geometry import SceneGeometry
 
@@ -324,7 +324,7 @@ class FresnelMeasured:
             }
         targets = {
             t: {
-                "checked": CHECKED[target_language(t)[0].name],
+                "checked": checked(t),
                 "functions": sum(a.target == t for a in self.agreements),
                 "worst_glsl_difference": max(
                     (a.glsl_difference for a in self.agreements if a.target == t), default=None

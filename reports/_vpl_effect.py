@@ -33,11 +33,10 @@ from fits import (
     ShaderPart,
     TargetAgreement,
     check_vpl_targets,
+    checked,
     choose,
-    target_language,
     vpl_part,
 )
-from fits._target_checks import CHECKED
 
 from ._effect import CheckRow, Figure, RunContext, Section, table_section
 from ._images import _encode_srgb, _heat, _png, side_by_side
@@ -587,7 +586,7 @@ class VplMeasured:
             "gpu": {k: v for k, v in self.gpu.items() if k != "radiance"},
             "targets": {
                 t: {
-                    "checked": CHECKED[target_language(t)[0].name],
+                    "checked": checked(t),
                     "functions": sorted({a.function for a in self.agreements if a.target == t}),
                     "worst_glsl_difference": max(
                         (a.glsl_difference for a in self.agreements if a.target == t),
@@ -633,7 +632,8 @@ class VplMeasured:
                 ]
             )
         m = self.measured[self.emitted]
-        reference = self.results()["reference"]
+        results = self.results()
+        reference = results["reference"]
         timing = self.timings.get(f"{parse_knob(self.emitted)[1]:g}", {})
         paragraphs = [
             "Light paths from the scene's lights leave VPLs; the GPU sums every VPL's "
@@ -669,7 +669,7 @@ class VplMeasured:
             head,
             table,
             self.figures,
-            self.results(),
+            results,
             [("vpl.npz", self._npz())],
         )
 

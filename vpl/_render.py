@@ -146,8 +146,9 @@ def _traced_sum(
         w = y - x
         d = np.linalg.norm(w, axis=1)
         seen = ~scene.tracer.occluded(x, w / d[:, None], d - offset, t_min=offset)
-        np.add.at(visible, p[seen], c[seen])
-        np.add.at(unoccluded, p, c)
+        for channel in range(3):  # in pair order, as np.add.at would, and faster
+            visible[:, channel] += np.bincount(p[seen], c[seen, channel], minlength=count)
+            unoccluded[:, channel] += np.bincount(p, c[:, channel], minlength=count)
         traced += np.bincount(p, minlength=count)
     return visible, unoccluded, traced
 
