@@ -24,7 +24,9 @@ from ._estimates import shade as shade
 from ._estimates import solid_angles as solid_angles
 from ._glsl import glsl_source as glsl_source
 from ._glsl import lobe_function as lobe_function
+from ._glsl import shader_source as shader_source
 from ._glsl import variant_function as variant_function
+from ._gpu import reduction_textures as reduction_textures
 from ._gpu import run_reduction as run_reduction
 from ._gpu import run_shading as run_shading
 from ._lobes import LOBES as LOBES

@@ -10,7 +10,7 @@ import glrun
 
 from ._lobes import Lobe
 
-__all__ = ["glsl_source", "lobe_function", "variant_function"]
+__all__ = ["glsl_source", "lobe_function", "shader_source", "variant_function"]
 
 
 def glsl_source(functions: Sequence[str]) -> str:
@@ -29,3 +29,9 @@ def lobe_function(lobe: Lobe) -> str:
     """``sf_lobe_ggx``: a lobe's ``vec2 (vec3 n, vec3 v, vec3 l, float omega[, float
     parameter])`` function (weight, the cosine Fresnel is evaluated at)."""
     return f"sf_lobe_{lobe.kind}"
+
+
+def shader_source(functions: Sequence[str], language: str) -> str:
+    """:func:`glsl_source` for ``language`` (``glsl``, ``hlsl``, ``msl``, ``wgsl``): the
+    native twins in ``clustering/hlsl``, ``clustering/msl``, ``clustering/wgsl``."""
+    return glrun.shader_library(functions, resources.files(__package__), language)

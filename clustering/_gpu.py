@@ -16,7 +16,7 @@ from ._clusters import Clusters, check_side, clusters_from_texture
 from ._cube import CubeTexels
 from ._glsl import glsl_source
 
-__all__ = ["run_reduction", "run_shading"]
+__all__ = ["reduction_textures", "run_reduction", "run_shading"]
 
 _REDUCE = """
 uniform sampler2D sf_radiance;
@@ -39,22 +39,29 @@ def _strip(faces: NDArray[np.float64]) -> NDArray[np.float32]:
     return np.concatenate(list(faces), axis=1).astype(np.float32)
 
 
+def reduction_textures(texels: CubeTexels) -> dict[str, NDArray[np.float32]]:
+    """The three textures ``sf_cluster_reduce`` reads, as the GPU pass binds them:
+    ``sf_radiance`` (A = 1 where the texel sees something), ``sf_position``,
+    ``sf_normal``, each ``(size, 6 size, c)`` with face f in columns f·size …"""
+    radiance = np.concatenate([texels.radiance, texels.seen[..., None].astype(np.float64)], -1)
+    return {
+        "sf_radiance": _strip(radiance),
+        "sf_position": _strip(texels.position),
+        "sf_normal": _strip(texels.normal),
+    }
+
+
 def run_reduction(texels: CubeTexels, side: int) -> tuple[Clusters, NDArray[np.float32]]:
     """The GPU's ``side × side`` clusters of every face of ``texels``: as
     :class:`Clusters` (float64 copies) and as the texture the shaders read."""
     check_side(side, texels.size)
-    radiance = np.concatenate([texels.radiance, texels.seen[..., None].astype(np.float64)], -1)
     fragment = "#version 330\n" + glsl_source(["sf_cluster_reduce"]) + _REDUCE
     o = tuple(float(v) for v in texels.origin)
     texture = glrun.render_fullscreen(
         fragment,
         (6 * side, 3 * side),
         uniforms={"sf_size": texels.size, "sf_side": side, "sf_origin": o},
-        textures={
-            "sf_radiance": _strip(radiance),
-            "sf_position": _strip(texels.position),
-            "sf_normal": _strip(texels.normal),
-        },
+        textures=reduction_textures(texels),
         name=f"sf_cluster_reduce_{side}",
     )
     return clusters_from_texture(texture, side, texels.origin), texture

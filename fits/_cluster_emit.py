@@ -20,9 +20,12 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 import clustering
 
-from ._glsl_text import comment, glsl_float, glsl_identifier, glsl_vec3
+from ._glsl_text import comment, glsl_float, glsl_identifier, glsl_int
+from ._languages import Language, target_language
 from ._shader_file import ShaderPart, version_line
 
 __all__ = ["EmittedReceiver", "clustering_part"]
@@ -48,7 +51,12 @@ class EmittedReceiver:
         return glsl_identifier(self.name)
 
 
-def _loop(item: EmittedReceiver, prefix: str, name: str, fresnel: str | None) -> list[str]:
+_SHADING = [("sampler2D", "clusters"), *(("vec3", n) for n in ("position", "normal", "view"))]
+
+
+def _loop(
+    item: EmittedReceiver, prefix: str, name: str, fresnel: str | None, language: Language
+) -> list[str]:
     lobe = clustering.lobe_function(item.lobe)
     parameter = (
         ""
@@ -56,16 +64,25 @@ def _loop(item: EmittedReceiver, prefix: str, name: str, fresnel: str | None) ->
         else f", {glsl_float(item.lobe.parameter)}, {prefix}_SPREAD"
     )
     term = "w.x * radiance" + (f" * {fresnel}(w.y)" if fresnel else "")
+    zero = f"{language.type_name('vec3')}(0.0)"
     return [
-        f"vec3 {name}(sampler2D clusters, vec3 position, vec3 normal, vec3 view) {{",
-        "    vec3 n = normalize(normal);",
-        "    vec3 v = -normalize(view);",
-        "    vec3 sum = vec3(0.0);",
-        f"    for (int k = 0; k < 6 * {prefix}_SIDE * {prefix}_SIDE; ++k) {{",
-        f"        vec4 light = {clustering.variant_function(item.variant)}(clusters, "
-        f"{prefix}_SIDE, k, position, {prefix}_PROBE);",
-        f"        vec2 w = {lobe}(n, v, light.xyz, light.w{parameter});",
-        f"        vec3 radiance = sf_cluster_fetch(clusters, {prefix}_SIDE, k, 0).rgb;",
+        language.signature("vec3", name, _SHADING),
+        "    " + language.local("vec3", "n", "normalize(normal)"),
+        "    " + language.local("vec3", "v", "-normalize(view)"),
+        "    " + language.local("vec3", "sum", zero, mutable=True),
+        "    " + language.count_loop("k", f"6 * {prefix}_SIDE * {prefix}_SIDE"),
+        "        "
+        + language.local(
+            "vec4",
+            "light",
+            f"{clustering.variant_function(item.variant)}(clusters, "
+            f"{prefix}_SIDE, k, position, {prefix}_PROBE)",
+        ),
+        "        " + language.local("vec2", "w", f"{lobe}(n, v, light.xyz, light.w{parameter})"),
+        "        "
+        + language.local(
+            "vec3", "radiance", f"sf_cluster_fetch(clusters, {prefix}_SIDE, k, 0).rgb"
+        ),
         f"        sum += {term};",
         "    }",
         "    return sum;",
@@ -74,8 +91,11 @@ def _loop(item: EmittedReceiver, prefix: str, name: str, fresnel: str | None) ->
 
 
 def clustering_part(receivers: Sequence[EmittedReceiver], target: str) -> ShaderPart:
-    """The constants and functions of every receiver, and the library they call."""
-    version_line(target)
+    """The constants and functions of every receiver, and the library they call, in the
+    language of ``target`` (a GLSL version, ``hlsl``, ``msl`` or ``wgsl``)."""
+    language, glsl = target_language(target)
+    if glsl is not None:
+        version_line(glsl)
     if not receivers:
         raise ValueError("nothing to emit: no receivers")
     identifiers = [r.identifier for r in receivers]
@@ -110,28 +130,31 @@ def clustering_part(receivers: Sequence[EmittedReceiver], target: str) -> Shader
             "",
             f"// {comment(item.name)}: {item.variant}, {item.lobe.name}, reference point "
             f"{comment(item.point)}",
-            f"const vec3 {prefix}_PROBE = {glsl_vec3(item.probe)};",
-            f"const int {prefix}_SIDE = {item.side};",
+            language.constant(f"{prefix}_PROBE", np.asarray(item.probe)),
+            language.scalar("int", f"{prefix}_SIDE", glsl_int(item.side)),
             *(
                 [
-                    f"const float {prefix}_SPREAD = {glsl_float(clustering.spread(item.side))};"
-                    "  // the glossy lobe is widened for lights this large (sr)"
+                    language.scalar(
+                        "float", f"{prefix}_SPREAD", glsl_float(clustering.spread(item.side))
+                    )
+                    + "  // the glossy lobe is widened for lights this large (sr)"
                 ]
                 if item.lobe.glossy
                 else []
             ),
-            *_loop(item, prefix, f"{name}_lobe", None),
+            *_loop(item, prefix, f"{name}_lobe", None, language),
         ]
         if item.lobe.glossy:
-            body += _loop(item, prefix, name, item.fresnel)
+            body += _loop(item, prefix, name, item.fresnel, language)
         else:
             assert item.albedo is not None
-            scale = [a / math.pi for a in item.albedo]
-            body += [
-                f"vec3 {name}(sampler2D clusters, vec3 position, vec3 normal, vec3 view) {{",
-                f"    return {glsl_vec3(scale)} * {name}_lobe(clusters, position, normal, view);",
-                "}",
-            ]
+            scale = np.asarray(item.albedo) / math.pi
+            body += language.define(
+                "vec3",
+                name,
+                _SHADING,
+                f"{language.vector(scale, False)} * {name}_lobe(clusters, position, normal, view)",
+            )
         for function in (
             clustering.variant_function(item.variant),
             clustering.lobe_function(item.lobe),
@@ -141,6 +164,6 @@ def clustering_part(receivers: Sequence[EmittedReceiver], target: str) -> Shader
     return ShaderPart(
         title="glossy and diffuse reflections from clustered cube maps (thesis result III)",
         header=tuple(header),
-        library=clustering.glsl_source(functions),
+        library=clustering.shader_source(functions, language.name),
         body="\n".join(body),
     )

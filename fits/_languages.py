@@ -59,10 +59,63 @@ class Language:
 
     def type_name(self, glsl: str) -> str:
         """A GLSL type's name in this language (``vec3`` → ``float3``)."""
-        names = {"vec3": self.float3, "ivec3": self.int3, "float": self.float_}
-        names["int"] = "i32" if self.name == "wgsl" else "int"
-        names["bool"] = "bool"
-        return names[glsl]
+        if self.name == "glsl":
+            return glsl
+        if glsl in _TEXTURES:
+            return _TEXTURES[glsl][self.name]
+        if self.name == "wgsl":
+            names = {"float": "f32", "int": "i32", "bool": "bool"}
+            return names.get(glsl) or f"vec{glsl[-1]}<{'i32' if glsl[0] == 'i' else 'f32'}>"
+        names = {"float": "float", "int": "int", "bool": "bool"}
+        return names.get(glsl) or f"{'int' if glsl[0] == 'i' else 'float'}{glsl[-1]}"
+
+    def parameters(self, parameters: Sequence[tuple[str, str]]) -> str:
+        """A parameter list of GLSL-typed ``(type, name)``; outside GLSL a cube map is a
+        texture and its sampler, ``name`` and ``name_sampler``."""
+        out = []
+        for kind, name in parameters:
+            pairs = [(kind, name)]
+            if kind == "samplerCube" and self.name != "glsl":
+                pairs.append(("sampler", f"{name}_sampler"))
+            for t, n in pairs:
+                out.append(
+                    f"{n}: {self.type_name(t)}"
+                    if self.name == "wgsl"
+                    else f"{self.type_name(t)} {n}"
+                )
+        return ", ".join(out)
+
+    def texture_argument(self, name: str, cube: bool) -> str:
+        """A texture passed on: ``name`` (and outside GLSL a cube map's sampler)."""
+        return f"{name}, {name}_sampler" if cube and self.name != "glsl" else name
+
+    def sample_cube(self, texture: str, direction: str) -> str:
+        """The cube map's texel in ``direction`` at level 0 (nearest, by the sampler)."""
+        if self.name == "hlsl":
+            return f"{texture}.SampleLevel({texture}_sampler, {direction}, 0.0)"
+        if self.name == "msl":
+            return f"{texture}.sample({texture}_sampler, {direction}, level(0.0))"
+        if self.name == "wgsl":
+            return f"textureSampleLevel({texture}, {texture}_sampler, {direction}, 0.0)"
+        return f"textureLod({texture}, {direction}, 0.0)"
+
+    def local(self, glsl_type: str, name: str, expression: str, mutable: bool = False) -> str:
+        """A local variable (``vec3 sum = ...;``, WGSL ``let`` or ``var``)."""
+        if self.name == "wgsl":
+            return f"{'var' if mutable else 'let'} {name} = {expression};"
+        return f"{self.type_name(glsl_type)} {name} = {expression};"
+
+    def count_loop(self, name: str, bound: str) -> str:
+        """The head of ``for name in 0 .. bound - 1`` (an int counter)."""
+        if self.name == "wgsl":
+            return f"for (var {name}: i32 = 0; {name} < {bound}; {name}++) {{"
+        return f"for (int {name} = 0; {name} < {bound}; ++{name}) {{"
+
+    def signature(self, returns: str, name: str, parameters: Sequence[tuple[str, str]]) -> str:
+        """A function's head, through ``{``, of GLSL-typed parameters."""
+        if self.name == "wgsl":
+            return f"fn {name}({self.parameters(parameters)}) -> {self.type_name(returns)} {{"
+        return f"{self.type_name(returns)} {name}({self.parameters(parameters)}) {{"
 
     def scalar(self, glsl_type: str, name: str, literal: str) -> str:
         """A scalar constant (``const float SF_VPL_TAU = 0.02;``)."""
@@ -73,22 +126,27 @@ class Language:
     ) -> list[str]:
         """A function of GLSL-typed ``parameters`` ``(type, name)`` that returns
         ``expression`` (a call, the same in every language)."""
-        if self.name == "wgsl":
-            args = ", ".join(f"{n}: {self.type_name(t)}" for t, n in parameters)
-            head = f"fn {name}({args}) -> {self.type_name(returns)} {{"
-        else:
-            args = ", ".join(f"{self.type_name(t)} {n}" for t, n in parameters)
-            head = f"{self.type_name(returns)} {name}({args}) {{"
-        return [head, f"    return {expression};", "}"]
+        return [self.signature(returns, name, parameters), f"    return {expression};", "}"]
 
     def function(self, name: str, argument: str, expression: str) -> list[str]:
         """``float3 name(float argument) { return expression; }`` in this language."""
-        if self.name == "wgsl":
-            head = f"fn {name}({argument}: {self.float_}) -> {self.float3} {{"
-        else:
-            head = f"{self.float3} {name}({self.float_} {argument}) {{"
-        return [head, f"    return {expression};", "}"]
+        return self.define("vec3", name, [("float", argument)], expression)
 
+
+#: The GLSL sampler types and the sampler in each other language.
+_TEXTURES = {
+    "sampler2D": {
+        "hlsl": "Texture2D<float4>",
+        "msl": "texture2d<float>",
+        "wgsl": "texture_2d<f32>",
+    },
+    "samplerCube": {
+        "hlsl": "TextureCube<float4>",
+        "msl": "texturecube<float>",
+        "wgsl": "texture_cube<f32>",
+    },
+    "sampler": {"hlsl": "SamplerState", "msl": "sampler", "wgsl": "sampler"},
+}
 
 LANGUAGES: dict[str, Language] = {
     "glsl": Language("glsl", ".glsl", "vec3", "ivec3", "float", ()),

@@ -18,9 +18,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 import reflect
 
-from ._glsl_text import comment, glsl_identifier, glsl_vec3
+from ._glsl_text import comment, glsl_identifier
+from ._languages import Language, target_language
 from ._shader_file import ShaderPart, version_line
 
 __all__ = ["EmittedReflector", "reflect_part"]
@@ -45,19 +48,25 @@ class EmittedReflector:
         return glsl_identifier(self.name)
 
 
-def _call(item: EmittedReflector, prefix: str) -> str:
+def _call(item: EmittedReflector, prefix: str, language: Language) -> str:
     return reflect.method_call(
         item.method,
         f"position - {prefix}_PROBE",
         "normalize(direction)",
         f"{prefix}_BOX_MIN",
         f"{prefix}_BOX_MAX",
+        language.texture_argument("environment", cube=True),
     )
 
 
 def reflect_part(reflectors: Sequence[EmittedReflector], target: str) -> ShaderPart:
-    """The constants and functions of every reflector, and the library they call."""
-    version_line(target)
+    """The constants and functions of every reflector, and the library they call, in the
+    language of ``target`` (a GLSL version, ``hlsl``, ``msl`` or ``wgsl``). Outside GLSL
+    the cube map is a texture and its sampler (``environment``, ``environment_sampler``:
+    nearest filtering)."""
+    language, glsl = target_language(target)
+    if glsl is not None:
+        version_line(glsl)
     if not reflectors:
         raise ValueError("nothing to emit: no reflectors")
     identifiers = [r.identifier for r in reflectors]
@@ -71,6 +80,8 @@ def reflect_part(reflectors: Sequence[EmittedReflector], target: str) -> ShaderP
         "from the reference point; nearest filtering)."
     ]
     body: list[str] = []
+    environment = language.texture_argument("environment", cube=True)
+    ray = [("samplerCube", "environment"), ("vec3", "position"), ("vec3", "direction")]
     for item in reflectors:
         prefix = f"SF_{item.identifier.upper()}"
         low = [a - b for a, b in zip(item.room_min, item.probe, strict=True)]
@@ -79,29 +90,42 @@ def reflect_part(reflectors: Sequence[EmittedReflector], target: str) -> ShaderP
             f"{item.name}: {item.method.knob} from point {item.point} "
             f"(cube map 6 x {item.cube_size}^2); {item.errors}"
         )
-        call = _call(item, prefix)
         name = f"reflect_{item.identifier}"
         body += [
             "",
             f"// {comment(item.name)}: {item.method.knob}, reference point {comment(item.point)}",
-            f"const vec3 {prefix}_PROBE = {glsl_vec3(item.probe)};",
+            language.constant(f"{prefix}_PROBE", np.asarray(item.probe)),
         ]
         if item.method.name in ("box", "robust"):
             body += [
-                f"const vec3 {prefix}_BOX_MIN = {glsl_vec3(low)};  // the room, from the probe",
-                f"const vec3 {prefix}_BOX_MAX = {glsl_vec3(high)};",
+                language.constant(f"{prefix}_BOX_MIN", np.asarray(low))
+                + "  // the room, from the probe",
+                language.constant(f"{prefix}_BOX_MAX", np.asarray(high)),
             ]
         body += [
-            f"vec4 {name}_lookup(samplerCube environment, vec3 position, vec3 direction) {{",
-            f"    return {call};",
+            *language.define("vec4", f"{name}_lookup", ray, _call(item, prefix, language)),
+            language.signature("vec3", f"{name}_radiance", ray),
+            "    "
+            + language.local(
+                "vec3", "towards", f"{name}_lookup({environment}, position, direction).xyz"
+            ),
+            f"    return {language.sample_cube('environment', 'towards')}.rgb;",
             "}",
-            f"vec3 {name}_radiance(samplerCube environment, vec3 position, vec3 direction) {{",
-            f"    vec3 towards = {name}_lookup(environment, position, direction).xyz;",
-            "    return textureLod(environment, towards, 0.0).rgb;",
-            "}",
-            f"vec3 {name}(samplerCube environment, vec3 position, vec3 normal, vec3 view) {{",
-            "    float cos_theta = clamp(-dot(view, normal), 0.0, 1.0);",
-            f"    vec3 radiance = {name}_radiance(environment, position, reflect(view, normal));",
+            language.signature(
+                "vec3",
+                name,
+                [
+                    ("samplerCube", "environment"),
+                    *(("vec3", n) for n in ("position", "normal", "view")),
+                ],
+            ),
+            "    " + language.local("float", "cos_theta", "clamp(-dot(view, normal), 0.0, 1.0)"),
+            "    "
+            + language.local(
+                "vec3",
+                "radiance",
+                f"{name}_radiance({environment}, position, reflect(view, normal))",
+            ),
             f"    return radiance * {item.fresnel}(cos_theta);",
             "}",
         ]
@@ -113,6 +137,6 @@ def reflect_part(reflectors: Sequence[EmittedReflector], target: str) -> ShaderP
     return ShaderPart(
         title="reflections from distance impostors (thesis result II)",
         header=tuple(header),
-        library=reflect.glsl_source(functions),
+        library=reflect.shader_source(functions, language.name),
         body="\n".join(body),
     )

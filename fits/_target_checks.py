@@ -8,7 +8,7 @@ float64 with the same float32 parameters.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,24 +17,41 @@ import glrun
 from fresnel import ColourSettings, float64
 
 from ._emit import FittedMetal, Provenance, emit_glsl
-from ._languages import Language, target_language
+from ._languages import LANGUAGES, Language, target_language
 from ._model_table import MODELS
 from ._shader_file import assemble_shader
 from ._vpl_emit import EmittedVpl, vpl_part
 
 __all__ = [
     "CHECKED",
+    "CPU_TOLERANCE",
     "SAMPLES",
+    "TARGET_ANGLE",
+    "TARGET_SHARE",
     "TARGET_TOLERANCE",
+    "SampleCall",
     "TargetAgreement",
+    "check_sample_function",
     "check_targets",
     "check_vpl_targets",
     "checked",
+    "glsl_call",
+    "sample_tolerance",
 ]
 
 #: Every target against the GLSL on the GPU (largest absolute difference of a channel;
 #: measured 2.4e-7, one float32 ulp at 4).
 TARGET_TOLERANCE = 1e-6
+#: Metal on the CPU against the GLSL on the GL device, for the texture-reading functions
+#: (thesis II, III), relative to the largest value: the GPU's pow, atan and inversesqrt
+#: are float32 approximations (GLSL 4.60 §8.1: pow is exp2(y log2 x)) where the CPU's are
+#: correctly rounded; measured 9.3e-6 after a Phong pow(x, 40), 1.2e-7 without one.
+CPU_TOLERANCE = 1e-4
+#: A lookup's direction against the GLSL's: degrees, and the share of samples allowed
+#: beyond it (the reflect effect's own GPU-against-JAX limits; a secant step between
+#: nearly equal residuals amplifies one ulp: measured 8.4e-4 degrees at most).
+TARGET_ANGLE = 1e-3
+TARGET_SHARE = 1e-3
 #: Cosines c = i / 1024.
 SAMPLES = 1025
 #: What is checked of each language, in the words of the report.
@@ -60,11 +77,20 @@ class TargetAgreement:
     model: str
     function: str
     glsl_difference: float
-    reference_difference: float
+    reference_difference: float | None  # None: no float64 twin of this function's value
+    #: A lookup's share of samples whose direction or code differs from the GLSL's.
+    share: float | None = None
+    #: What the gate row's measure (:attr:`measured`) must not exceed.
+    limit: float = TARGET_TOLERANCE
 
     @property
     def checked(self) -> str:
         return checked(self.target)
+
+    @property
+    def measured(self) -> float:
+        """The gate row's measure: the share for a lookup, else the GLSL difference."""
+        return self.glsl_difference if self.share is None else self.share
 
 
 def checked(target: str) -> str:
@@ -199,3 +225,87 @@ def check_vpl_targets(item: EmittedVpl, targets: Sequence[str]) -> list[TargetAg
                 )
             )
     return out
+
+
+#: A sample function's call in a language: a four-vector expression of the inputs
+#: ``a`` … ``d`` and of the textures (:func:`glrun.run_samples`).
+SampleCall = Callable[[Language], str]
+
+
+def check_sample_function(
+    files: Mapping[str, str],
+    targets: Sequence[str],
+    function: str,
+    call: SampleCall,
+    inputs: Sequence[np.ndarray],
+    glsl_value: np.ndarray,
+    *,
+    item: str,
+    candidate: str,
+    textures: Mapping[str, np.ndarray] | None = None,
+    cubes: Mapping[str, np.ndarray] | None = None,
+    reference: np.ndarray | None = None,
+    direction: bool = False,
+) -> list[TargetAgreement]:
+    """A function that reads textures (thesis II's cube maps, thesis III's cluster
+    texture) in every target of ``targets`` (``files[target]``: the whole shader file in
+    that target), over the samples ``inputs`` with the same textures bound, against
+    ``glsl_value`` (the call's ``(N, 4)`` value from the GLSL file on the GPU) and, where
+    given, its float64 ``reference``. Differences are relative to the GLSL value's
+    largest magnitude. A ``direction`` function (a lookup: direction and fallback code)
+    is also judged by the share of samples whose direction is more than
+    :data:`TARGET_ANGLE` from the GLSL's or whose code differs."""
+    glsl = np.asarray(glsl_value, np.float64)
+    scale = max(float(np.max(np.abs(glsl))), 1e-30)
+    out = []
+    for target in targets:
+        language, _ = target_language(target)
+        values = glrun.run_samples(
+            language.name,
+            files[target],
+            call(language),
+            inputs,
+            textures=textures,
+            cubes=cubes,
+            name=function,
+        ).astype(np.float64)[:, : glsl.shape[1]]
+        share = None
+        if direction:
+            away = _angles(values[:, :3], glsl[:, :3]) > TARGET_ANGLE
+            share = float(np.mean(away | (np.rint(values[:, 3]) != np.rint(glsl[:, 3]))))
+        out.append(
+            TargetAgreement(
+                target,
+                item,
+                candidate,
+                function,
+                float(np.max(np.abs(values - glsl))) / scale,
+                None
+                if reference is None
+                else float(np.max(np.abs(values[:, : reference.shape[1]] - reference))) / scale,
+                share=share,
+                limit=TARGET_SHARE if direction else sample_tolerance(target),
+            )
+        )
+    return out
+
+
+def _angles(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Degrees between the rows of ``a`` and ``b`` (0 where both are zero)."""
+    norms = np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1)
+    cosine = np.sum(a * b, axis=1) / np.where(norms > 0, norms, 1.0)
+    same = np.all(a == b, axis=1)
+    return np.where(same, 0.0, np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0))))
+
+
+def sample_tolerance(target: str) -> float:
+    """The agreement a texture-reading function's value reaches in ``target``: the
+    cross-compiled languages run on the GL device as the GLSL does
+    (:data:`TARGET_TOLERANCE`); Metal runs on the CPU, whose ``powf`` and ``atan2f`` are
+    correctly rounded where the GPU's are not (:data:`CPU_TOLERANCE`)."""
+    return CPU_TOLERANCE if target_language(target)[0].name == "msl" else TARGET_TOLERANCE
+
+
+def glsl_call(call: SampleCall) -> str:
+    """``call`` written in GLSL (the file the GPU checks run)."""
+    return call(LANGUAGES["glsl"])

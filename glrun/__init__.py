@@ -20,6 +20,7 @@ from ._raster import RasterView as RasterView
 from ._raster import render_gbuffers as render_gbuffers
 from ._render import render_fullscreen as render_fullscreen
 from ._samples import MAX_SAMPLES as MAX_SAMPLES
+from ._samples import render_sample_shader as render_sample_shader
 from ._samples import render_samples as render_samples
 from ._source import es_header as es_header
 from ._source import numbered as numbered
@@ -30,6 +31,7 @@ from ._spirv import spirv_cost_hlsl as spirv_cost_hlsl
 from ._targets import LANGUAGES as LANGUAGES
 from ._targets import TARGET_TOOLS as TARGET_TOOLS
 from ._targets import run_function as run_function
+from ._targets import run_samples as run_samples
 from ._targets import target_tools as target_tools
 from ._transform import SilentFailureError as SilentFailureError
 from ._transform import Timing as Timing

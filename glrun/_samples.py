@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 
 from ._render import render_fullscreen
 
-__all__ = ["MAX_SAMPLES", "SAMPLES_PER_ROW", "render_samples"]
+__all__ = ["MAX_SAMPLES", "SAMPLES_PER_ROW", "render_sample_shader", "render_samples"]
 
 #: The samples are laid out in rows of this many pixels.
 SAMPLES_PER_ROW = 256
@@ -45,6 +45,24 @@ def render_samples(
     ``d`` and of the samplers in ``textures`` and ``cubes``, which are declared here)
     evaluated for every sample of ``inputs`` (one to four ``(N, 3)`` arrays) after the
     shader file ``glsl`` (its ``#version`` line kept); ``(N, 4)`` float32."""
+    declarations = [f"uniform sampler2D {key};" for key in textures or {}]
+    declarations += [f"uniform samplerCube {key};" for key in cubes or {}]
+    fragment = glsl.rstrip("\n") + "\n\n" + _main(call, len(inputs), declarations) + "\n"
+    return render_sample_shader(fragment, inputs, textures=textures, cubes=cubes, name=name)
+
+
+def render_sample_shader(
+    fragment: str,
+    inputs: Sequence[NDArray[np.floating]],
+    *,
+    textures: Mapping[str, NDArray[np.float32]] | None = None,
+    cubes: Mapping[str, NDArray[np.float32]] | None = None,
+    name: str = "samples",
+) -> NDArray[np.float32]:
+    """A whole fragment shader that reads sample ``i``'s inputs from ``sf_in_a`` …
+    ``sf_in_d`` at pixel ``(i mod 256, i div 256)`` (``texelFetch``) and writes its
+    value, run over every sample of ``inputs`` with ``textures`` and ``cubes`` bound by
+    name; ``(N, 4)`` float32 (the cross-compiled HLSL and WGSL run through here)."""
     if not 1 <= len(inputs) <= len(INPUTS):
         raise ValueError(f"one to {len(INPUTS)} inputs, got {len(inputs)}")
     n = len(inputs[0])
@@ -59,9 +77,6 @@ def render_samples(
         grid[:] = values[0]
         grid[:n] = values
         bound[key] = grid.reshape(rows, SAMPLES_PER_ROW, 3)
-    declarations = [f"uniform sampler2D {key};" for key in textures or {}]
-    declarations += [f"uniform samplerCube {key};" for key in cubes or {}]
-    fragment = glsl.rstrip("\n") + "\n\n" + _main(call, len(inputs), declarations) + "\n"
     image = render_fullscreen(
         fragment,
         (SAMPLES_PER_ROW, rows),

@@ -18,9 +18,11 @@ language (the GPU derives ``i`` from ``gl_FragCoord.x``).
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Mapping, Sequence
 from importlib import resources
 from pathlib import Path
 
@@ -29,9 +31,17 @@ from numpy.typing import NDArray
 
 from ._errors import ShaderCompileError, ToolMissingError
 from ._render import render_fullscreen
+from ._samples import MAX_SAMPLES, render_sample_shader, render_samples
 from ._source import split_version
 
-__all__ = ["LANGUAGES", "MAX_COUNT", "TARGET_TOOLS", "run_function", "target_tools"]
+__all__ = [
+    "LANGUAGES",
+    "MAX_COUNT",
+    "TARGET_TOOLS",
+    "run_function",
+    "run_samples",
+    "target_tools",
+]
 
 #: Shading languages a function can be run in.
 LANGUAGES = ("glsl", "hlsl", "msl", "wgsl")
@@ -108,11 +118,23 @@ def _wgsl_main(library: str, call: str, count: int) -> str:
     )
 
 
+#: Before the Metal as C++: the C++ headers the wrapper uses, then Metal's address spaces
+#: (a global ``constant``, a ``thread`` reference) as plain C++.
+_MSL_PRELUDE = (
+    "#include <cstdio>\n"
+    "#include <cstdlib>\n"
+    "#include <string>\n"
+    "#include <vector>\n"
+    "#define constant const\n"
+    "#define thread\n"
+    "#include <metal_stdlib>\n"
+    "using namespace metal;\n"
+)
+
+
 def _msl_main(library: str, call: str, count: int) -> str:
     return (
-        "#define constant const\n"  # Metal's address space of a global constant
-        f"{library}\n"
-        "#include <cstdio>\n"
+        f"{_MSL_PRELUDE}{library}\n"
         "int main() {\n"
         f"    for (int i = 0; i < {count}; ++i) {{\n"
         f"        float c = float(i) / float({count - 1});\n"
@@ -126,6 +148,78 @@ def _msl_main(library: str, call: str, count: int) -> str:
 def _on_gpu(fragment: str, count: int, name: str) -> NDArray[np.float32]:
     image = render_fullscreen(fragment, (count, 1), name=name)
     return image[0, :, :3].copy()
+
+
+def _hlsl_to_glsl(source: str, root: Path, tools: list[str], name: str) -> str:
+    """HLSL (entry ``main``, a fragment shader) → SPIR-V (glslang's HLSL front end) →
+    GLSL 330 (spirv-cross)."""
+    (root / "f.hlsl").write_text(source, encoding="utf-8")
+    validator, cross = tools
+    _run(
+        [
+            validator,
+            "-D",
+            "-V",
+            "-S",
+            "frag",
+            "-e",
+            "main",
+            str(root / "f.hlsl"),
+            "-o",
+            str(root / "f.spv"),
+        ],
+        f"{name}: glslangValidator -D (HLSL)",
+        source,
+    )
+    return _run([cross, "--version", "330", str(root / "f.spv")], f"{name}: spirv-cross", source)
+
+
+def _wgsl_to_glsl(source: str, root: Path, tools: list[str], name: str) -> str:
+    """WGSL (entry ``main``, a fragment shader) → validated by naga → GLSL 330 (naga)."""
+    (root / "f.wgsl").write_text(source, encoding="utf-8")
+    (naga,) = tools
+    _run(
+        [
+            naga,
+            str(root / "f.wgsl"),
+            str(root / "f.frag"),
+            "--profile",
+            "core330",
+            "--entry-point",
+            "main",
+        ],
+        f"{name}: naga (WGSL)",
+        source,
+    )
+    return (root / "f.frag").read_text(encoding="utf-8")
+
+
+def _run_msl(source: str, root: Path, tools: list[str], name: str) -> str:
+    """Metal as C++17 against the CPU stand-in library, compiled and run in ``root``."""
+    (root / "f.cpp").write_text(source, encoding="utf-8")
+    (compiler,) = tools
+    shim = resources.files(__package__).joinpath("msl")
+    _run(
+        [
+            compiler,
+            "-std=c++17",
+            "-O1",
+            "-ffp-contract=off",
+            "-fsingle-precision-constant",
+            "-fno-fast-math",
+            "-Wall",
+            "-Werror",
+            "-Wno-unused-function",
+            "-I",
+            str(shim),
+            str(root / "f.cpp"),
+            "-o",
+            str(root / "f"),
+        ],
+        f"{name}: g++ (Metal as C++)",
+        source,
+    )
+    return _run([str(root / "f"), str(root)], f"{name}: the compiled Metal", source)
 
 
 def run_function(
@@ -143,76 +237,255 @@ def run_function(
     with tempfile.TemporaryDirectory(prefix="shadefit-target-") as folder:
         root = Path(folder)
         if language == "hlsl":
-            source = _hlsl_main(library, call, count)
-            (root / "f.hlsl").write_text(source, encoding="utf-8")
-            validator, cross = tools
-            _run(
-                [
-                    validator,
-                    "-D",
-                    "-V",
-                    "-S",
-                    "frag",
-                    "-e",
-                    "main",
-                    str(root / "f.hlsl"),
-                    "-o",
-                    str(root / "f.spv"),
-                ],
-                f"{name}: glslangValidator -D (HLSL)",
-                source,
-            )
-            glsl = _run(
-                [cross, "--version", "330", str(root / "f.spv")], f"{name}: spirv-cross", source
-            )
+            glsl = _hlsl_to_glsl(_hlsl_main(library, call, count), root, tools, name)
             return _on_gpu(glsl, count, f"{name}_hlsl")
         if language == "wgsl":
-            source = _wgsl_main(library, call, count)
-            (root / "f.wgsl").write_text(source, encoding="utf-8")
-            (naga,) = tools
-            _run(
-                [
-                    naga,
-                    str(root / "f.wgsl"),
-                    str(root / "f.frag"),
-                    "--profile",
-                    "core330",
-                    "--entry-point",
-                    "main",
-                ],
-                f"{name}: naga (WGSL)",
-                source,
-            )
-            glsl = (root / "f.frag").read_text(encoding="utf-8")
+            glsl = _wgsl_to_glsl(_wgsl_main(library, call, count), root, tools, name)
             return _on_gpu(glsl, count, f"{name}_wgsl")
         source = _msl_main(library, call, count)
-        (root / "f.cpp").write_text(source, encoding="utf-8")
-        (compiler,) = tools
-        shim = resources.files(__package__).joinpath("msl")
-        _run(
-            [
-                compiler,
-                "-std=c++17",
-                "-O1",
-                "-ffp-contract=off",
-                "-fsingle-precision-constant",
-                "-fno-fast-math",
-                "-Wall",
-                "-Werror",
-                "-Wno-unused-function",
-                "-I",
-                str(shim),
-                str(root / "f.cpp"),
-                "-o",
-                str(root / "f"),
-            ],
-            f"{name}: g++ (Metal as C++)",
-            source,
-        )
-        out = _run([str(root / "f")], f"{name}: the compiled Metal", source)
+        out = _run_msl(source, root, tools, name)
         values = np.array([line.split() for line in out.splitlines()], np.float32)
         if values.shape != (count, 3):
             raise ShaderCompileError(
                 f"{name}: the compiled Metal wrote {values.shape} values", out, source
             )
         return values
+
+
+# -- sample points with textures ---------------------------------------------------------
+_INPUT_NAMES = ("a", "b", "c", "d")
+#: Names the wrappers declare beside the inputs and the textures.
+_WRAPPER_NAMES = ("sf_coord", "sf_out", "sf_folder", "sf_read")
+
+
+def _check_resources(
+    textures: Mapping[str, NDArray[np.float32]], cubes: Mapping[str, NDArray[np.float32]]
+) -> None:
+    for key in (*textures, *cubes):
+        if (
+            not key.isidentifier()
+            or not key.startswith("sf_")
+            or key.startswith("sf_in_")
+            or key in _WRAPPER_NAMES
+        ):
+            raise ValueError(
+                f"a texture's name is sf_<name> (not sf_in_..., {', '.join(_WRAPPER_NAMES)}); "
+                f"got {key!r}"
+            )
+    for key, faces in cubes.items():
+        if faces.ndim != 4 or faces.shape[0] != 6 or faces.shape[1] != faces.shape[2]:
+            raise ValueError(f"{key}: a cube map is (6, n, n, c); got {faces.shape}")
+    for key, image in textures.items():
+        if image.ndim not in (2, 3):
+            raise ValueError(f"{key}: a texture is (h, w) or (h, w, c); got {image.shape}")
+
+
+def _hlsl_samples(
+    library: str, call: str, inputs: int, textures: Sequence[str], cubes: Sequence[str]
+) -> str:
+    lines = [library, ""]
+    lines += [f"Texture2D<float4> sf_in_{a};" for a in _INPUT_NAMES[:inputs]]
+    lines += [f"Texture2D<float4> {key};" for key in textures]
+    for key in cubes:
+        lines += [f"TextureCube<float4> {key};", f"SamplerState {key}_sampler;"]
+    lines += [
+        "float4 main(float4 sf_coord : SV_Position) : SV_Target {",
+        "    int3 p = int3(int2(sf_coord.xy), 0);",
+        *(f"    float3 {a} = sf_in_{a}.Load(p).xyz;" for a in _INPUT_NAMES[:inputs]),
+        f"    return {call};",
+        "}",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def _wgsl_samples(
+    library: str, call: str, inputs: int, textures: Sequence[str], cubes: Sequence[str]
+) -> tuple[str, dict[str, str]]:
+    """The WGSL wrapper, and naga's GLSL name of each texture (by its binding)."""
+    lines = [library, ""]
+    names: dict[str, str] = {}
+    binding = 0
+    for key, kind in [
+        *((f"sf_in_{a}", "texture_2d<f32>") for a in _INPUT_NAMES[:inputs]),
+        *((key, "texture_2d<f32>") for key in textures),
+        *((key, "texture_cube<f32>") for key in cubes),
+    ]:
+        lines.append(f"@group(0) @binding({binding}) var {key}: {kind};")
+        names[f"_group_0_binding_{binding}_fs"] = key
+        binding += 1
+        if kind == "texture_cube<f32>":
+            lines.append(f"@group(0) @binding({binding}) var {key}_sampler: sampler;")
+            binding += 1
+    lines += [
+        "@fragment",
+        "fn main(@builtin(position) sf_coord: vec4<f32>) -> @location(0) vec4<f32> {",
+        "    let p = vec2<i32>(sf_coord.xy);",
+        *(f"    let {a} = textureLoad(sf_in_{a}, p, 0).xyz;" for a in _INPUT_NAMES[:inputs]),
+        f"    return {call};",
+        "}",
+    ]
+    return "\n".join(lines) + "\n", names
+
+
+def _msl_samples(
+    library: str,
+    call: str,
+    n: int,
+    inputs: int,
+    textures: Mapping[str, tuple[int, int]],
+    cubes: Mapping[str, int],
+) -> str:
+    lines = [
+        _MSL_PRELUDE,
+        library,
+        "static std::vector<float> sf_read(const std::string& path, size_t count) {",
+        "    std::vector<float> v(count);",
+        '    FILE* f = std::fopen(path.c_str(), "rb");',
+        "    if (!f || std::fread(v.data(), sizeof(float), count, f) != count) {",
+        '        std::fprintf(stderr, "cannot read %s\\n", path.c_str());',
+        "        std::exit(2);",
+        "    }",
+        "    std::fclose(f);",
+        "    return v;",
+        "}",
+        "int main(int, char** argv) {",
+        "    const std::string sf_folder = argv[1];",
+        *(
+            f'    std::vector<float> sf_in_{a} = sf_read(sf_folder + "/in_{a}.bin", {3 * n});'
+            for a in _INPUT_NAMES[:inputs]
+        ),
+    ]
+    for key, (height, width) in textures.items():
+        lines += [
+            f'    std::vector<float> {key}_data = sf_read(sf_folder + "/{key}.bin", '
+            f"{height * width * 4});",
+            f"    texture2d<float> {key};",
+            f"    {key}.width = {width};",
+            f"    {key}.height = {height};",
+            f"    {key}.data = {key}_data.data();",
+        ]
+    for key, size in cubes.items():
+        lines += [
+            f'    std::vector<float> {key}_data = sf_read(sf_folder + "/{key}.bin", '
+            f"{6 * size * size * 4});",
+            f"    texturecube<float> {key};",
+            f"    {key}.size = {size};",
+            f"    {key}.data = {key}_data.data();",
+            f"    sampler {key}_sampler;",
+        ]
+    lines += [
+        f"    std::vector<float> sf_out({4 * n});",
+        f"    for (size_t i = 0; i < {n}; ++i) {{",
+        *(
+            f"        float3 {a}(sf_in_{a}[3 * i], sf_in_{a}[3 * i + 1], sf_in_{a}[3 * i + 2]);"
+            for a in _INPUT_NAMES[:inputs]
+        ),
+        f"        float4 v = {call};",
+        "        sf_out[4 * i] = v.x;",
+        "        sf_out[4 * i + 1] = v.y;",
+        "        sf_out[4 * i + 2] = v.z;",
+        "        sf_out[4 * i + 3] = v.w;",
+        "    }",
+        '    FILE* f = std::fopen((sf_folder + "/out.bin").c_str(), "wb");',
+        f"    if (!f || std::fwrite(sf_out.data(), sizeof(float), {4 * n}, f) != {4 * n}) {{",
+        "        return 3;",
+        "    }",
+        "    return std::fclose(f) == 0 ? 0 : 3;",
+        "}",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def _rgba(array: NDArray[np.floating]) -> NDArray[np.float32]:
+    """Texels as RGBA float32, as GL reads a texture of fewer channels (A = 1)."""
+    data = np.asarray(array, np.float32)
+    if data.ndim == 2 or (data.ndim == 3 and data.shape[-1] > 4):
+        data = data[..., None]
+    out = np.zeros((*data.shape[:-1], 4), np.float32)
+    out[..., 3] = 1.0
+    out[..., : data.shape[-1]] = data
+    return out
+
+
+def _renamed(glsl: str, names: Mapping[str, str], name: str) -> str:
+    """The cross-compiled GLSL with its sampler uniforms renamed to the textures'."""
+    for generated, key in names.items():
+        glsl = re.sub(rf"\b{re.escape(generated)}\b", key, glsl)
+    for declared in re.findall(r"uniform\s+sampler\w+\s+(\w+)\s*;", glsl):
+        if declared not in names.values():
+            raise ShaderCompileError(
+                f"{name}: the cross-compiled GLSL declares a sampler {declared!r} the runner "
+                f"does not know",
+                "",
+                glsl,
+            )
+    return glsl
+
+
+def run_samples(
+    language: str,
+    library: str,
+    call: str,
+    inputs: Sequence[NDArray[np.floating]],
+    *,
+    textures: Mapping[str, NDArray[np.float32]] | None = None,
+    cubes: Mapping[str, NDArray[np.float32]] | None = None,
+    name: str = "samples",
+) -> NDArray[np.float32]:
+    """:func:`render_samples` in ``language``: ``call`` (a four-vector expression in that
+    language of the three-vector inputs ``a`` … ``d``, of the 2-D ``textures`` and of
+    the ``cubes``, with ``<cube>_sampler`` beside each cube outside GLSL) for every
+    sample of ``inputs`` (``(N, 3)`` arrays), after ``library``; ``(N, 4)`` float32.
+    HLSL and WGSL are cross-compiled to GLSL and run on the GL device with the same
+    textures, Metal runs on the CPU against the stand-in library."""
+    if language not in LANGUAGES:
+        raise ValueError(f"language is one of {', '.join(LANGUAGES)}; got {language!r}")
+    textures, cubes = dict(textures or {}), dict(cubes or {})
+    _check_resources(textures, cubes)
+    if language == "glsl":
+        return render_samples(library, call, inputs, textures=textures, cubes=cubes, name=name)
+    if not 1 <= len(inputs) <= len(_INPUT_NAMES):
+        raise ValueError(f"one to {len(_INPUT_NAMES)} inputs, got {len(inputs)}")
+    n = len(inputs[0])
+    if not 1 <= n <= MAX_SAMPLES or any(len(v) != n for v in inputs):
+        raise ValueError(f"1 to {MAX_SAMPLES} samples, as many in every input")
+    tools = target_tools(language)
+    with tempfile.TemporaryDirectory(prefix="shadefit-target-") as folder:
+        root = Path(folder)
+        if language == "msl":
+            for letter, values in zip(_INPUT_NAMES, inputs, strict=False):
+                np.asarray(values, np.float32).tofile(root / f"in_{letter}.bin")
+            for key, image in textures.items():
+                _rgba(image).tofile(root / f"{key}.bin")
+            for key, faces in cubes.items():
+                _rgba(faces).tofile(root / f"{key}.bin")
+            source = _msl_samples(
+                library,
+                call,
+                n,
+                len(inputs),
+                {k: (v.shape[0], v.shape[1]) for k, v in textures.items()},
+                {k: v.shape[1] for k, v in cubes.items()},
+            )
+            _run_msl(source, root, tools, name)
+            out = np.fromfile(root / "out.bin", np.float32)
+            if out.shape != (4 * n,):
+                raise ShaderCompileError(
+                    f"{name}: the compiled Metal wrote {out.shape}", "", source
+                )
+            return out.reshape(n, 4)
+        inputs_named = {f"sf_in_{a}": a for a in _INPUT_NAMES[: len(inputs)]}
+        if language == "hlsl":
+            source = _hlsl_samples(library, call, len(inputs), list(textures), list(cubes))
+            glsl = _hlsl_to_glsl(source, root, tools, name)
+            names = {
+                f"SPIRV_Cross_Combined{key}SPIRV_Cross_DummySampler": key
+                for key in [*inputs_named, *textures]
+            } | {f"SPIRV_Cross_Combined{key}{key}_sampler": key for key in cubes}
+        else:
+            source, names = _wgsl_samples(library, call, len(inputs), list(textures), list(cubes))
+            glsl = _wgsl_to_glsl(source, root, tools, name)
+        glsl = _renamed(glsl, names, name)
+        return render_sample_shader(
+            glsl, inputs, textures=textures, cubes=cubes, name=f"{name}_{language}"
+        )

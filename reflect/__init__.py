@@ -28,6 +28,7 @@ from ._errors import sphere_samples as sphere_samples
 from ._glsl import glsl_source as glsl_source
 from ._glsl import method_call as method_call
 from ._glsl import method_function as method_function
+from ._glsl import shader_source as shader_source
 from ._gpu import run_reflection as run_reflection
 from ._methods import FALLBACKS as FALLBACKS
 from ._methods import METHODS as METHODS

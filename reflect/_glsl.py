@@ -9,7 +9,7 @@ import glrun
 
 from ._methods import Method
 
-__all__ = ["glsl_source", "method_call", "method_function"]
+__all__ = ["glsl_source", "method_call", "method_function", "shader_source"]
 
 
 def glsl_source(functions: Sequence[str]) -> str:
@@ -41,3 +41,9 @@ def method_call(
             f"{method.iterations})"
         )
     return f"{function}({environment}, {x}, {r}, {method.iterations})"
+
+
+def shader_source(functions: Sequence[str], language: str) -> str:
+    """:func:`glsl_source` for ``language`` (``glsl``, ``hlsl``, ``msl``, ``wgsl``): the
+    native twins in ``reflect/hlsl``, ``reflect/msl``, ``reflect/wgsl``."""
+    return glrun.shader_library(functions, resources.files(__package__), language)

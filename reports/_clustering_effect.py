@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import io
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import partial
 from typing import Any
@@ -32,7 +32,11 @@ from fits import (
     Candidate,
     Choice,
     EmittedReceiver,
+    Language,
+    SampleCall,
     ShaderPart,
+    TargetAgreement,
+    check_sample_function,
     choose,
     clustering_part,
     glsl_identifier,
@@ -43,6 +47,7 @@ from ._effect import CheckRow, Figure, RunContext, Section, metal_fresnel, table
 from ._images import crop_box, panels_png
 from ._knob_figures import knob_pareto_png, knob_study_png
 from ._schema import Node
+from ._shader_targets import target_paragraph, target_results, target_rows
 
 __all__ = ["CLUSTERING", "ClusteringEffect", "ClusteringSetup", "Receiver"]
 
@@ -399,6 +404,53 @@ VARIANT_COLOURS = {
 }
 
 
+def _shading_call(function: str) -> SampleCall:
+    """A receiver's shading function as a sample call (``vec4(f(clusters, a, b, c), 1)``)."""
+
+    def call(language: Language) -> str:
+        return f"{language.type_name('vec4')}({function}(sf_clusters, a, b, c), 1.0)"
+
+    return call
+
+
+def _reduction_in_targets(
+    texels: clustering.CubeTexels,
+    side: int,
+    texture: NDArray[np.float32],
+    files: Mapping[str, str],
+    targets: Sequence[str],
+    point: str,
+) -> list[TargetAgreement]:
+    """``sf_cluster_reduce`` in every target over every texel of the cluster texture, on
+    the textures the GPU's pass reads, against that pass (``texture``) and the float64
+    reduction."""
+    height, width = texture.shape[:2]
+    columns, rows = np.meshgrid(np.arange(width), np.arange(height))
+    pixels = np.stack([columns.ravel(), rows.ravel(), np.zeros(columns.size)], axis=1)
+
+    def call(language: Language) -> str:
+        integer = language.type_name("int")
+        return (
+            f"sf_cluster_reduce(sf_radiance, sf_position, sf_normal, {texels.size}, {side}, "
+            f"{language.vector(np.asarray(texels.origin), False)}, "
+            f"{language.type_name('ivec2')}({integer}(a.x), {integer}(a.y)))"
+        )
+
+    reference = clustering.clusters_texture(clustering.reduce(texels, side), side)
+    return check_sample_function(
+        files,
+        targets,
+        "sf_cluster_reduce",
+        call,
+        [pixels.astype(np.float64)],
+        texture.reshape(-1, 4),
+        item=point,
+        candidate=f"side {side}",
+        textures=clustering.reduction_textures(texels),
+        reference=np.asarray(reference, np.float64).reshape(-1, 4),
+    )
+
+
 @dataclass
 class ClusteringMeasured:
     setup: ClusteringSetup
@@ -411,6 +463,7 @@ class ClusteringMeasured:
     effect: str = "clustering"
     figures: list[Figure] = field(default_factory=list)
     files: list[tuple[str, bytes]] = field(default_factory=list)
+    agreements: list[TargetAgreement] = field(default_factory=list)  # further targets
 
     @property
     def failures(self) -> list[str]:
@@ -446,6 +499,7 @@ class ClusteringMeasured:
         rows: list[CheckRow] = []
         faces: dict[str, clustering.CubeTexels] = {}
         reduced: dict[tuple[str, int], tuple[clustering.Clusters, NDArray[np.float32], float]] = {}
+        reduced_in_targets: dict[tuple[str, int], list[TargetAgreement]] = {}
         for r in self.receivers:
             spec = r.spec
             point = self.setup.scene.point(spec.point)
@@ -468,6 +522,14 @@ class ClusteringMeasured:
                 )
                 reduced[spec.point, side] = (on_gpu, image, difference)
             gpu_clusters, texture, reduction = reduced[spec.point, side]
+            if self.setup.targets and (spec.point, side) not in reduced_in_targets:
+                context.progress(f"clustering: the reduction in {', '.join(self.setup.targets)}")
+                reduction_agreements = _reduction_in_targets(
+                    texels, side, texture, context.target_files, self.setup.targets, spec.point
+                )
+                reduced_in_targets[spec.point, side] = reduction_agreements
+                self.agreements += reduction_agreements
+                rows += target_rows(self.effect, reduction_agreements)
             name = f"clustering_{glsl_identifier(spec.shape)}"
             eye_to_x = -r.view
             lobe_gpu = clustering.run_shading(
@@ -510,6 +572,29 @@ class ClusteringMeasured:
                 (spec.metric, measured[spec.metric], spec.budget[spec.metric]),
             ):
                 rows.append(CheckRow(self.effect, spec.shape, r.emitted, name, check, value, limit))
+            if self.setup.targets:
+                context.progress(f"clustering: {name} in {', '.join(self.setup.targets)}")
+                inputs = [r.x, r.normal, eye_to_x]
+                mine: list[TargetAgreement] = []
+                shading: list[tuple[str, NDArray[np.float64], NDArray[np.float64] | None]] = [
+                    (f"{name}_lobe", lobe_gpu, np.asarray(mirror_value)),
+                    (name, full_gpu, None),
+                ]
+                for function, gpu_value, reference in shading:
+                    mine += check_sample_function(
+                        context.target_files,
+                        self.setup.targets,
+                        function,
+                        _shading_call(function),
+                        inputs,
+                        gpu_value,
+                        item=spec.shape,
+                        candidate=r.emitted,
+                        textures={"sf_clusters": texture},
+                        reference=reference,
+                    )
+                self.agreements += mine
+                rows += target_rows(self.effect, mine)
         return rows
 
     # -- outputs -----------------------------------------------------------------------
@@ -744,6 +829,7 @@ class ClusteringMeasured:
                 "irradiance_error": self.offsets,
             },
             "box_study": self.box,
+            "targets": target_results(self.agreements, self.setup.targets),
         }
 
     def section(self, glsl: str, rows: Sequence[CheckRow], context: RunContext) -> Section:
@@ -827,6 +913,11 @@ class ClusteringMeasured:
                 f"{r.spec.shape} ({r.spec.lobe.name}, point {r.spec.point}, {len(r.x)} points): "
                 f"chosen {r.emitted}, {metric} {r.measured[r.emitted][metric]:.3g}.{extra}{gpu}"
             )
+        results = self.results()
+        if self.setup.targets:
+            paragraphs.append(
+                target_paragraph(results["targets"], "reduction and shading functions")
+            )
         return table_section(
             "Glossy and diffuse reflections: clustered cube maps against the "
             "per-texel sum (thesis III)",
@@ -834,7 +925,7 @@ class ClusteringMeasured:
             head,
             table,
             self.figures,
-            self.results(),
+            results,
             self.files,
         )
 
@@ -845,6 +936,8 @@ class ClusteringSetup:
     knobs: tuple[str, ...]
     scene: geometry.SceneGeometry
     effect: str = "clustering"
+    #: Shader targets beyond the GLSL whose functions are checked against it.
+    targets: tuple[str, ...] = ()
 
     def measure(self, context: RunContext) -> ClusteringMeasured:
         context.progress(f"clustering: tracing the camera for {len(self.receivers)} receivers")

@@ -13,8 +13,8 @@ know nothing else of an effect.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Protocol
 
 from fits import FittedMetal, ShaderPart, assemble_shader
@@ -52,6 +52,9 @@ class RunContext:
     glsl: str  # the GLSL target of the shader file
     progress: Progress
     plot: Plotter = _serial  # draws figures, in worker processes during a run
+    #: The run's shader file in each further target (hlsl, msl, wgsl): every effect's
+    #: part, as written beside the GLSL file; effects check their functions in them.
+    target_files: Mapping[str, str] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)

@@ -38,7 +38,6 @@ from fits import (
     ShaderPart,
     TargetAgreement,
     check_targets,
-    checked,
     choose,
     emit_glsl,
     fit_models,
@@ -62,6 +61,7 @@ from ._gpu_checks import PARITY_TOLERANCE, REPRODUCE_TOLERANCE, GPUCheck, run_gp
 from ._plotting import _serial
 from ._report_data import MaterialData, material_data
 from ._schema import Node
+from ._shader_targets import target_results
 from ._swatches import SWATCH_PIXELS, render_swatch
 
 __all__ = ["FRESNEL", "FresnelEffect", "FresnelMeasured", "FresnelSetup", "Item"]
@@ -322,20 +322,7 @@ class FresnelMeasured:
                     )
                 ]
             }
-        targets = {
-            t: {
-                "checked": checked(t),
-                "functions": sum(a.target == t for a in self.agreements),
-                "worst_glsl_difference": max(
-                    (a.glsl_difference for a in self.agreements if a.target == t), default=None
-                ),
-                "worst_reference_difference": max(
-                    (a.reference_difference for a in self.agreements if a.target == t),
-                    default=None,
-                ),
-            }
-            for t in self.setup.targets
-        }
+        targets = target_results(self.agreements, self.setup.targets)
         return (
             common | items | {"gpu_checks": [c.as_dict() for c in self.checks], "targets": targets}
         )

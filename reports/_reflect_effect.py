@@ -30,7 +30,10 @@ from fits import (
     Candidate,
     Choice,
     EmittedReflector,
+    Language,
     ShaderPart,
+    TargetAgreement,
+    check_sample_function,
     choose,
     glsl_identifier,
     reflect_part,
@@ -41,6 +44,7 @@ from ._effect import CheckRow, Figure, RunContext, Section, metal_fresnel, table
 from ._images import crop_box, panels_png
 from ._reflect_figures import iterations_png, pareto_angle_png, resolution_png, study_png
 from ._schema import Node
+from ._shader_targets import target_paragraph, target_results, target_rows
 
 __all__ = ["REFLECT", "ReflectEffect", "ReflectMeasured", "ReflectSetup", "Reflector"]
 
@@ -283,6 +287,7 @@ class ReflectMeasured:
     effect: str = "reflect"
     figures: list[Figure] = field(default_factory=list)
     files: list[tuple[str, bytes]] = field(default_factory=list)
+    agreements: list[TargetAgreement] = field(default_factory=list)  # further targets
 
     @property
     def failures(self) -> list[str]:
@@ -373,7 +378,66 @@ class ReflectMeasured:
                 ("radiance_rmse", metrics.radiance_rmse, spec.budget["radiance_rmse"]),
             ):
                 rows.append(CheckRow(self.effect, spec.shape, knob, name, check, measured, limit))
+            if self.setup.targets:
+                context.progress(f"reflect: {name} in {', '.join(self.setup.targets)}")
+                mine = self._check_targets(
+                    spec.shape,
+                    name,
+                    knob,
+                    gpu_map,
+                    [s.x, s.r],
+                    [s.x, s.normal, view],
+                    {"lookup": lookup, "radiance": radiance, "colour": colour},
+                    context,
+                )
+                self.agreements += mine
+                rows += target_rows(self.effect, mine)
         return rows
+
+    def _check_targets(
+        self,
+        shape: str,
+        name: str,
+        knob: str,
+        cube: reflect.CubeMap,
+        ray: list[NDArray[np.float64]],
+        shading: list[NDArray[np.float64]],
+        glsl: dict[str, NDArray[np.float32]],
+        context: RunContext,
+    ) -> list[TargetAgreement]:
+        """The reflector's three functions in every further target, on the same cube map
+        and samples as the GLSL's (the lookup judged by its direction and code)."""
+
+        def env(language: Language) -> str:
+            return language.texture_argument("sf_environment", cube=True)
+
+        def vec4(language: Language, call: str) -> str:
+            return f"{language.type_name('vec4')}({call}, 1.0)"
+
+        calls = {
+            "lookup": (f"{name}_lookup", lambda L: f"{name}_lookup({env(L)}, a, b)", ray),
+            "radiance": (
+                f"{name}_radiance",
+                lambda L: vec4(L, f"{name}_radiance({env(L)}, a, b)"),
+                ray,
+            ),
+            "colour": (name, lambda L: vec4(L, f"{name}({env(L)}, a, b, c)"), shading),
+        }
+        out = []
+        for key, (function, call, inputs) in calls.items():
+            out += check_sample_function(
+                context.target_files,
+                self.setup.targets,
+                function,
+                call,
+                inputs,
+                glsl[key],
+                item=shape,
+                candidate=knob,
+                cubes={"sf_environment": np.asarray(cube.rgba, np.float32)},
+                direction=key == "lookup",
+            )
+        return out
 
     # -- outputs -----------------------------------------------------------------------
     def _npz(self, r: ReflectorResult) -> bytes:
@@ -572,7 +636,11 @@ class ReflectMeasured:
         return out
 
     def results(self) -> dict[str, Any]:
-        return {"fallbacks": reflect.FALLBACKS, "reflectors": self.results_dict()}
+        return {
+            "fallbacks": reflect.FALLBACKS,
+            "reflectors": self.results_dict(),
+            "targets": target_results(self.agreements, self.setup.targets),
+        }
 
     def section(self, glsl: str, rows: Sequence[CheckRow], context: RunContext) -> Section:
         self.figures = self._figures(context)
@@ -673,13 +741,18 @@ class ReflectMeasured:
                 f"rays, {hidden:.2%} of them hit what the reference point cannot see): chosen "
                 f"{r.choice.emitted.knob}; {dominated}.{gpu}"
             )
+        results = self.results()
+        if self.setup.targets:
+            paragraphs.append(
+                target_paragraph(results["targets"], "lookup, radiance and colour functions")
+            )
         return table_section(
             "Reflections: distance impostors against the exact ray trace (thesis II)",
             paragraphs,
             head,
             table,
             self.figures,
-            self.results(),
+            results,
             self.files,
         )
 
@@ -690,6 +763,8 @@ class ReflectSetup:
     knobs: tuple[str, ...]
     scene: geometry.SceneGeometry
     effect: str = "reflect"
+    #: Shader targets beyond the GLSL whose functions are checked against it.
+    targets: tuple[str, ...] = ()
 
     @property
     def eye(self) -> NDArray[np.float64]:

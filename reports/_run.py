@@ -92,12 +92,12 @@ def _run(scene: Scene, staging: Staging, context: RunContext, device: str) -> Ru
     glsl = shader_file(measured, context)
     # The scene's further targets: the same parts in HLSL, Metal, WGSL (their effects
     # check each function against the GLSL among their GPU checks).
+    in_targets = {t: shader_file(measured, replace(context, glsl=t)) for t in scene.targets}
     others = {
-        f"{Path(SHADER_FILE).stem}{target_language(t)[0].suffix}": shader_file(
-            measured, replace(context, glsl=t)
-        )
-        for t in scene.targets
+        f"{Path(SHADER_FILE).stem}{target_language(t)[0].suffix}": text
+        for t, text in in_targets.items()
     }
+    context = replace(context, target_files=in_targets)
     outcomes = []
     for m in measured:
         rows = tuple(m.gpu_checks(glsl, context))

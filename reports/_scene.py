@@ -40,7 +40,7 @@ EFFECTS: dict[str, Effect] = {
 #: Effects a scene may name that are not modelled yet (none: theses I–IV are).
 PLANNED_EFFECTS: tuple[str, ...] = ()
 #: The effects whose functions are written in every shader target (the others: GLSL).
-TARGET_EFFECTS = ("fresnel", "vpl")
+TARGET_EFFECTS = ("fresnel", "reflect", "clustering", "vpl")
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]*$")
 _HEADER = ("name", "glsl", "effects", "colour")
 

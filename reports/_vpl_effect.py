@@ -25,7 +25,6 @@ from numpy.typing import NDArray
 import geometry
 import vpl
 from fits import (
-    TARGET_TOLERANCE,
     Budget,
     Candidate,
     Choice,
@@ -33,7 +32,6 @@ from fits import (
     ShaderPart,
     TargetAgreement,
     check_vpl_targets,
-    checked,
     choose,
     vpl_part,
 )
@@ -42,6 +40,7 @@ from ._effect import CheckRow, Figure, RunContext, Section, table_section
 from ._images import _encode_srgb, _heat, _png, side_by_side
 from ._knob_figures import knob_pareto_png, knob_study_png
 from ._schema import Node
+from ._shader_targets import target_results
 
 __all__ = ["VPL", "VplEffect", "VplSetup"]
 
@@ -353,18 +352,18 @@ class VplMeasured:
         if self.setup.targets:
             context.progress(f"vpl: the functions in {', '.join(self.setup.targets)}")
             self.agreements = check_vpl_targets(self._item(), self.setup.targets)
-            for a in self.agreements:
-                rows.append(
-                    CheckRow(
-                        "vpl",
-                        "camera",
-                        self.emitted,
-                        a.function,
-                        f"target_{a.target}",
-                        a.glsl_difference,
-                        TARGET_TOLERANCE,
-                    )
+            rows += [
+                CheckRow(
+                    "vpl",
+                    "camera",
+                    self.emitted,
+                    a.function,
+                    f"target_{a.target}",
+                    a.measured,
+                    a.limit,
                 )
+                for a in self.agreements
+            ]
         return rows
 
     def _npz(self) -> bytes:
@@ -584,17 +583,7 @@ class VplMeasured:
             "candidates": self.measured,
             "timings": self.timings,
             "gpu": {k: v for k, v in self.gpu.items() if k != "radiance"},
-            "targets": {
-                t: {
-                    "checked": checked(t),
-                    "functions": sorted({a.function for a in self.agreements if a.target == t}),
-                    "worst_glsl_difference": max(
-                        (a.glsl_difference for a in self.agreements if a.target == t),
-                        default=None,
-                    ),
-                }
-                for t in self.setup.targets
-            },
+            "targets": target_results(self.agreements, self.setup.targets),
             "samples_file": "vpl.npz",
         }
 

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+import reports._scene
 from fresnel import DataError
 from reports import load_scene
 from shadefit.cli import main
@@ -44,11 +45,22 @@ def test_bad_target_lists_are_named(tmp_path: Path, old: str, new: str, message:
         load_scene(_write(tmp_path, SCENE.replace(old, new, 1)))
 
 
-def test_other_effects_keep_to_glsl_for_now(tmp_path: Path) -> None:
-    shipped = Path(__file__).parents[2] / "data" / "scene.toml"
-    text = shipped.read_text(encoding="utf-8").replace('glsl = "330"', 'glsl = ["330", "hlsl"]')
-    with pytest.raises(DataError, match=r"hlsl: only the fresnel and vpl effects' functions"):
-        load_scene(_write(tmp_path, text))
+def test_an_effect_without_twins_keeps_to_glsl(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Every modelled effect is written in every target; one that is not yet (here, as if
+    clustering had no twins) is refused a non-GLSL target by name, at load."""
+    monkeypatch.setattr(reports._scene, "TARGET_EFFECTS", ("fresnel", "reflect", "vpl"))
+    with pytest.raises(DataError, match=r"hlsl, msl, wgsl: only the fresnel and reflect and vpl"):
+        load_scene()
+
+
+def test_the_shipped_scene_checks_every_effect_in_every_target() -> None:
+    scene = load_scene()
+    assert scene.glsl == "330" and scene.targets == ("hlsl", "msl", "wgsl")
+    for setup in scene.setups:
+        if setup.effect != "geometry":
+            assert setup.targets == scene.targets, setup.effect  # type: ignore[attr-defined]
 
 
 def test_the_old_spelling_still_reads(tmp_path: Path) -> None:
@@ -81,3 +93,143 @@ def test_a_run_writes_and_checks_every_target(tmp_path: Path) -> None:
     assert "naga" in targets["wgsl"]["checked"] and "not checked" in targets["msl"]["checked"]
     page = (out / "report.html").read_text(encoding="utf-8")
     assert "Fresnel in other shading languages" in page and "fresnel.metal" in page
+
+
+TEXTURE_SCENE = """name = "texture-targets"
+glsl = ["glsl330", "hlsl", "msl", "wgsl"]
+effects = ["fresnel", "reflect", "clustering"]
+[fresnel]
+models = ["schlick", "f82"]
+budget = { max_abs = 0.1, delta_e = 5.0 }
+[materials.gold]
+metal = "Au"
+[materials.copper]
+metal = "Cu"
+[reflect]
+budget = { p99_angle = 20.0, radiance_rmse = 0.5 }  # what is checked here: the targets
+methods = ["classical", "secant:1", "robust:8x2"]
+[reflect.reflectors.mirror]
+point = "m"
+[clustering]
+budget = { irradiance_error = 0.1, glossy_rmse = 0.1 }
+sides = [2, 4]
+[clustering.receivers.ball]
+point = "p"
+lobe = "ggx:0.3"
+[clustering.receivers.plaster]
+point = "p"
+[room]
+min = [-2.0, 0.0, -2.0]
+max = [2.0, 3.0, 2.0]
+surface = "wall"
+[surfaces.wall]
+kind = "emitter"
+radiance = { pattern = "checker", colours = [[0.9, 0.8, 0.7], [0.1, 0.2, 0.4]], size = 0.5 }
+[surfaces.gold]
+kind = "metal"
+material = "gold"
+[surfaces.copper]
+kind = "metal"
+material = "copper"
+[surfaces.white]
+kind = "diffuse"
+albedo = [0.8, 0.8, 0.8]
+[[shapes]]
+name = "mirror"
+kind = "sphere"
+radius = 0.25
+surface = "gold"
+transform = { translate = [0.0, 1.2, 0.0] }
+[[shapes]]
+name = "ball"
+kind = "sphere"
+radius = 0.25
+surface = "copper"
+transform = { translate = [-0.6, 1.2, 0.0] }
+[[shapes]]
+name = "plaster"
+kind = "sphere"
+radius = 0.25
+surface = "white"
+transform = { translate = [0.6, 1.2, 0.0] }
+[camera]
+position = [0.0, 1.4, 1.8]
+look_at = [0.0, 1.2, 0.0]
+fov = 50.0
+resolution = [48, 32]
+[points.m]
+position = [0.0, 1.2, 0.0]
+cube_size = 32
+[points.p]
+position = [0.0, 1.5, 0.3]
+cube_size = 32
+"""
+
+
+@pytest.mark.gl
+def test_a_run_checks_the_texture_effects_in_every_target(tmp_path: Path) -> None:
+    """Theses II and III in HLSL, Metal and WGSL: the files hold each reflector's and
+    receiver's functions with the cube map as a texture and its sampler, and every
+    function passes its target rows (lookups by direction and code)."""
+    out = tmp_path / "out"
+    assert main(["run", str(_write(tmp_path, TEXTURE_SCENE)), "--out", str(out), "--quiet"]) == 0
+    for name, needles in (
+        (
+            "fresnel.hlsl",
+            [
+                "float3 reflect_mirror(TextureCube<float4> environment, "
+                "SamplerState environment_sampler, float3 position",
+                "float3 clustering_ball(Texture2D<float4> clusters, float3 position",
+                "float4 sf_cluster_reduce(Texture2D<float4> radiance",
+            ],
+        ),
+        (
+            "fresnel.metal",
+            [
+                "float3 reflect_mirror(texturecube<float> environment, "
+                "sampler environment_sampler, float3 position",
+                "thread bool& ok",
+                "float3 clustering_plaster(texture2d<float> clusters",
+            ],
+        ),
+        (
+            "fresnel.wgsl",
+            [
+                "fn reflect_mirror(environment: texture_cube<f32>, "
+                "environment_sampler: sampler, position: vec3<f32>",
+                "ok: ptr<function, bool>",
+                "fn clustering_ball_lobe(clusters: texture_2d<f32>",
+                "for (var k: i32 = 0; k < 6 * SF_BALL_SIDE * SF_BALL_SIDE; k++) {",
+            ],
+        ),
+    ):
+        text = (out / name).read_text(encoding="utf-8")
+        for needle in needles:
+            assert needle in text, (name, needle)
+    results = json.loads((out / "results.json").read_text(encoding="utf-8"))
+    for effect, functions in (
+        ("reflect", {"reflect_mirror_lookup", "reflect_mirror_radiance", "reflect_mirror"}),
+        (
+            "clustering",
+            {"sf_cluster_reduce", "clustering_ball_lobe", "clustering_ball"}
+            | {"clustering_plaster_lobe", "clustering_plaster"},
+        ),
+    ):
+        rows = [
+            r for r in results["gate"] if r["effect"] == effect and r["check"].startswith("target_")
+        ]
+        assert {r["check"] for r in rows} == {"target_hlsl", "target_msl", "target_wgsl"}
+        assert {r["function"] for r in rows} == functions, effect
+        assert all(r["passed"] for r in rows), [r for r in rows if not r["passed"]]
+        targets = results["effects"][effect]["targets"]
+        assert set(targets) == {"hlsl", "msl", "wgsl"} and all(
+            t["passed"] for t in targets.values()
+        )
+        # the cross-compiled languages run on the same device as the GLSL: bit for bit
+        # or within an ulp; Metal on the CPU within the CPU tolerance
+        assert targets["hlsl"]["worst_glsl_difference"] <= 1e-6
+        assert targets["wgsl"]["worst_glsl_difference"] <= 1e-6
+    assert results["effects"]["reflect"]["targets"]["msl"]["worst_share"] <= 1e-3
+    page = (out / "report.html").read_text(encoding="utf-8")
+    assert "The same lookup, radiance and colour functions in the scene" in page
+    assert "The same reduction and shading functions in the scene" in page
