@@ -12,6 +12,7 @@ from ._errors import ShaderCompileError as ShaderCompileError
 from ._errors import ToolMissingError as ToolMissingError
 from ._glslang import STAGES as STAGES
 from ._glslang import validate_glsl as validate_glsl
+from ._library import LANGUAGE_FILES as LANGUAGE_FILES
 from ._library import glsl_library as glsl_library
 from ._library import shader_library as shader_library
 from ._raster import GBuffer as GBuffer
