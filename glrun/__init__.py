@@ -29,6 +29,7 @@ from ._source import split_version as split_version
 from ._spirv import SpirvCost as SpirvCost
 from ._spirv import spirv_cost as spirv_cost
 from ._spirv import spirv_cost_hlsl as spirv_cost_hlsl
+from ._spirv import spirv_cost_samples as spirv_cost_samples
 from ._targets import LANGUAGES as LANGUAGES
 from ._targets import TARGET_TOOLS as TARGET_TOOLS
 from ._targets import run_function as run_function

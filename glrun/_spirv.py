@@ -17,6 +17,7 @@ import shutil
 import subprocess
 import tempfile
 import threading
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
@@ -25,7 +26,14 @@ from data.cache import cache_directory
 from ._errors import ShaderCompileError, ToolMissingError
 from ._source import error_lines, numbered
 
-__all__ = ["DIVISION_WEIGHT", "TRANSCENDENTAL_WEIGHT", "SpirvCost", "spirv_cost"]
+__all__ = [
+    "DIVISION_WEIGHT",
+    "TRANSCENDENTAL_WEIGHT",
+    "SpirvCost",
+    "spirv_cost",
+    "spirv_cost_hlsl",
+    "spirv_cost_samples",
+]
 
 #: Relative cost of the operation classes in :attr:`SpirvCost.weighted`: GPUs issue
 #: transcendentals (and the reciprocal of a division) at a quarter of the arithmetic rate
@@ -276,6 +284,51 @@ def spirv_cost_hlsl(library: str, expression: str, *, name: str = "shader") -> S
     if cached is not None:
         return cached
     cost = _measure(source, tools, name, hlsl=True)
+    _store(key, cost)
+    return cost
+
+
+def spirv_cost_samples(
+    language: str,
+    library: str,
+    call: str,
+    *,
+    inputs: int = 3,
+    textures: Sequence[str] = (),
+    cubes: Sequence[str] = (),
+    name: str = "shader",
+) -> SpirvCost:
+    """The cost of ``call`` (a four-vector expression of the three-vector inputs ``a`` …
+    and of the 2-D ``textures`` and the ``cubes``, as :func:`glrun.run_samples` writes
+    it) after ``library``, in GLSL (450, for Vulkan) or HLSL (glslang's HLSL front end):
+    the texture-reading functions of theses II and III, counted alike in both."""
+    letters = "abcd"[:inputs]
+    if language == "glsl":
+        body = "\n".join(l for l in library.splitlines() if not l.strip().startswith("#version"))
+        lines = ["#version 450", body]
+        lines += [f"layout(location = {i}) in vec3 {v};" for i, v in enumerate(letters)]
+        binding = 0
+        for kind, keys in (("sampler2D", textures), ("samplerCube", cubes)):
+            for key in keys:
+                lines.append(f"layout(binding = {binding}) uniform {kind} {key};")
+                binding += 1
+        lines += ["layout(location = 0) out vec4 sf_out;", f"void main() {{ sf_out = {call}; }}"]
+    elif language == "hlsl":
+        lines = [library]
+        lines += [f"Texture2D<float4> {key};" for key in textures]
+        for key in cubes:
+            lines += [f"TextureCube<float4> {key};", f"SamplerState {key}_sampler;"]
+        arguments = ", ".join(f"float3 {v} : TEXCOORD{i}" for i, v in enumerate(letters))
+        lines += [f"float4 main({arguments}) : SV_Target {{ return {call}; }}"]
+    else:
+        raise ValueError(f"SPIR-V costs are measured from glsl or hlsl; got {language!r}")
+    source = "\n".join(lines) + "\n"
+    tools = [_tool(t) for t in _TOOLS]
+    key = _cache_key(f"{language}-samples\n{source}", tools)
+    cached = _cached(key)
+    if cached is not None:
+        return cached
+    cost = _measure(source, tools, name, hlsl=language == "hlsl")
     _store(key, cost)
     return cost
 

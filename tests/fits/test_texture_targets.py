@@ -314,3 +314,42 @@ def test_scene_names_reach_only_identifiers_and_escaped_comments() -> None:
                 assert not line.endswith("\\"), line
                 if code.startswith("#define"):  # only the library's guards
                     assert re.fullmatch(r"#define SF_[A-Z0-9_]+", code), line
+
+
+@pytest.mark.gl
+def test_the_texture_functions_cost_what_glsl_costs_in_transcendentals() -> None:
+    """The same function in HLSL costs the GLSL's transcendentals; HLSL's ``?:`` and
+    ``||`` select where GLSL's branch, so its instruction count is never larger
+    (benchmarks/bench_target_costs.py prints every function)."""
+    for command, package in (("glslangValidator", "glslang-tools"), ("spirv-opt", "spirv-tools")):
+        require_tool(command, package)
+    glsl_language, hlsl_language = fits.LANGUAGES["glsl"], fits.LANGUAGES["hlsl"]
+    method = reflect.Method.parse("secant:2")
+    for function, call, kwargs in (
+        (
+            "sf_reflect_secant",
+            lambda L: reflect.method_call(
+                method, "a", "normalize(b)", "a", "b", L.texture_argument("sf_e", cube=True)
+            ),
+            {"inputs": 2, "cubes": ["sf_e"]},
+        ),
+        (
+            "sf_cluster_oriented",
+            lambda L: "sf_cluster_oriented(sf_c, 4, 7, a, b)",
+            {"inputs": 2, "textures": ["sf_c"]},
+        ),
+        (
+            "sf_lobe_ggx",
+            lambda L: f"{L.type_name('vec4')}(sf_lobe_ggx(a, b, c, 0.3, 0.2, 0.1), 0.0, 1.0)",
+            {},
+        ),
+    ):
+        package = reflect if function.startswith("sf_reflect") else clustering
+        glsl, hlsl = (
+            glrun.spirv_cost_samples(
+                L.name, package.shader_source([function], L.name), call(L), **kwargs
+            )
+            for L in (glsl_language, hlsl_language)
+        )
+        assert glsl.transcendental == hlsl.transcendental >= 1, function
+        assert hlsl.instructions <= glsl.instructions, function
