@@ -11,7 +11,9 @@ map at the reference point by ``sf_cluster_reduce``, filtered nearest):
   irradiance, or every cluster's term times the material's Fresnel function of the same
   file (``fresnel_<metal>``, thesis I) at its cosine.
 
-Positions are world coordinates; ``view`` runs from the eye to ``position``.
+Positions are world coordinates; ``view`` runs from the eye to ``position``. In HLSL,
+Metal and WGSL the cluster texture is a 2-D texture read by texel (``Texture2D<float4>``,
+``texture2d<float>``, ``texture_2d<f32>``), the rest alike (:mod:`fits._languages`).
 """
 
 from __future__ import annotations

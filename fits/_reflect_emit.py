@@ -11,6 +11,9 @@ point, radiance in RGB and the distance from the point in A, filtered nearest):
   (``fresnel_<metal>``, thesis I): ``view`` runs from the eye to ``position``.
 
 Positions are world coordinates; the reference point and the room's box are constants.
+In HLSL, Metal and WGSL the same functions take the cube map as a texture and its
+sampler (``environment``, ``environment_sampler``), the rest alike
+(:mod:`fits._languages`).
 """
 
 from __future__ import annotations

@@ -3,7 +3,10 @@
 cosines (:func:`glrun.run_function`: HLSL through glslang's HLSL front end and
 spirv-cross, WGSL through naga, both on the GL device; Metal compiled as C++ and run on
 the CPU), against the GLSL file's function on the GL device and against the model in
-float64 with the same float32 parameters.
+float64 with the same float32 parameters; thesis IV's two functions over sample VPLs; and
+the functions that read textures (theses II and III, :func:`check_sample_function`),
+over the effect's own sample points with the same cube map or cluster texture bound
+(:func:`glrun.run_samples`).
 """
 
 from __future__ import annotations

@@ -1,5 +1,7 @@
-"""Running a function of one float, written in HLSL, Metal or WGSL, over sample inputs,
-to check it against its GLSL twin by numbers:
+"""Running a function written in HLSL, Metal or WGSL over sample inputs, to check it
+against its GLSL twin by numbers: a function of one float (:func:`run_function`), or a
+call of up to four three-vectors with 2-D textures and cube maps bound
+(:func:`run_samples`, the twin of :func:`glrun.render_samples`):
 
 - HLSL: glslang's HLSL front end (``glslangValidator -D``) to SPIR-V, spirv-cross back to
   GLSL 330, run on the GL device;
@@ -11,9 +13,11 @@ to check it against its GLSL twin by numbers:
   single precision) and run on the CPU;
 - GLSL: run on the GL device as it is.
 
-Each evaluates ``call`` (an expression of the float ``c``, giving three floats) at
-``c = i / (count − 1)``, ``i = 0 … count − 1``: the same float32 inputs for every
-language (the GPU derives ``i`` from ``gl_FragCoord.x``).
+:func:`run_function` evaluates ``call`` (an expression of the float ``c``, giving three
+floats) at ``c = i / (count − 1)``, ``i = 0 … count − 1``: the same float32 inputs for
+every language (the GPU derives ``i`` from ``gl_FragCoord.x``). :func:`run_samples` reads
+sample ``i``'s inputs from float textures at pixel ``(i mod 256, i div 256)`` on the GPU,
+and from binary files on the CPU.
 """
 
 from __future__ import annotations
