@@ -70,6 +70,13 @@ def run_scene(
     staging = Staging.open(folder)
     try:
         gl = glrun.gl_context()  # fail early, before any fitting
+        for target in scene.targets:  # and each further target's tool chain
+            try:
+                glrun.target_tools(target_language(target)[0].name)
+            except glrun.ToolMissingError as error:
+                raise glrun.ToolMissingError(
+                    f"{scene.source}: `glsl` lists {target}, whose checks need it: {error}"
+                ) from None
         with plotter(workers) as plot:  # workers start now and import while the fits run
             context = RunContext(
                 scene.name,

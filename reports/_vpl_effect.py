@@ -40,7 +40,7 @@ from ._effect import CheckRow, Figure, RunContext, Section, table_section
 from ._images import _encode_srgb, _heat, _png, side_by_side
 from ._knob_figures import knob_pareto_png, knob_study_png
 from ._schema import Node
-from ._shader_targets import target_results
+from ._shader_targets import target_paragraph, target_results
 
 __all__ = ["VPL", "VplEffect", "VplSetup"]
 
@@ -652,6 +652,10 @@ class VplMeasured:
             )
             + ".",
         ]
+        if self.setup.targets:
+            paragraphs.append(
+                target_paragraph(results["targets"], "contribution and marking functions")
+            )
         return table_section(
             "Virtual point lights with contribution-driven visibility (thesis IV)",
             paragraphs,

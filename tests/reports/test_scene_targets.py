@@ -233,3 +233,17 @@ def test_a_run_checks_the_texture_effects_in_every_target(tmp_path: Path) -> Non
     page = (out / "report.html").read_text(encoding="utf-8")
     assert "The same lookup, radiance and colour functions in the scene" in page
     assert "The same reduction and shading functions in the scene" in page
+
+
+def test_a_missing_tool_stops_the_run_before_any_work(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import shutil
+
+    which = shutil.which
+    monkeypatch.setattr(shutil, "which", lambda name: None if name == "naga" else which(name))
+    out = tmp_path / "out"
+    assert main(["run", str(_write(tmp_path, SCENE)), "--out", str(out), "--quiet"]) == 2
+    error = capsys.readouterr().err
+    assert "scene.toml: `glsl` lists wgsl, whose checks need it: naga not found" in error
+    assert not out.exists()

@@ -204,4 +204,8 @@ def test_a_run_writes_the_vpl_functions_in_every_target(tmp_path: Path) -> None:
     }
     assert len(rows) == 9 and all(r["passed"] for r in rows)
     assert results["targets"] == ["hlsl", "msl", "wgsl"]
-    assert set(results["effects"]["vpl"]["targets"]) == {"hlsl", "msl", "wgsl"}
+    targets = results["effects"]["vpl"]["targets"]
+    assert set(targets) == {"hlsl", "msl", "wgsl"}
+    assert all(t["functions"] == 3 and t["passed"] for t in targets.values())
+    page = (out / "report.html").read_text(encoding="utf-8")
+    assert "The same contribution and marking functions in the scene" in page
