@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import glrun
+import reflect
 from fresnel import ColourSettings, float64
 
 from ._emit import FittedMetal, Provenance, emit_glsl
@@ -274,7 +275,10 @@ def check_sample_function(
         ).astype(np.float64)[:, : glsl.shape[1]]
         share = None
         if direction:
-            away = _angles(values[:, :3], glsl[:, :3]) > TARGET_ANGLE
+            same = np.all(values[:, :3] == glsl[:, :3], axis=1)
+            with np.errstate(invalid="ignore", divide="ignore"):  # a zero or NaN is away
+                angle = reflect.angles_between(values[:, :3], glsl[:, :3])
+            away = ~same & ~(angle <= TARGET_ANGLE)
             share = float(np.mean(away | (np.rint(values[:, 3]) != np.rint(glsl[:, 3]))))
         out.append(
             TargetAgreement(
@@ -291,14 +295,6 @@ def check_sample_function(
             )
         )
     return out
-
-
-def _angles(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Degrees between the rows of ``a`` and ``b`` (0 where both are zero)."""
-    norms = np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1)
-    cosine = np.sum(a * b, axis=1) / np.where(norms > 0, norms, 1.0)
-    same = np.all(a == b, axis=1)
-    return np.where(same, 0.0, np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0))))
 
 
 def sample_tolerance(target: str) -> float:
