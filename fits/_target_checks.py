@@ -1,6 +1,6 @@
 """Every target computes the GLSL's numbers (issue "Shader targets beyond GLSL"): each
 ``fresnel_<metal>_<model>`` of an emitted file in each target, run over the same 1025
-cosines (:func:`glrun.run_function`: HLSL through glslang's HLSL front end and
+cosines (:func:`glrun.run_samples`: HLSL through glslang's HLSL front end and
 spirv-cross, WGSL through naga, both on the GL device; Metal compiled as C++ and run on
 the CPU), against the GLSL file's function on the GL device and against the model in
 float64 with the same float32 parameters; thesis IV's two functions over sample VPLs; and
@@ -102,18 +102,33 @@ def checked(target: str) -> str:
     return CHECKED[target_language(target)[0].name]
 
 
+def _cosines() -> np.ndarray:
+    """The sample inputs ``c = i / 1024``, float32."""
+    return np.arange(SAMPLES, dtype=np.float32) / np.float32(SAMPLES - 1)
+
+
+def _at_cosines(target: str, files: Mapping[str, str], call: str, name: str) -> np.ndarray:
+    """``call`` (a three-vector expression of ``c = a.x``) in ``files[target]`` at every
+    cosine (:func:`glrun.run_samples`): ``(SAMPLES, 3)`` float32."""
+    language, _ = target_language(target)
+    column = np.zeros((SAMPLES, 3), np.float32)
+    column[:, 0] = _cosines()
+    four = f"{language.type_name('vec4')}({call}, 1.0)"
+    return glrun.run_samples(language.name, files[target], four, [column], name=name)[:, :3]
+
+
 def check_targets(
     metals: Sequence[FittedMetal], provenance: Provenance, targets: Sequence[str]
 ) -> list[TargetAgreement]:
     """Every model of every metal in every target of ``targets``."""
     files = {t: emit_glsl(metals, provenance, t) for t in {*targets, "glsl330"}}
-    cosines = np.arange(SAMPLES, dtype=np.float32) / np.float32(SAMPLES - 1)
+    cosines = _cosines()
     out = []
     for item in metals:
         for fit in item.fits:
             function = f"fresnel_{item.identifier}_{fit.model}"
-            call = f"{function}(c)"
-            glsl = glrun.run_function("glsl", files["glsl330"], call, SAMPLES, name=function)
+            call = f"{function}(a.x)"
+            glsl = _at_cosines("glsl330", files, call, function)
             with float64():
                 params = {
                     k: np.asarray(
@@ -126,10 +141,7 @@ def check_targets(
                     MODELS[fit.model].evaluate(cosines.astype(np.float64), params)
                 )
             for target in targets:
-                language, _ = target_language(target)
-                values = glrun.run_function(
-                    language.name, files[target], call, SAMPLES, name=function
-                )
+                values = _at_cosines(target, files, call, function)
                 out.append(
                     TargetAgreement(
                         target,
@@ -143,16 +155,16 @@ def check_targets(
     return out
 
 
-#: The VPL functions' sample inputs, in GLSL (``c`` in [0, 1]): a Lambertian VPL and
+#: The VPL functions' sample inputs, in GLSL (``c = a.x`` in [0, 1]): a Lambertian VPL and
 #: an isotropic one moving over a receiver, and the shadow-ray test crossing τ.
 _VPL_CALLS = {
     "vpl_contribution": "vpl_contribution(vec3(0.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), "
-    "vec3(0.8, 0.6, 0.4), vec3(c - 0.5, 1.0 - 0.5 * c, 0.3), vec3(0.1, -1.0, 0.2 * c), "
+    "vec3(0.8, 0.6, 0.4), vec3(a.x - 0.5, 1.0 - 0.5 * a.x, 0.3), vec3(0.1, -1.0, 0.2 * a.x), "
     "vec3(1.0, 2.0, 3.0))",
     "vpl_contribution_isotropic": "vpl_contribution(vec3(0.0, 0.0, 0.0), "
-    "vec3(0.0, 1.0, 0.0), vec3(0.8, 0.6, 0.4), vec3(0.2, 0.05 + c, -0.1), "
+    "vec3(0.0, 1.0, 0.0), vec3(0.8, 0.6, 0.4), vec3(0.2, 0.05 + a.x, -0.1), "
     "vec3(0.0, 0.0, 0.0), vec3(1.0, 2.0, 3.0))",
-    "vpl_marked": "vpl_marked(vec3(c, c, c), vec3(1.0, 1.0, 1.0))",
+    "vpl_marked": "vpl_marked(vec3(a.x, a.x, a.x), vec3(1.0, 1.0, 1.0))",
 }
 
 
@@ -202,21 +214,16 @@ def check_vpl_targets(item: EmittedVpl, targets: Sequence[str]) -> list[TargetAg
         )
         for t in {*targets, "glsl330"}
     }
-    cosines = np.arange(SAMPLES, dtype=np.float32) / np.float32(SAMPLES - 1)
+    cosines = _cosines()
     out = []
     for name in _VPL_CALLS:
-        glsl_language = target_language("glsl330")[0]
-        glsl = glrun.run_function(
-            "glsl", files["glsl330"], _vpl_call(name, glsl_language), SAMPLES, name=name
-        )
+        glsl = _at_cosines("glsl330", files, _vpl_call(name, LANGUAGES["glsl"]), name)
         reference = _vpl_reference(
             name, cosines.astype(np.float64), float(np.float32(item.tau)), item.epsilon
         )
         for target in targets:
-            language, _ = target_language(target)
-            values = glrun.run_function(
-                language.name, files[target], _vpl_call(name, language), SAMPLES, name=name
-            )
+            call = _vpl_call(name, target_language(target)[0])
+            values = _at_cosines(target, files, call, name)
             scale = max(float(np.max(np.abs(glsl))), 1e-30)
             out.append(
                 TargetAgreement(

@@ -32,7 +32,6 @@ from ._spirv import spirv_cost_hlsl as spirv_cost_hlsl
 from ._spirv import spirv_cost_samples as spirv_cost_samples
 from ._targets import LANGUAGES as LANGUAGES
 from ._targets import TARGET_TOOLS as TARGET_TOOLS
-from ._targets import run_function as run_function
 from ._targets import run_samples as run_samples
 from ._targets import target_tools as target_tools
 from ._transform import SilentFailureError as SilentFailureError

@@ -1,7 +1,6 @@
-"""Running a function written in HLSL, Metal or WGSL over sample inputs, to check it
-against its GLSL twin by numbers: a function of one float (:func:`run_function`), or a
-call of up to four three-vectors with 2-D textures and cube maps bound
-(:func:`run_samples`, the twin of :func:`glrun.render_samples`):
+"""Running a call written in HLSL, Metal or WGSL over sample inputs, to check it against
+its GLSL twin by numbers: up to four three-vectors a sample, with 2-D textures and cube
+maps bound (:func:`run_samples`, the twin of :func:`glrun.render_samples`):
 
 - HLSL: glslang's HLSL front end (``glslangValidator -D``) to SPIR-V, spirv-cross back to
   GLSL 330, run on the GL device;
@@ -13,11 +12,8 @@ call of up to four three-vectors with 2-D textures and cube maps bound
   single precision) and run on the CPU;
 - GLSL: run on the GL device as it is.
 
-:func:`run_function` evaluates ``call`` (an expression of the float ``c``, giving three
-floats) at ``c = i / (count − 1)``, ``i = 0 … count − 1``: the same float32 inputs for
-every language (the GPU derives ``i`` from ``gl_FragCoord.x``). :func:`run_samples` reads
-sample ``i``'s inputs from float textures at pixel ``(i mod 256, i div 256)`` on the GPU,
-and from binary files on the CPU.
+The same float32 inputs reach every language: sample ``i``'s from float textures at pixel
+``(i mod 256, i div 256)`` on the GPU, from binary files on the CPU.
 """
 
 from __future__ import annotations
@@ -34,15 +30,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._errors import ShaderCompileError, ToolMissingError
-from ._render import render_fullscreen
 from ._samples import MAX_SAMPLES, render_sample_shader, render_samples
-from ._source import split_version
 
 __all__ = [
     "LANGUAGES",
-    "MAX_COUNT",
     "TARGET_TOOLS",
-    "run_function",
     "run_samples",
     "target_tools",
 ]
@@ -56,8 +48,6 @@ TARGET_TOOLS = {
     "msl": (("g++", "g++"),),
     "wgsl": (("naga", "naga-cli, from crates.io: cargo install naga-cli"),),
 }
-#: Samples at most in one run (one row of a float target).
-MAX_COUNT = 8192
 TOOL_TIMEOUT_S = 120
 
 
@@ -88,40 +78,6 @@ def _run(command: list[str], what: str, source: str) -> str:
     return done.stdout
 
 
-def _glsl_main(library: str, call: str, count: int) -> str:
-    _, body = split_version(library)
-    return (
-        "#version 330 core\n"
-        f"{body}\n"
-        "out vec4 sf_out;\n"
-        "void main() {\n"
-        f"    float c = float(int(gl_FragCoord.x)) / float({count - 1});\n"
-        f"    sf_out = vec4({call}, 1.0);\n"
-        "}\n"
-    )
-
-
-def _hlsl_main(library: str, call: str, count: int) -> str:
-    return (
-        f"{library}\n"
-        "float4 main(float4 sf_position : SV_Position) : SV_Target {\n"
-        f"    float c = float(int(sf_position.x)) / float({count - 1});\n"
-        f"    return float4({call}, 1.0);\n"
-        "}\n"
-    )
-
-
-def _wgsl_main(library: str, call: str, count: int) -> str:
-    return (
-        f"{library}\n"
-        "@fragment\n"
-        "fn main(@builtin(position) sf_position: vec4<f32>) -> @location(0) vec4<f32> {\n"
-        f"    let c = f32(i32(sf_position.x)) / f32({count - 1});\n"
-        f"    return vec4<f32>({call}, 1.0);\n"
-        "}\n"
-    )
-
-
 #: Before the Metal as C++: the C++ headers the wrapper uses, then Metal's address spaces
 #: (a global ``constant``, a ``thread`` reference) as plain C++.
 _MSL_PRELUDE = (
@@ -134,24 +90,6 @@ _MSL_PRELUDE = (
     "#include <metal_stdlib>\n"
     "using namespace metal;\n"
 )
-
-
-def _msl_main(library: str, call: str, count: int) -> str:
-    return (
-        f"{_MSL_PRELUDE}{library}\n"
-        "int main() {\n"
-        f"    for (int i = 0; i < {count}; ++i) {{\n"
-        f"        float c = float(i) / float({count - 1});\n"
-        f"        float3 v = {call};\n"
-        '        std::printf("%.9g %.9g %.9g\\n", v.x, v.y, v.z);\n'
-        "    }\n"
-        "}\n"
-    )
-
-
-def _on_gpu(fragment: str, count: int, name: str) -> NDArray[np.float32]:
-    image = render_fullscreen(fragment, (count, 1), name=name)
-    return image[0, :, :3].copy()
 
 
 def _hlsl_to_glsl(source: str, root: Path, tools: list[str], name: str) -> str:
@@ -224,36 +162,6 @@ def _run_msl(source: str, root: Path, tools: list[str], name: str) -> str:
         source,
     )
     return _run([str(root / "f"), str(root)], f"{name}: the compiled Metal", source)
-
-
-def run_function(
-    language: str, library: str, call: str, count: int = 1025, *, name: str = "target"
-) -> NDArray[np.float32]:
-    """``call`` after the source ``library`` (in ``language``) at ``count`` inputs
-    ``c = i / (count − 1)``: ``(count, 3)`` float32."""
-    if language not in LANGUAGES:
-        raise ValueError(f"language is one of {', '.join(LANGUAGES)}; got {language!r}")
-    if not 2 <= count <= MAX_COUNT:
-        raise ValueError(f"2 to {MAX_COUNT} samples; got {count}")
-    tools = target_tools(language)
-    if language == "glsl":
-        return _on_gpu(_glsl_main(library, call, count), count, name)
-    with tempfile.TemporaryDirectory(prefix="shadefit-target-") as folder:
-        root = Path(folder)
-        if language == "hlsl":
-            glsl = _hlsl_to_glsl(_hlsl_main(library, call, count), root, tools, name)
-            return _on_gpu(glsl, count, f"{name}_hlsl")
-        if language == "wgsl":
-            glsl = _wgsl_to_glsl(_wgsl_main(library, call, count), root, tools, name)
-            return _on_gpu(glsl, count, f"{name}_wgsl")
-        source = _msl_main(library, call, count)
-        out = _run_msl(source, root, tools, name)
-        values = np.array([line.split() for line in out.splitlines()], np.float32)
-        if values.shape != (count, 3):
-            raise ShaderCompileError(
-                f"{name}: the compiled Metal wrote {values.shape} values", out, source
-            )
-        return values
 
 
 # -- sample points with textures ---------------------------------------------------------
