@@ -12,7 +12,13 @@ from numpy.typing import NDArray
 
 from ._render import render_fullscreen
 
-__all__ = ["MAX_SAMPLES", "SAMPLES_PER_ROW", "render_sample_shader", "render_samples"]
+__all__ = [
+    "MAX_SAMPLES",
+    "SAMPLES_PER_ROW",
+    "render_sample_shader",
+    "render_samples",
+    "sample_count",
+]
 
 #: The samples are laid out in rows of this many pixels.
 SAMPLES_PER_ROW = 256
@@ -30,6 +36,19 @@ def _main(call: str, inputs: int, declarations: Sequence[str]) -> str:
         lines.append(f"    vec3 {letter} = texelFetch({name}, p, 0).xyz;")
     lines += [f"    sf_out = {call};", "}"]
     return "\n".join(lines)
+
+
+def sample_count(inputs: Sequence[NDArray[np.floating]]) -> int:
+    """The samples of ``inputs`` (one to four arrays of as many rows, at most
+    :data:`MAX_SAMPLES`); a :class:`ValueError` says what is wrong."""
+    if not 1 <= len(inputs) <= len(INPUTS):
+        raise ValueError(f"one to {len(INPUTS)} inputs, got {len(inputs)}")
+    n = len(inputs[0])
+    if n < 1 or n > MAX_SAMPLES:
+        raise ValueError(f"1 to {MAX_SAMPLES} samples per pass, got {n}")
+    if any(len(values) != n for values in inputs):
+        raise ValueError(f"every input needs {n} samples, got {[len(v) for v in inputs]}")
+    return n
 
 
 def render_samples(
@@ -63,13 +82,7 @@ def render_sample_shader(
     ``sf_in_d`` at pixel ``(i mod 256, i div 256)`` (``texelFetch``) and writes its
     value, run over every sample of ``inputs`` with ``textures`` and ``cubes`` bound by
     name; ``(N, 4)`` float32 (the cross-compiled HLSL and WGSL run through here)."""
-    if not 1 <= len(inputs) <= len(INPUTS):
-        raise ValueError(f"one to {len(INPUTS)} inputs, got {len(inputs)}")
-    n = len(inputs[0])
-    if n < 1 or n > MAX_SAMPLES:
-        raise ValueError(f"1 to {MAX_SAMPLES} samples per pass, got {n}")
-    if any(len(values) != n for values in inputs):
-        raise ValueError(f"every input needs {n} samples, got {[len(v) for v in inputs]}")
+    n = sample_count(inputs)
     rows = -(-n // SAMPLES_PER_ROW)
     bound: dict[str, NDArray[np.float32]] = {}
     for (key, _), values in zip(INPUTS, inputs, strict=False):

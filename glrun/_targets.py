@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._errors import ShaderCompileError, ToolMissingError
-from ._samples import MAX_SAMPLES, render_sample_shader, render_samples
+from ._samples import INPUTS, render_sample_shader, render_samples, sample_count
 
 __all__ = [
     "LANGUAGES",
@@ -165,7 +165,7 @@ def _run_msl(source: str, root: Path, tools: list[str], name: str) -> str:
 
 
 # -- sample points with textures ---------------------------------------------------------
-_INPUT_NAMES = ("a", "b", "c", "d")
+_INPUT_NAMES = tuple(letter for _, letter in INPUTS)  # the GLSL runner's, a … d
 #: Names the wrappers declare beside the inputs and the textures.
 _WRAPPER_NAMES = ("sf_coord", "sf_out", "sf_folder", "sf_read")
 
@@ -356,11 +356,7 @@ def run_samples(
     _check_resources(textures, cubes)
     if language == "glsl":
         return render_samples(library, call, inputs, textures=textures, cubes=cubes, name=name)
-    if not 1 <= len(inputs) <= len(_INPUT_NAMES):
-        raise ValueError(f"one to {len(_INPUT_NAMES)} inputs, got {len(inputs)}")
-    n = len(inputs[0])
-    if not 1 <= n <= MAX_SAMPLES or any(len(v) != n for v in inputs):
-        raise ValueError(f"1 to {MAX_SAMPLES} samples, as many in every input")
+    n = sample_count(inputs)
     tools = target_tools(language)
     with tempfile.TemporaryDirectory(prefix="shadefit-target-") as folder:
         root = Path(folder)
