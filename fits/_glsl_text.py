@@ -9,11 +9,10 @@ reserves), comment text is reduced to printable ASCII with everything else spell
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["comment", "glsl_float", "glsl_identifier", "glsl_int", "glsl_vec3"]
+__all__ = ["comment", "glsl_float", "glsl_identifier", "glsl_int"]
 
 #: Longest identifier stem taken from a name (GLSL allows 1024 characters; shorter reads).
 MAX_IDENTIFIER = 40
@@ -75,13 +74,6 @@ def glsl_float(value: float) -> str:
     if "." not in text and "e" not in text:
         text += ".0"
     return text
-
-
-def glsl_vec3(values: Sequence[float]) -> str:
-    """``vec3(a, b, c)`` of exact float32 literals (:func:`glsl_float`)."""
-    if len(values) != 3:
-        raise ValueError(f"a vec3 has three components, got {len(values)}")
-    return f"vec3({', '.join(glsl_float(v) for v in values)})"
 
 
 def _parses_back(text: str, single: np.float32) -> bool:

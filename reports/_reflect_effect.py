@@ -423,6 +423,7 @@ class ReflectMeasured:
             ),
             "colour": (name, lambda L: vec4(L, f"{name}({env(L)}, a, b, c)"), shading),
         }
+        cubes = {"sf_environment": np.asarray(cube.rgba, np.float32)}
         out = []
         for key, (function, call, inputs) in calls.items():
             out += check_sample_function(
@@ -434,7 +435,7 @@ class ReflectMeasured:
                 glsl[key],
                 item=shape,
                 candidate=knob,
-                cubes={"sf_environment": np.asarray(cube.rgba, np.float32)},
+                cubes=cubes,
                 direction=key == "lookup",
             )
         return out
