@@ -19,11 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-import clustering
-import fits
-import geometry
-import glrun
-from reports import load_scene
+from shadefit import clustering, fits, geometry, glrun
+from shadefit.reports import load_scene
 
 SIDES = (1, 2, 4, 8, 16)
 SETTINGS = (("classical", "diffuse"), ("oriented", "diffuse"), ("oriented", "ggx:0.3"))

@@ -27,8 +27,7 @@ HERE = Path(__file__).parent
 
 def child(repeats: int) -> dict[str, float | list[float]]:
     start = time.perf_counter()
-    import fits
-    import fresnel
+    from shadefit import fits, fresnel
 
     metals = [fresnel.load_metal(key) for key in fresnel.registry()]
     imported = time.perf_counter()
@@ -70,8 +69,7 @@ def child(repeats: int) -> dict[str, float | list[float]]:
 
 
 def table() -> tuple[str, dict[str, object]]:
-    import fits
-    import fresnel
+    from shadefit import fits, fresnel
 
     models = list(fits.MODELS)
     fitted_methods = ("boundary", "lsq", "minimax")
@@ -145,8 +143,7 @@ def main() -> None:
     timings = json.loads(out.stdout.strip().splitlines()[-1])
     import jax
 
-    import fits
-    import fresnel
+    from shadefit import fits, fresnel
 
     markdown, rows = table()
     Path(args.table).write_text(markdown)

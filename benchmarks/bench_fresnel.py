@@ -37,7 +37,7 @@ from pathlib import Path
 import jax
 import numpy as np
 
-import fresnel
+from shadefit import fresnel
 
 HERE = Path(__file__).parent
 #: Samples on which the errors against the float64 reference are measured.

@@ -50,9 +50,8 @@ def main() -> None:
     parser.add_argument("--out", default=str(HERE / "results_geometry.json"))
     args = parser.parse_args()
 
-    import geometry
-    import glrun
-    from reports import load_scene
+    from shadefit import geometry, glrun
+    from shadefit.reports import load_scene
 
     room = load_scene().geometry
     assert room is not None and room.camera is not None

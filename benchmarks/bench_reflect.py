@@ -17,10 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-import geometry
-import glrun
-import reflect
-from reports import load_scene
+from shadefit import geometry, glrun, reflect
+from shadefit.reports import load_scene
 
 KNOBS = ("classical", "box", "fixed_point:1", "fixed_point:2", "secant:1", "robust:8x2")
 SAMPLES = 1 << 18

@@ -41,9 +41,7 @@ SHADEFIT = Path(sys.executable).with_name("shadefit")
 def child(out: str) -> dict[str, float]:
     """Phase durations of one cold run (in this fresh process)."""
     start = time.perf_counter()
-    import fresnel
-    import reports
-    from shadefit import __version__
+    from shadefit import __version__, fresnel, reports
 
     fresnel.enable_compilation_cache()  # as the command line does
 
@@ -120,7 +118,7 @@ def main() -> None:
                 ).stdout
             )
         report = Path(scratch, "c0", "report.html").stat().st_size
-    import glrun
+    from shadefit import glrun
 
     result = {
         "what": "shadefit run on data/scene.toml: cold (fresh process, empty cache) and "

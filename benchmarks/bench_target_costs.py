@@ -14,11 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-import clustering
-import fits
-import fresnel
-import glrun
-import reflect
+from shadefit import clustering, fits, fresnel, glrun, reflect
 
 GLSL, HLSL = fits.LANGUAGES["glsl"], fits.LANGUAGES["hlsl"]
 F0, A = (0.9, 0.6, 0.3), (0.1, 0.1, 0.1)

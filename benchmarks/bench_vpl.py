@@ -25,9 +25,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-import vpl
-from reports._geometry_scene import read_geometry
-from reports._schema import read_toml
+from shadefit import vpl
+from shadefit.reports._geometry_scene import read_geometry
+from shadefit.reports._schema import read_toml
 
 SIZE = (64, 64)
 COUNTS = (1024, 4096)

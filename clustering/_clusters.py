@@ -23,7 +23,7 @@ import numpy as np
 from jax import Array
 from numpy.typing import NDArray
 
-from fresnel import float64
+from shadefit.fresnel import float64
 
 from ._cube import CubeTexels, texel_solid_angles
 

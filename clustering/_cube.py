@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-import geometry
+from shadefit import geometry
 
 __all__ = ["CubeTexels", "box_texels", "cube_texels", "texel_solid_angles"]
 

@@ -28,7 +28,7 @@ import numpy as np
 from jax import Array
 from numpy.typing import ArrayLike, NDArray
 
-from fresnel import float64
+from shadefit.fresnel import float64
 
 from ._clusters import COS_FLOOR, Clusters, cluster_count
 from ._lobes import Lobe, kind_weights, spread

@@ -10,7 +10,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-import glrun
+from shadefit import glrun
 
 from ._clusters import Clusters, check_side, clusters_from_texture
 from ._cube import CubeTexels

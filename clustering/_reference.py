@@ -27,8 +27,8 @@ import numpy as np
 from jax import Array
 from numpy.typing import ArrayLike, NDArray
 
-import geometry
-from fresnel import float64
+from shadefit import geometry
+from shadefit.fresnel import float64
 
 from ._cube import CubeTexels, texel_solid_angles
 from ._estimates import FresnelTable, fresnel_rgb

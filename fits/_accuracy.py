@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from fresnel import delta_e_2000_lab, rgb_to_lab
+from shadefit.fresnel import delta_e_2000_lab, rgb_to_lab
 
 from ._fresnel_fits import sample_cosines
 from ._targets import EVALUATION_SAMPLES, Target

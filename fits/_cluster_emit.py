@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-import clustering
+from shadefit import clustering
 
 from ._glsl_text import comment, glsl_float, glsl_identifier, glsl_int
 from ._languages import Language, target_language

@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from data.options import EVALUATION_SAMPLES
-from fresnel import ColourSettings, Metal, float64, shader_source
+from shadefit.data.options import EVALUATION_SAMPLES
+from shadefit.fresnel import ColourSettings, Metal, float64, shader_source
 
 from ._glsl_text import comment, glsl_float, glsl_identifier
 from ._languages import target_language

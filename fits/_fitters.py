@@ -38,7 +38,7 @@ import numpy as np
 import optimistix as optx
 from numpy.typing import NDArray
 
-from fresnel import (
+from shadefit.fresnel import (
     GULBRANDSEN_R_MAX,
     conductor_reflectance,
     f82_a,

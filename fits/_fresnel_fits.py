@@ -35,9 +35,9 @@ import numpy as np
 import optimistix as optx
 from numpy.typing import NDArray
 
-from data.options import FIT_METHODS
-from data.options import WEIGHTINGS as SAMPLE_WEIGHTINGS
-from fresnel import float64, unknown_name
+from shadefit.data.options import FIT_METHODS
+from shadefit.data.options import WEIGHTINGS as SAMPLE_WEIGHTINGS
+from shadefit.fresnel import float64, unknown_name
 
 __all__ = [
     "ALPHA_RANGE",

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fresnel import unknown_name
+from shadefit.fresnel import unknown_name
 
 from ._glsl_text import glsl_float, glsl_int
 

@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from data.options import FIT_SAMPLES
-from fresnel import ColourSettings, Metal, float64, unknown_name
+from shadefit.data.options import FIT_SAMPLES
+from shadefit.fresnel import ColourSettings, Metal, float64, unknown_name
 
 from ._accuracy import FitErrors, fit_errors
 from ._fitters import CLOSED_FORM

@@ -15,8 +15,7 @@ import jax
 import numpy as np
 from jax import Array
 
-import fresnel
-import glrun
+from shadefit import fresnel, glrun
 
 from ._fitters import (
     Fitter,

@@ -26,8 +26,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from data.options import OUT_OF_GAMUT_POLICIES
-from fresnel import ColourSettings, Metal, float64, rgb_reflectance
+from shadefit.data.options import OUT_OF_GAMUT_POLICIES
+from shadefit.fresnel import ColourSettings, Metal, float64, rgb_reflectance
 
 __all__ = ["OpenPbrMetal", "openpbr_metal", "openpbr_pair", "openpbr_reflectance"]
 

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-import reflect
+from shadefit import reflect
 
 from ._glsl_text import comment, glsl_identifier
 from ._languages import Language, target_language

@@ -13,8 +13,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from fresnel import ColourSettings, unknown_name
-from glrun import es_header
+from shadefit.fresnel import ColourSettings, unknown_name
+from shadefit.glrun import es_header
 
 from ._glsl_text import comment
 

@@ -16,9 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-import glrun
-import reflect
-from fresnel import ColourSettings, float64
+from shadefit import glrun, reflect
+from shadefit.fresnel import ColourSettings, float64
 
 from ._emit import FittedMetal, Provenance, emit_glsl
 from ._languages import LANGUAGES, Language, target_language
@@ -180,7 +179,7 @@ def _vpl_call(name: str, language: Language) -> str:
 
 def _vpl_reference(name: str, c: np.ndarray, tau: float, epsilon: float) -> np.ndarray:
     """The float64 value of a sample call (``vpl.pair_contributions``; the τ test)."""
-    import vpl as vpl_module
+    from shadefit import vpl as vpl_module
 
     n = len(c)
     ones = np.ones(n)

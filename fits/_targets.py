@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from data.options import EVALUATION_SAMPLES, FIT_SAMPLES, MAX_FIT_SAMPLES
-from fresnel import (
+from shadefit.data.options import EVALUATION_SAMPLES, FIT_SAMPLES, MAX_FIT_SAMPLES
+from shadefit.fresnel import (
     F82_COS,
     ColourSettings,
     Metal,

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import vpl
+from shadefit import vpl
 
 from ._glsl_text import comment, glsl_float, glsl_int
 from ._languages import target_language

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from data.cache import cache_directory as shadefit_cache
+from shadefit.data.cache import cache_directory as shadefit_cache
 
 from ._atomic import write_atomically
 from ._errors import DataError

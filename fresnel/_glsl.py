@@ -7,7 +7,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from importlib import resources
 
-import glrun
+from shadefit import glrun
 
 __all__ = ["glsl_source", "shader_source"]
 

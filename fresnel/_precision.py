@@ -11,7 +11,7 @@ from collections.abc import Iterator
 
 import jax
 
-from data.cache import cache_directory
+from shadefit.data.cache import cache_directory
 
 __all__ = ["enable_compilation_cache", "float64"]
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-import data
+from shadefit import data
 
 from ._database import database_datasets
 from ._errors import DataError, UnknownNameError, unknown_name

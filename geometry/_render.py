@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-import glrun
+from shadefit import glrun
 
 from ._patterns import RADIANCE_GLSL
 from ._scene import CompiledScene, SceneGeometry

@@ -23,7 +23,7 @@ import numpy as np
 from jax import Array
 from jax.typing import ArrayLike
 
-from fresnel import float64
+from shadefit.fresnel import float64
 
 from ._patterns import pattern_radiance
 from ._rays import _moller_trumbore, intersect_sphere

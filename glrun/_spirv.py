@@ -21,7 +21,7 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
-from data.cache import cache_directory
+from shadefit.data.cache import cache_directory
 
 from ._errors import ShaderCompileError, ToolMissingError
 from ._source import error_lines, numbered

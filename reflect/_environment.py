@@ -21,7 +21,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-import geometry
+from shadefit import geometry
 
 __all__ = ["CubeMap", "Environment", "ExactEnvironment", "cube_map", "fetch"]
 

@@ -32,8 +32,8 @@ import jax.numpy as jnp
 import numpy as np
 from numpy.typing import NDArray
 
-import geometry
-from fresnel import float64
+from shadefit import geometry
+from shadefit.fresnel import float64
 
 from ._environment import Environment, fetch
 from ._methods import FALLBACKS, Lookup, Method, lookup

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from importlib import resources
 
-import glrun
+from shadefit import glrun
 
 from ._methods import Method
 

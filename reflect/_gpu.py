@@ -14,7 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-import glrun
+from shadefit import glrun
 
 from ._environment import CubeMap
 

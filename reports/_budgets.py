@@ -7,7 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from data.options import GLSL_VERSIONS
+from shadefit.data.options import GLSL_VERSIONS
 
 from ._effect import EffectSetup
 from ._scene import EFFECTS, effect_names

@@ -25,9 +25,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-import clustering
-import geometry
-from fits import (
+from shadefit import clustering, geometry
+from shadefit.fits import (
     Budget,
     Candidate,
     Choice,
@@ -41,7 +40,7 @@ from fits import (
     clustering_part,
     glsl_identifier,
 )
-from fresnel import ColourSettings, float64, load_metal, rgb_reflectance
+from shadefit.fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 
 from ._effect import CheckRow, Figure, RunContext, Section, metal_fresnel, table_section
 from ._images import crop_box, panels_png

@@ -17,13 +17,13 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Protocol
 
-from fits import FittedMetal, ShaderPart, assemble_shader
-from fresnel import ColourSettings, load_metal
+from shadefit.fits import FittedMetal, ShaderPart, assemble_shader
+from shadefit.fresnel import ColourSettings, load_metal
 
 from ._plotting import Plotter, _serial
 
 if TYPE_CHECKING:
-    from geometry import SceneGeometry
+    from shadefit.geometry import SceneGeometry
 
     from ._schema import Node
 

@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from fits import MODELS, Choice, pareto_front
-from fresnel import ColourSettings, rgb_to_display
+from shadefit.fits import MODELS, Choice, pareto_front
+from shadefit.fresnel import ColourSettings, rgb_to_display
 
 from ._report_data import MaterialData
 from ._swatches import Swatch
@@ -151,7 +151,7 @@ def errors_png(title: str, data: MaterialData, emitted: str, budget: float) -> b
 
 def optical_constants_png(title: str, data: MaterialData) -> bytes:
     """n and k over the visible wavelengths, with the shortcut's three wavelengths."""
-    from fresnel import THREE_WAVELENGTHS_NM
+    from shadefit.fresnel import THREE_WAVELENGTHS_NM
 
     plt = _pyplot()
     fig, axes = plt.subplots(2, 1, figsize=(6.4, 4.6), sharex=True)

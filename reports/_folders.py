@@ -28,7 +28,7 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from fresnel import UserError
+from shadefit.fresnel import UserError
 
 __all__ = ["MANIFEST", "OutputFolderError", "Staging", "check_output_folder", "write_folder"]
 

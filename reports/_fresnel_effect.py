@@ -24,9 +24,9 @@ from typing import Any
 
 import numpy as np
 
-import glrun
-from data.options import FIT_METHODS, FIT_SAMPLES, WEIGHTINGS
-from fits import (
+from shadefit import glrun
+from shadefit.data.options import FIT_METHODS, FIT_SAMPLES, WEIGHTINGS
+from shadefit.fits import (
     MODELS,
     SHADER_TARGETS,
     TARGET_TOLERANCE,
@@ -44,8 +44,8 @@ from fits import (
     fresnel_part,
     target_language,
 )
-from fresnel import UnknownNameError, load_metal
-from geometry import SceneGeometry
+from shadefit.fresnel import UnknownNameError, load_metal
+from shadefit.geometry import SceneGeometry
 
 from ._effect import CheckRow, Figure, RunContext, Section
 from ._figures import (

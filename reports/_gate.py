@@ -15,8 +15,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-import glrun
-from fresnel import ColourSettings
+from shadefit import glrun
+from shadefit.fresnel import ColourSettings
 
 from ._budgets import GateSpec
 from ._effect import CheckRow, RunContext, shader_file

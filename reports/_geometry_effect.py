@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-import geometry
-from fits import ShaderPart
+from shadefit import geometry
+from shadefit.fits import ShaderPart
 
 from ._effect import CheckRow, Figure, RunContext, Section, table_section
 from ._images import comparison_png, cube_cross

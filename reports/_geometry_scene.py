@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from geometry import (
+from shadefit.geometry import (
     MAX_MESH_TRIANGLES,
     ROOM_FACES,
     Camera,

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-import glrun
-from fits import MODELS, FittedMetal, evaluation_cosines
-from fresnel import ColourSettings, delta_e_2000, float64, rgb_reflectance
+from shadefit import glrun
+from shadefit.fits import MODELS, FittedMetal, evaluation_cosines
+from shadefit.fresnel import ColourSettings, delta_e_2000, float64, rgb_reflectance
 
 __all__ = ["GPUCheck", "gpu_cosines", "run_gpu_checks"]
 

@@ -18,7 +18,7 @@ import jinja2
 import numpy as np
 from markupsafe import Markup
 
-from fresnel import THREE_WAVELENGTHS_NM
+from shadefit.fresnel import THREE_WAVELENGTHS_NM
 
 from ._results import RunResult
 
@@ -56,7 +56,7 @@ def _constants(values: Any) -> str:
 @cache
 def _environment() -> jinja2.Environment:
     environment = jinja2.Environment(
-        loader=jinja2.PackageLoader("reports", "templates"),
+        loader=jinja2.PackageLoader("shadefit.reports", "templates"),
         autoescape=True,
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True,

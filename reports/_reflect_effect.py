@@ -23,9 +23,8 @@ import jax.numpy as jnp
 import numpy as np
 from numpy.typing import NDArray
 
-import geometry
-import reflect
-from fits import (
+from shadefit import geometry, reflect
+from shadefit.fits import (
     Budget,
     Candidate,
     Choice,
@@ -38,7 +37,7 @@ from fits import (
     glsl_identifier,
     reflect_part,
 )
-from fresnel import ColourSettings, float64, load_metal, rgb_reflectance
+from shadefit.fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 
 from ._effect import CheckRow, Figure, RunContext, Section, metal_fresnel, table_section
 from ._images import crop_box, panels_png

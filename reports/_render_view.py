@@ -21,9 +21,8 @@ from typing import Any
 
 import numpy as np
 
-import geometry
-import glrun
-from fresnel import DataError
+from shadefit import geometry, glrun
+from shadefit.fresnel import DataError
 
 from ._folders import Staging, check_output_folder
 from ._geometry_effect import Display, compare_set, view_checks, view_label

@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from fits import MODELS, FittedMetal, evaluation_cosines
-from fresnel import (
+from shadefit.fits import MODELS, FittedMetal, evaluation_cosines
+from shadefit.fresnel import (
     THREE_WAVELENGTHS_NM,
     USER_FILE,
     ColourSettings,

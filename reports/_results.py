@@ -3,8 +3,9 @@ GPU check rows, and the verdict. Only data: the pages and files are built from t
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from ._effect import CheckRow, Measured, Section
 from ._scene import Scene
@@ -36,10 +37,15 @@ def verdict(failures: list[str], rows: tuple[CheckRow, ...], passed_text: str) -
 
 @dataclass(frozen=True)
 class RunResult:
+    """A run of a scene: every effect's outcome, the device the checks ran on, the folder
+    written (None when nothing was asked to be written) and ``results``, the document
+    results.json holds."""
+
     scene: Scene
     outcomes: tuple[EffectOutcome, ...]
     device: str
-    folder: Path
+    folder: Path | None
+    results: dict[str, Any] = field(default_factory=dict)
 
     @property
     def rows(self) -> tuple[CheckRow, ...]:

@@ -15,8 +15,8 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-import glrun
-from fits import target_language
+from shadefit import glrun
+from shadefit.fits import target_language
 
 from ._effect import RunContext, shader_file
 from ._folders import Staging, check_output_folder
@@ -53,7 +53,7 @@ def _summary(result: RunResult, command: str) -> str:
 
 def run_scene(
     scene: Scene,
-    folder: Path,
+    folder: Path | None,
     command: str,
     version: str,
     progress: Callable[[str], None] | None = None,
@@ -64,10 +64,11 @@ def run_scene(
     """Measure, choose, emit, check on the GPU and write the outputs of ``scene`` into
     ``folder``, which must be new, empty or an earlier run's (``replace`` replaces any
     folder; :mod:`reports._folders`): checked, and its staging folder made, before any
-    work. The figures are drawn by ``workers`` processes (:func:`reports.figure_workers`
-    for every core; 0 draws them here, see :mod:`reports._plotting`)."""
-    folder = check_output_folder(folder, replace)
-    staging = Staging.open(folder)
+    work. ``folder=None`` writes nothing: the result's ``results`` is what results.json
+    would hold. The figures are drawn by ``workers`` processes
+    (:func:`reports.figure_workers` for every core; 0 draws them here, see
+    :mod:`reports._plotting`)."""
+    staging = None if folder is None else Staging.open(check_output_folder(folder, replace))
     try:
         gl = glrun.gl_context()  # fail early, before any fitting
         for target in scene.targets:  # and each further target's tool chain
@@ -89,12 +90,14 @@ def run_scene(
             )
             return _run(scene, staging, context, gl.info.describe())
     except BaseException:
-        staging.discard()
+        if staging is not None:
+            staging.discard()
         raise
 
 
-def _run(scene: Scene, staging: Staging, context: RunContext, device: str) -> RunResult:
-    folder, command, version = staging.folder, context.command, context.version
+def _run(scene: Scene, staging: Staging | None, context: RunContext, device: str) -> RunResult:
+    command, version = context.command, context.version
+    folder = None if staging is None else staging.folder
     measured = [setup.measure(context) for setup in scene.setups]
     glsl = shader_file(measured, context)
     # The scene's further targets: the same parts in HLSL, Metal, WGSL (their effects
@@ -127,7 +130,10 @@ def _run(scene: Scene, staging: Staging, context: RunContext, device: str) -> Ru
         "figures": sorted(f"figures/{f.name}" for o in outcomes for f in o.section.figures),
         "files": sorted([*others, *(name for o in outcomes for name, _ in o.section.files)]),
     }
-    context.progress(f"writing {folder}")
+    result = replace(result, results=document)
+    if staging is None:
+        return result
+    context.progress(f"writing {staging.folder}")
     staging.commit(
         {
             SHADER_FILE: glsl,

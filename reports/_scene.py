@@ -5,18 +5,20 @@ read by that effect through the one schema layer (:mod:`._schema`)."""
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
-from data.options import (
+from shadefit.data.options import (
     COLOUR_SPACE_NAMES,
     DEFAULT_ILLUMINANT,
     GLSL_VERSIONS,
     OBSERVER_NAMES,
     SHADER_TARGETS,
 )
-from fresnel import ColourSettings, UnknownNameError, rgb_weights
-from geometry import SceneGeometry
+from shadefit.fresnel import ColourSettings, UnknownNameError, rgb_weights
+from shadefit.geometry import SceneGeometry
 
 from ._clustering_effect import CLUSTERING
 from ._effect import Effect, EffectSetup
@@ -24,7 +26,7 @@ from ._fresnel_effect import FRESNEL
 from ._geometry_effect import GeometrySetup
 from ._geometry_scene import GEOMETRY_TABLES, read_geometry
 from ._reflect_effect import REFLECT
-from ._schema import Node, read_toml
+from ._schema import Node, mapping_node, read_toml
 from ._vpl_effect import VPL
 
 __all__ = ["DEFAULT_SCENE", "EFFECTS", "PLANNED_EFFECTS", "Scene", "colour_settings", "load_scene"]
@@ -114,9 +116,16 @@ def _targets(node: Node, effects: tuple[str, ...]) -> tuple[str, tuple[str, ...]
     return glsl[0], others
 
 
-def load_scene(path: str | Path | None = None) -> Scene:
-    """Read and validate a scene (default: the shipped ``data/scene.toml``)."""
-    root = read_toml(path, DEFAULT_SCENE)
+def load_scene(path: str | Path | Mapping[str, Any] | None = None) -> Scene:
+    """Read and validate a scene (default: the shipped ``data/scene.toml``). ``path`` may
+    also be the scene's tables as Python values (what :func:`tomllib.loads` returns): its
+    errors name the field without a line, its name defaults to ``scene`` and a mesh's
+    relative path is read from the current folder."""
+    if isinstance(path, Mapping):
+        root, default_name = mapping_node(path), "scene"
+    else:
+        root = read_toml(path, DEFAULT_SCENE)
+        default_name = Path(root.source).stem
     effects_node = root.table().get("effects", ["fresnel"])
     effects = effect_names(effects_node)
     for effect in effects:  # an effect that calls another's shader functions names it
@@ -127,7 +136,7 @@ def load_scene(path: str | Path | None = None) -> Scene:
                     "in effects"
                 )
     root.table((*_HEADER, *GEOMETRY_TABLES, *(t for e in effects for t in EFFECTS[e].scene_tables)))
-    name = root.get("name", Path(root.source).stem)
+    name = root.get("name", default_name)
     if not _NAME.match(name.text()):
         raise name.error(f"expected [a-z0-9_-] (a folder name), got {name.value!r}")
     glsl, targets = _targets(root.get("glsl", GLSL_VERSIONS[0]), effects)

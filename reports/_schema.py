@@ -12,15 +12,18 @@ from __future__ import annotations
 
 import math
 import tomllib
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import data
-from fits import Budget
-from fresnel import DataError, close_matches
+from shadefit import data
+from shadefit.fits import Budget
+from shadefit.fresnel import DataError, close_matches
 
-__all__ = ["Node", "key_lines", "read_toml"]
+__all__ = ["MAPPING_SOURCE", "Node", "key_lines", "mapping_node", "read_toml"]
+
+#: How errors name a file given as a Python mapping (no lines to cite).
+MAPPING_SOURCE = "<scene mapping>"
 
 _BARE = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-")
 
@@ -197,6 +200,22 @@ def read_toml(path: str | Path | None, shipped: str) -> Node:
     except tomllib.TOMLDecodeError as error:
         raise DataError(f"{where}: not valid TOML: {error}") from None
     return Node(value, (), where, key_lines(text))
+
+
+def _plain(value: Any) -> Any:
+    """``value`` with tuples as lists, as tomllib gives them (the accessors test for lists)."""
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+def mapping_node(value: Mapping[str, Any], source: str = MAPPING_SOURCE) -> Node:
+    """The root :class:`Node` of a file's tables given as Python values (what
+    :func:`tomllib.loads` returns; tuples are read as lists): errors name ``source`` and
+    the dotted field, without a line."""
+    return Node(_plain(value), (), source, {})
 
 
 class Node:

@@ -8,7 +8,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from fits import TargetAgreement, checked
+from shadefit.fits import TargetAgreement, checked
 
 from ._effect import CheckRow
 

@@ -20,9 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-import glrun
-from fits import glsl_identifier
-from fresnel import ColourSettings, Metal, delta_e_2000, rgb_reflectance
+from shadefit import glrun
+from shadefit.fits import glsl_identifier
+from shadefit.fresnel import ColourSettings, Metal, delta_e_2000, rgb_reflectance
 
 __all__ = ["SWATCH_PIXELS", "Swatch", "render_swatch"]
 

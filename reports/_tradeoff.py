@@ -18,10 +18,10 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-import glrun
-from data.options import FIT_SAMPLES
-from fits import MODELS, FittedMetal, Provenance, emit_glsl, fit_models
-from fresnel import ColourSettings, load_metal
+from shadefit import glrun
+from shadefit.data.options import FIT_SAMPLES
+from shadefit.fits import MODELS, FittedMetal, Provenance, emit_glsl, fit_models
+from shadefit.fresnel import ColourSettings, load_metal
 
 __all__ = ["DEFAULT_METALS", "Tradeoff", "TradeoffRow", "measure_tradeoff"]
 

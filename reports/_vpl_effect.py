@@ -22,9 +22,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-import geometry
-import vpl
-from fits import (
+from shadefit import geometry, vpl
+from shadefit.fits import (
     Budget,
     Candidate,
     Choice,

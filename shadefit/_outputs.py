@@ -26,7 +26,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from fresnel import UserError
+from shadefit.fresnel import UserError
 
 __all__ = ["Output", "OutputError", "write_outputs", "written_by_shadefit"]
 

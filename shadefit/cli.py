@@ -26,9 +26,8 @@ from typing import TYPE_CHECKING, Any
 from . import __version__
 
 if TYPE_CHECKING:
-    import fresnel
-
-from data.options import (
+    from shadefit import fresnel
+from shadefit.data.options import (
     COLOUR_SPACE_NAMES,
     DEFAULT_ILLUMINANT,
     FIT_METHODS,
@@ -84,7 +83,7 @@ def _colour_options(parser: argparse.ArgumentParser) -> None:
 
 
 def _settings(args: argparse.Namespace) -> fresnel.ColourSettings:
-    import fresnel
+    from shadefit import fresnel
 
     return fresnel.ColourSettings(
         space=args.space, illuminant=args.illuminant, observer=args.observer
@@ -115,7 +114,7 @@ def _format_rgb(rgb: Sequence[float]) -> str:
 def _metals_rows(args: argparse.Namespace) -> dict[str, Any]:
     import numpy as np
 
-    import fresnel
+    from shadefit import fresnel
 
     settings = _settings(args)
     grid = settings.grid
@@ -203,7 +202,7 @@ def _cmd_metals(args: argparse.Namespace) -> int:
 def _cmd_curve(args: argparse.Namespace) -> int:
     import numpy as np
 
-    import fresnel
+    from shadefit import fresnel
 
     if not 2 <= args.angles <= MAX_ANGLES:
         raise UsageError(f"`--angles` must lie in [2, {MAX_ANGLES}], got {args.angles}")
@@ -297,8 +296,7 @@ def _split(text: str, what: str) -> list[str]:
 
 def _cmd_glsl(args: argparse.Namespace) -> int:
     # Validate every name before any fitting, so that a bad request writes nothing.
-    import fits
-    import fresnel
+    from shadefit import fits, fresnel
 
     models = _split(args.model, "--model")
     target = args.target or f"glsl{args.glsl}"
@@ -349,8 +347,7 @@ def _cmd_glsl(args: argparse.Namespace) -> int:
 
 
 def _cmd_gate(args: argparse.Namespace) -> int:
-    import glrun
-    import reports
+    from shadefit import glrun, reports
 
     spec = reports.load_budgets(args.budget)
     try:
@@ -373,10 +370,7 @@ def _cmd_gate(args: argparse.Namespace) -> int:
 def _cmd_tradeoff(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    import fits
-    import fresnel
-    import glrun
-    import reports
+    from shadefit import fits, fresnel, glrun, reports
 
     metals = _split(args.metals, "--metals")
     models = _split(args.model, "--model") if args.model else None
@@ -407,8 +401,7 @@ def _cmd_tradeoff(args: argparse.Namespace) -> int:
 def _cmd_run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    import glrun
-    import reports
+    from shadefit import glrun, reports
 
     scene = reports.load_scene(args.scene)
     folder = Path(args.out) if args.out else Path("out") / scene.name
@@ -431,8 +424,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_render(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    import glrun
-    import reports
+    from shadefit import glrun, reports
 
     scene = reports.load_scene(args.scene)
     folder = Path(args.out) if args.out else reports.default_render_folder(scene, args.view)
@@ -687,8 +679,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     args.command_line = shlex.join(["shadefit", *argv])
-    from fresnel import UserError, enable_compilation_cache
-    from glrun import GLUnavailableError, ToolMissingError
+    from shadefit.fresnel import UserError, enable_compilation_cache
+    from shadefit.glrun import GLUnavailableError, ToolMissingError
 
     enable_compilation_cache()
     _PENDING.clear()

@@ -74,7 +74,7 @@ def chromium() -> Iterator[Any]:
 def _require_gl() -> object:
     import os
 
-    import glrun
+    from shadefit import glrun
 
     try:
         return glrun.gl_context()

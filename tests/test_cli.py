@@ -35,7 +35,7 @@ def test_help_answers_without_importing_the_heavy_stack() -> None:
 
 def test_importing_fresnel_leaves_x64_off() -> None:
     code = (
-        "import jax, numpy as np, fresnel\n"
+        "import jax, numpy as np\nfrom shadefit import fresnel\n"
         "rgb = fresnel.rgb_reflectance(fresnel.load_metal('Ag').constants, np.array([0.5]))\n"
         "print(jax.config.jax_enable_x64, rgb.dtype)\n"
     )
@@ -114,7 +114,7 @@ def test_an_internal_error_is_a_crash_not_bad_input(
 ) -> None:
     """A bug (here a ValueError from deep inside) is not the user's fault: traceback,
     status 70, and no "bad input" message."""
-    import fresnel
+    from shadefit import fresnel
 
     def broken(*args: object, **kwargs: object) -> None:
         raise ValueError("an internal invariant broke")
@@ -151,7 +151,7 @@ def test_outputs_get_the_usual_file_mode(
 def test_glsl_writes_the_requested_file(
     capsys: pytest.CaptureFixture[str], tmp_path: Path, glslang: None
 ) -> None:
-    from glrun import validate_glsl
+    from shadefit.glrun import validate_glsl
 
     out = tmp_path / "fresnel.glsl"
     argv = ["glsl", "--metals", "Au,Cu,Al", "--model", "lazanyi", "--glsl", "300es"]
@@ -267,7 +267,7 @@ def test_output_paths_are_checked_before_the_work(
 ) -> None:
     """The reliability issue, 2 and 4: refused with exit 2 before any fitting or GPU
     work, and nothing written (gate's j.xml included)."""
-    import fits
+    from shadefit import fits
 
     def no_work(*args: object, **kwargs: object) -> None:
         raise AssertionError("the work started")
@@ -315,7 +315,7 @@ def test_existing_files_shadefit_did_not_write_are_kept(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """--out replaces its own earlier output, never a user's file without --replace."""
-    import fresnel
+    from shadefit import fresnel
 
     mine = tmp_path / "notes.txt"
     mine.write_text("a user's notes\n")

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from geometry import Camera
-from geometry._scene import _uv_sphere
+from shadefit.geometry import Camera
+from shadefit.geometry._scene import _uv_sphere
 
 from ._scene import VplScene
 

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from geometry import Camera, camera_view
-from geometry._views import view_rays
+from shadefit.geometry import Camera, camera_view
+from shadefit.geometry._views import view_rays
 
 from ._paths import Vpls
 from ._sampling import face_towards

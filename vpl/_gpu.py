@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-import glrun
+from shadefit import glrun
 
 from ._gather import GBuffer
 from ._glsl import glsl_source

@@ -18,7 +18,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-from geometry import CompiledScene, EmbreeTracer, Light
+from shadefit.geometry import CompiledScene, EmbreeTracer, Light
 
 __all__ = ["MAX_LIGHTS", "SPHERE_SEGMENTS", "Emitters", "VplScene"]
 

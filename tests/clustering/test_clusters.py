@@ -9,8 +9,7 @@ import math
 import numpy as np
 import pytest
 
-import clustering
-import geometry
+from shadefit import clustering, geometry
 
 from . import WALLS
 

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-import clustering
+from shadefit import clustering
 
 from . import WALLS
 

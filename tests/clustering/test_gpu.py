@@ -7,8 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import clustering
-import fits
+from shadefit import clustering, fits
 
 from . import WALLS
 

@@ -10,9 +10,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-import clustering
-import geometry
-from fresnel import float64
+from shadefit import clustering, geometry
+from shadefit.fresnel import float64
 
 from . import WALLS
 

@@ -10,9 +10,8 @@ import math
 import numpy as np
 import pytest
 
-import clustering
-import geometry
-from reports import load_scene
+from shadefit import clustering, geometry
+from shadefit.reports import load_scene
 
 from . import WALLS
 

@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from fits import Budget, Candidate, choose, pareto_front
+from shadefit.fits import Budget, Candidate, choose, pareto_front
 
 BUDGET = Budget({"max_abs": 0.02, "delta_e": 1.0})
 

@@ -6,10 +6,8 @@ from __future__ import annotations
 
 import pytest
 
-import clustering
-import fits
-import glrun
-from fresnel import ColourSettings
+from shadefit import clustering, fits, glrun
+from shadefit.fresnel import ColourSettings
 
 
 def _item(**changes: object) -> fits.EmittedReceiver:

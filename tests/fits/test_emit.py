@@ -13,10 +13,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import fits
-import fresnel
-from fits import comment, glsl_float, glsl_identifier
-from glrun import ShaderCompileError, validate_glsl
+from shadefit import fits, fresnel
+from shadefit.fits import comment, glsl_float, glsl_identifier
+from shadefit.glrun import ShaderCompileError, validate_glsl
 
 PROVENANCE = fits.Provenance(
     command="shadefit glsl --metals Au,Cu@Johnson",

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import fresnel
-from fits import fit_correction, sample_cosines
-from fresnel import F82_COS, f82_a, schlick
+from shadefit import fresnel
+from shadefit.fits import fit_correction, sample_cosines
+from shadefit.fresnel import F82_COS, f82_a, schlick
 
 #: Issue 3: the lsq fit's weighted squared error within 1 % (or 1e-5 absolute) of a dense
 #: brute-force search over (a, α).

@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import fits
-import fresnel
-from fits import ModelFit
+from shadefit import fits, fresnel
+from shadefit.fits import ModelFit
 
 #: Issue 3: lazanyi by lsq keeps the max abs RGB error at or below this for every metal.
 LAZANYI_MAX_ERROR = 0.02

@@ -8,9 +8,8 @@ from importlib import resources
 import numpy as np
 import pytest
 
-import fits
-import fresnel
-from glrun import validate_glsl
+from shadefit import fits, fresnel
+from shadefit.glrun import validate_glsl
 
 C = np.linspace(0, 1, 101)
 
@@ -30,12 +29,12 @@ def test_every_record_is_complete(name: str) -> None:
     assert spec.integer_parameters <= set(spec.parameters)
     assert re.fullmatch(r"#[0-9a-f]{6}", spec.colour)
     assert callable(spec.fitter) and callable(spec.function)
-    folder = resources.files("fresnel").joinpath("glsl")
+    folder = resources.files("shadefit.fresnel").joinpath("glsl")
     assert folder.joinpath(f"{spec.glsl_function}.glsl").is_file()
 
 
 def test_the_shared_name_lists_are_the_table_s() -> None:
-    from data import options
+    from shadefit.data import options
 
     assert options.MODEL_NAMES == tuple(fits.MODELS)
     assert options.FIT_METHODS == fits.METHODS and options.WEIGHTINGS == fits.WEIGHTINGS

@@ -13,9 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import fits
-import fresnel
-from fresnel import ColourSettings, float64, rgb_reflectance
+from shadefit import fits, fresnel
+from shadefit.fresnel import ColourSettings, float64, rgb_reflectance
 
 PROVENANCE = fits.Provenance("test", ColourSettings(), "lsq", "cos", 512, "0")
 DOCS = Path(__file__).parents[2] / "docs" / "openpbr.md"

@@ -14,10 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import fits
-import fresnel
-import glrun
-from fresnel import ColourSettings
+from shadefit import fits, fresnel, glrun
+from shadefit.data import options
+from shadefit.fresnel import ColourSettings
 
 from ..conftest import require_tool
 
@@ -144,7 +143,7 @@ def test_bad_targets_are_named() -> None:
     with pytest.raises(fresnel.UnknownNameError, match="unknown shader target 'hlsl6'"):
         fits.parse_target("hlsl6")
     assert fits.parse_target("300es") == "glsl300es"
-    assert tuple(fits.SHADER_TARGETS) == __import__("data.options").options.SHADER_TARGETS
+    assert tuple(fits.SHADER_TARGETS) == options.SHADER_TARGETS
 
 
 def test_a_missing_tool_is_named(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -187,7 +186,7 @@ def test_the_cli_writes_every_target(tmp_path: Path) -> None:
 
 
 def test_gate_files_name_a_bad_target(tmp_path: Path) -> None:
-    from reports import load_budgets
+    from shadefit.reports import load_budgets
 
     gate = tmp_path / "gate.toml"
     gate.write_text(

@@ -7,19 +7,15 @@ comments in every language."""
 
 from __future__ import annotations
 
+import importlib
 import re
 from importlib import resources
 
 import numpy as np
 import pytest
 
-import clustering
-import fits
-import fresnel
-import geometry
-import glrun
-import reflect
-from fresnel import ColourSettings
+from shadefit import clustering, fits, fresnel, geometry, glrun, reflect
+from shadefit.fresnel import ColourSettings
 
 from ..clustering import WALLS
 from ..conftest import require_tool
@@ -270,7 +266,7 @@ def test_bad_texture_names_are_refused() -> None:
 
 @pytest.mark.parametrize("package", ["reflect", "clustering"])
 def test_every_glsl_function_has_its_three_twins(package: str) -> None:
-    root = resources.files(package)
+    root = resources.files(f"shadefit.{package}")
     functions = sorted(
         p.name.removesuffix(".glsl")
         for p in root.joinpath("glsl").iterdir()
@@ -284,7 +280,7 @@ def test_every_glsl_function_has_its_three_twins(package: str) -> None:
             if p.name.endswith(suffix)
         }
         assert set(functions) <= names, (language, sorted(set(functions) - names))
-        source = __import__(package).shader_source(functions, language)
+        source = importlib.import_module(f"shadefit.{package}").shader_source(functions, language)
         for function in functions:  # resolved with everything they require
             assert function in source
 

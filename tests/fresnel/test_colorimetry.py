@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import fresnel
-from fresnel import ColourSettings, UnknownNameError
+from shadefit import fresnel
+from shadefit.fresnel import ColourSettings, UnknownNameError
 
 #: IEC 61966-2-1:1999 XYZ → linear sRGB matrix (4 decimals as published).
 SRGB_MATRIX = np.array(
@@ -18,7 +18,7 @@ PUBLISHED_MATRIX_TOLERANCE = 2e-3
 
 
 def test_srgb_matrix_matches_iec_61966() -> None:
-    from fresnel._colorimetry import _xyz_to_rgb_matrix
+    from shadefit.fresnel._colorimetry import _xyz_to_rgb_matrix
 
     np.testing.assert_allclose(
         _xyz_to_rgb_matrix(ColourSettings()), SRGB_MATRIX, atol=PUBLISHED_MATRIX_TOLERANCE

@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fresnel import (
+from shadefit.fresnel import (
     conductor_reflectance,
     conductor_reflectance_sp,
     dielectric_reflectance,

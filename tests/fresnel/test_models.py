@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import fresnel
-from fresnel import (
+from shadefit import fresnel
+from shadefit.fresnel import (
     F82_COS,
     exact_rgb,
     f82,

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import fresnel
-from fresnel import DataError, RangeError, UnknownNameError, WavelengthGrid
+from shadefit import fresnel
+from shadefit.fresnel import DataError, RangeError, UnknownNameError, WavelengthGrid
 
 REGISTERED = ["Au", "Ag", "Cu", "Al", "Fe", "Cr", "Ni", "Ti", "Pt", "Zn", "Pd", "Co", "W"]
 
@@ -94,7 +94,7 @@ def test_repeated_wavelengths_in_the_database_are_merged() -> None:
 def test_extraction_cache_is_written_and_reused(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from fresnel import _database
+    from shadefit.fresnel import _database
 
     monkeypatch.setenv("SHADEFIT_CACHE_DIR", str(tmp_path))
     _database._tables.cache_clear()
@@ -345,7 +345,7 @@ def test_an_empty_dataset_after_the_at_sign_is_refused() -> None:
 
 
 def test_huge_files_are_refused_before_reading(tmp_path: Path) -> None:
-    from fresnel._user_files import MAX_FILE_BYTES
+    from shadefit.fresnel._user_files import MAX_FILE_BYTES
 
     path = tmp_path / "huge.csv"
     with path.open("wb") as handle:

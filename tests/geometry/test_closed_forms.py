@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-import geometry
-from fresnel import float64
+from shadefit import geometry
+from shadefit.fresnel import float64
 from tests.conftest import SEED
 
 #: Van Oosterom–Strackee and Lambert against quadrature of the defining integral.

@@ -9,8 +9,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-import geometry
-from fresnel import float64
+from shadefit import geometry
+from shadefit.fresnel import float64
 from tests.conftest import SEED
 
 RAYS = 20_000

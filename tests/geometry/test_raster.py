@@ -10,10 +10,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-import geometry
-import glrun
-from glrun._render import render_fullscreen
-from reports import load_scene
+from shadefit import geometry, glrun
+from shadefit.glrun._render import render_fullscreen
+from shadefit.reports import load_scene
 
 pytestmark = pytest.mark.gl
 

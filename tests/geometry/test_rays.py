@@ -8,8 +8,8 @@ from __future__ import annotations
 import jax
 import numpy as np
 
-import geometry
-from fresnel import float64
+from shadefit import geometry
+from shadefit.fresnel import float64
 from tests.conftest import SEED
 
 #: float64 against float64 computations of the same hit by another algorithm.

@@ -12,9 +12,9 @@ import mpmath
 import numpy as np
 import pytest
 
-import geometry
-from fresnel import float64
-from reports import load_scene
+from shadefit import geometry
+from shadefit.fresnel import float64
+from shadefit.reports import load_scene
 from tests.conftest import SEED
 
 #: float32 Embree against float64 JAX: relative error of t.

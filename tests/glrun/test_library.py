@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-import glrun
+from shadefit import glrun
 
 
 def _folder(tmp_path: Path, files: dict[str, str]) -> Path:
@@ -49,7 +49,7 @@ def test_spirv_costs_are_measured_once(
 ) -> None:
     """The second measurement of the same source starts no tool, in this process (memory)
     or in a fresh one (the cache folder)."""
-    from glrun import _spirv
+    from shadefit.glrun import _spirv
 
     monkeypatch.setenv("SHADEFIT_CACHE_DIR", str(tmp_path))
     library = "vec3 sf_t(float x) { return vec3(x * x + 0.25); }\n"

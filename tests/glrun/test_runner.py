@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import glrun
-from glrun._spirv import count_instructions
+from shadefit import glrun
+from shadefit.glrun._spirv import count_instructions
 
 
 @pytest.mark.gl
@@ -157,7 +157,7 @@ def test_instruction_classifier_on_a_listing() -> None:
 def test_no_gl_names_the_packages(monkeypatch: pytest.MonkeyPatch) -> None:
     import moderngl
 
-    from glrun import _context
+    from shadefit.glrun import _context
 
     def refuse(**_: object) -> None:
         raise RuntimeError("eglGetDisplay failed")

@@ -10,9 +10,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-import geometry
-import reflect
-from fresnel import float64
+from shadefit import geometry, reflect
+from shadefit.fresnel import float64
 
 LOW = np.array([-2.5, 0.0, -2.25])
 HIGH = np.array([2.5, 3.0, 2.25])

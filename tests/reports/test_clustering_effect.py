@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fresnel import DataError
-from reports import load_scene
 from shadefit.cli import main
+from shadefit.fresnel import DataError
+from shadefit.reports import load_scene
 
 SCENE = """name = "glossy"
 effects = ["fresnel", "clustering"]
@@ -185,7 +185,7 @@ def test_gate_files_send_clustering_to_its_scene(tmp_path: Path) -> None:
     gate.write_text(
         '[gate]\neffects = ["clustering"]\n[clustering]\nbudget = 1\n', encoding="utf-8"
     )
-    from reports import load_budgets
+    from shadefit.reports import load_budgets
 
     with pytest.raises(DataError, match=r"clustering is gated through its scene"):
         load_budgets(gate)

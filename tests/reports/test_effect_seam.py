@@ -12,10 +12,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-import glrun
-import reports
-from fits import Budget, Candidate, Choice, ShaderPart, choose, glsl_float
-from reports import CheckRow, Node, RunContext, Section
+from shadefit import glrun, reports
+from shadefit.fits import Budget, Candidate, Choice, ShaderPart, choose, glsl_float
+from shadefit.reports import CheckRow, Node, RunContext, Section
 
 pytestmark = pytest.mark.gl
 

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-import reports
-from fresnel import DataError
+from shadefit import reports
 from shadefit.cli import EXIT_BAD_INPUT, EXIT_BREACH, EXIT_OK, main
+from shadefit.fresnel import DataError
 
 HEAD = '[fresnel]\nmetals = ["Au"]\nmodels = ["schlick"]\n'
 SMALL = """
@@ -126,7 +126,7 @@ def test_passing_gate_exits_0(tmp_path: Path, capsys: pytest.CaptureFixture[str]
 def test_no_gl_exits_2(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import glrun
+    from shadefit import glrun
 
     def refuse() -> None:
         raise glrun.GLUnavailableError("no EGL display; apt-get install libegl1 libegl-mesa0")

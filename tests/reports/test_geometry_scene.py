@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import geometry
-from fresnel import DataError
-from reports import load_scene
+from shadefit import geometry
+from shadefit.fresnel import DataError
+from shadefit.reports import load_scene
 
 HEADER = """name = "t"
 [materials.gold]

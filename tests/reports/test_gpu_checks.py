@@ -6,10 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import fits
-import fresnel
-import glrun
-import reports
+from shadefit import fits, fresnel, glrun, reports
 
 pytestmark = pytest.mark.gl
 

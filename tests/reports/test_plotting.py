@@ -10,7 +10,7 @@ from typing import Any
 
 import pytest
 
-from reports import _plotting
+from shadefit.reports import _plotting
 
 
 class _Pool:

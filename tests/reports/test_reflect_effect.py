@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import reflect
-from fresnel import DataError
-from reports import load_scene
+from shadefit import reflect
 from shadefit.cli import main
+from shadefit.fresnel import DataError
+from shadefit.reports import load_scene
 
 SCENE = """name = "mirror"
 effects = ["fresnel", "reflect"]
@@ -127,7 +127,7 @@ def test_reflect_needs_a_camera_and_a_room(tmp_path: Path) -> None:
 def test_gate_files_send_reflect_to_its_scene(tmp_path: Path) -> None:
     gate = tmp_path / "gate.toml"
     gate.write_text('[gate]\neffects = ["reflect"]\n[reflect]\nbudget = 1\n', encoding="utf-8")
-    from reports import load_budgets
+    from shadefit.reports import load_budgets
 
     with pytest.raises(DataError, match=r"reflect is gated through its scene"):
         load_budgets(gate)

@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import geometry
-from reports import load_scene
+from shadefit import geometry
 from shadefit.cli import main
+from shadefit.reports import load_scene
 
 pytestmark = pytest.mark.gl
 

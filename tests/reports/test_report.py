@@ -15,9 +15,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-import reports
-from fresnel import ColourSettings, Metal, OpticalConstants, load_metal, metal_datasets
+from shadefit import reports
 from shadefit.cli import EXIT_OK, main
+from shadefit.fresnel import ColourSettings, Metal, OpticalConstants, load_metal, metal_datasets
 from tests.conftest import _require_gl
 
 SCENE = """name = "tiny"
@@ -212,15 +212,15 @@ def test_the_reported_numbers_match_independent_closed_forms(report: Path) -> No
 
 
 def fresnel_weights() -> np.ndarray:
-    from fresnel import rgb_weights
+    from shadefit.fresnel import rgb_weights
 
     return np.asarray(rgb_weights(ColourSettings()))
 
 
 @pytest.mark.gl
 def test_sphere_swatch_geometry_and_colour() -> None:
-    from fits import FittedMetal, Provenance, emit_glsl, fit_models
-    from reports._swatches import SWATCH_PIXELS, render_swatch
+    from shadefit.fits import FittedMetal, Provenance, emit_glsl, fit_models
+    from shadefit.reports._swatches import SWATCH_PIXELS, render_swatch
 
     settings = ColourSettings()
     metal = load_metal("Cu")

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-import reports
-from fresnel import DataError
+from shadefit import reports
 from shadefit.cli import EXIT_BAD_INPUT, EXIT_BREACH, EXIT_INTERRUPTED, EXIT_OK, main
+from shadefit.fresnel import DataError
 
 SCENE = """name = "tiny"
 glsl = "300es"
@@ -218,7 +218,7 @@ def test_the_output_folder_is_there_at_every_instant(
 ) -> None:
     """Issue 10: the swap renamed the old folder aside before renaming the new one in.
     Every rename and delete during the replacement now finds the folder in place."""
-    from reports import _folders
+    from shadefit.reports import _folders
 
     folder = tmp_path / "out"
     _folders.write_folder(folder, {"a.txt": "old"})
@@ -284,7 +284,7 @@ def test_run_refuses_what_it_did_not_write_before_any_work(
     fitting, and left as they were."""
     import os
 
-    import fits
+    from shadefit import fits
 
     def no_work(*args: object, **kwargs: object) -> None:
         raise AssertionError("the work started")
@@ -329,7 +329,7 @@ def test_stale_staging_folders_of_a_killed_run_are_removed(tmp_path: Path) -> No
     import subprocess
     import sys
 
-    from reports import _folders
+    from shadefit.reports import _folders
 
     dead = subprocess.run(
         [sys.executable, "-c", "import os; print(os.getpid())"],
@@ -353,7 +353,7 @@ def test_stale_staging_folders_of_a_killed_run_are_removed(tmp_path: Path) -> No
 def test_a_folder_from_the_first_runs_is_still_shadefit_s(tmp_path: Path) -> None:
     """Runs before the manifest wrote results.json of schema shadefit.run/1, naming its
     figures: such a folder is replaced, unless it holds anything else."""
-    from reports import _folders
+    from shadefit.reports import _folders
 
     out = tmp_path / "metals"
     (out / "figures").mkdir(parents=True)

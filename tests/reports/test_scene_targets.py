@@ -10,10 +10,10 @@ from pathlib import Path
 
 import pytest
 
-import reports._scene
-from fresnel import DataError
-from reports import load_scene
 from shadefit.cli import main
+from shadefit.fresnel import DataError
+from shadefit.reports import _scene as scene_module
+from shadefit.reports import load_scene
 
 SCENE = """name = "targets"
 glsl = ["glsl330", "hlsl", "msl", "wgsl"]
@@ -50,7 +50,7 @@ def test_an_effect_without_twins_keeps_to_glsl(
 ) -> None:
     """Every modelled effect is written in every target; one that is not yet (here, as if
     clustering had no twins) is refused a non-GLSL target by name, at load."""
-    monkeypatch.setattr(reports._scene, "TARGET_EFFECTS", ("fresnel", "reflect", "vpl"))
+    monkeypatch.setattr(scene_module, "TARGET_EFFECTS", ("fresnel", "reflect", "vpl"))
     with pytest.raises(DataError, match=r"hlsl, msl, wgsl: only the fresnel and reflect and vpl"):
         load_scene()
 

@@ -7,8 +7,8 @@ import tomllib
 
 import pytest
 
-from fresnel import DataError
-from reports import Node, key_lines
+from shadefit.fresnel import DataError
+from shadefit.reports import Node, key_lines
 
 TEXT = "\n".join(
     [

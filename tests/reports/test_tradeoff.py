@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-import reports
+from shadefit import reports
 from shadefit.cli import EXIT_BAD_INPUT, EXIT_OK, main
 
 pytestmark = pytest.mark.gl
@@ -33,7 +33,7 @@ def test_rows_and_costs(tradeoff: reports.Tradeoff) -> None:
 
 
 def _row(model: str, gpu_ns: float, error: float) -> reports.TradeoffRow:
-    import glrun
+    from shadefit import glrun
 
     cost = glrun.SpirvCost(1, 1, 0, 0, 0, 1, 0, 0)
     return reports.TradeoffRow(model, error, 0.0, {}, gpu_ns, gpu_ns, cost, 1.0, 1)

@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import data
-from fresnel import DataError
-from reports import load_scene
+from shadefit import data
 from shadefit.cli import main
+from shadefit.fresnel import DataError
+from shadefit.reports import load_scene
 
 SHIPPED = data.read_text("cornell.toml")
 #: The shipped box, small: 32² pixels, two counts, three τ, 64 reference samples.
@@ -104,7 +104,7 @@ def test_vpl_needs_lights_a_camera_and_diffuse_surfaces(tmp_path: Path) -> None:
 def test_gate_files_send_vpl_to_its_scene(tmp_path: Path) -> None:
     gate = tmp_path / "gate.toml"
     gate.write_text('[gate]\neffects = ["vpl"]\n[vpl]\nbudget = 1\n', encoding="utf-8")
-    from reports import load_budgets
+    from shadefit.reports import load_budgets
 
     with pytest.raises(DataError, match=r"vpl is gated through its scene"):
         load_budgets(gate)
@@ -169,9 +169,9 @@ def test_a_run_chooses_emits_gates_and_writes_recomputable_images(tmp_path: Path
 
 @pytest.mark.gl
 def test_the_emitted_functions_compile_on_every_target(glslang: None) -> None:
-    import glrun
-    from fits import GLSL_TARGETS, EmittedVpl, assemble_glsl, vpl_part
-    from fresnel import ColourSettings
+    from shadefit import glrun
+    from shadefit.fits import GLSL_TARGETS, EmittedVpl, assemble_glsl, vpl_part
+    from shadefit.fresnel import ColourSettings
 
     part = vpl_part(EmittedVpl(100, 40, 0.005, 0.01, "ward", "*/ evil\nname"), "330")
     assert "\nname" not in part.header[0] and "*/" in part.header[0]

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from functools import cache
 
-import vpl
-from reports._geometry_scene import read_geometry
-from reports._schema import read_toml
+from shadefit import vpl
+from shadefit.reports._geometry_scene import read_geometry
+from shadefit.reports._schema import read_toml
 
 #: The Cornell box's G-buffer size in the tests.
 SIZE = (32, 32)

@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 
-import vpl
-from geometry import Light, Transform, polygon_irradiance
+from shadefit import vpl
+from shadefit.geometry import Light, Transform, polygon_irradiance
 
 from ..conftest import SEED
 

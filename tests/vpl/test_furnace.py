@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-import vpl
+from shadefit import vpl
 
 from ..conftest import SEED
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import vpl
+from shadefit import vpl
 
 from ..conftest import SEED
 from . import cornell
