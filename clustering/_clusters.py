@@ -23,9 +23,11 @@ import numpy as np
 from jax import Array
 from numpy.typing import NDArray
 
+from shadefit.data.memo import memoised
 from shadefit.fresnel import float64
 
-from ._cube import CubeTexels, texel_solid_angles
+from ._cube import CLUSTERING_CODE, CubeTexels, texel_solid_angles
+from ._knobs import MAX_SIDE, check_side, cluster_count
 
 __all__ = [
     "COS_FLOOR",
@@ -41,9 +43,6 @@ __all__ = [
 #: A texel seen this close to edge-on counts with this |cos θ| (its area A = Δω r²/cos
 #: stays finite; such texels carry almost no solid angle).
 COS_FLOOR = 1e-3
-#: Clusters a face side at most (6 · 64² = 24576 lights): bounds the shader's loop and
-#: every array of the estimates.
-MAX_SIDE = 64
 
 
 class Clusters(NamedTuple):
@@ -61,26 +60,17 @@ class Clusters(NamedTuple):
         return int(self.solid_angle.shape[0])
 
 
-def cluster_count(side: int) -> int:
-    return 6 * side * side
-
-
-def check_side(side: int, size: int) -> None:
-    """``side`` clusters a face side must divide the ``size`` texels a face side."""
-    if isinstance(side, bool) or not isinstance(side, int) or not 1 <= side <= MAX_SIDE:
-        raise ValueError(f"clusters a face side: expected an integer 1 to {MAX_SIDE}, got {side!r}")
-    if size % side:
-        raise ValueError(
-            f"{side} clusters a side do not divide the cube map's {size} texels a side"
-        )
-
-
 def reduce(texels: CubeTexels, side: int) -> Clusters:
-    """The ``side × side`` clusters of every face of ``texels`` (float64, NumPy)."""
+    """The ``side × side`` clusters of every face of ``texels`` (float64, NumPy; kept by
+    :mod:`shadefit.data.memo`)."""
     check_side(side, texels.size)
-    with float64():
-        clusters = _reduce(texels, side)
-        return Clusters(*(np.asarray(a, np.float64) for a in clusters))
+
+    def compute() -> Clusters:
+        with float64():
+            clusters = _reduce(texels, side)
+            return Clusters(*(np.asarray(a, np.float64) for a in clusters))
+
+    return memoised("clustering.reduce", (texels, side), compute, code=CLUSTERING_CODE)
 
 
 def _reduce(texels: CubeTexels, side: int) -> Clusters:

@@ -21,6 +21,10 @@ from shadefit import geometry
 
 __all__ = ["CubeTexels", "box_texels", "cube_texels", "texel_solid_angles"]
 
+#: The subpackages whose code computes clustering's sums and references (the keys of
+#: :func:`shadefit.data.memo.memoised`).
+CLUSTERING_CODE = ("clustering", "geometry", "fresnel")
+
 F64 = NDArray[np.float64]
 
 

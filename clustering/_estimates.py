@@ -28,14 +28,16 @@ import numpy as np
 from jax import Array
 from numpy.typing import ArrayLike, NDArray
 
+from shadefit.data.memo import memoised
 from shadefit.fresnel import float64
 
 from ._clusters import COS_FLOOR, Clusters, cluster_count
+from ._cube import CLUSTERING_CODE
+from ._knobs import VARIANTS
 from ._lobes import Lobe, kind_weights, spread
 
 __all__ = ["CHUNK", "VARIANTS", "FresnelTable", "fresnel_rgb", "shade", "solid_angles"]
 
-VARIANTS = ("classical", "point", "disc", "oriented")
 #: Distances from the shaded point to a cluster below this (metres) count as zero.
 MIN_DISTANCE = 1e-9
 #: Shaded points per evaluation at most (padded: one compilation for every count), and
@@ -166,8 +168,13 @@ def shade(
     vs = ns if view is None else np.asarray(view, np.float64).reshape(-1, 3)
     if lobe.glossy and view is None:
         raise ValueError(f"the {lobe.name} lobe needs the view direction")
-    with float64():
-        return _chunks(variant, lobe, clusters, xs, ns, vs, fresnel)
+
+    def compute() -> NDArray[np.float64]:
+        with float64():
+            return _chunks(variant, lobe, clusters, xs, ns, vs, fresnel)
+
+    key = (variant, lobe, clusters, xs, ns, vs, fresnel)
+    return memoised("clustering.shade", key, compute, code=CLUSTERING_CODE)
 
 
 def _chunks(

@@ -38,62 +38,24 @@ full-resolution texels widen for a texel, which is negligible.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
 from ._cube import texel_solid_angles
+from ._knobs import LOBES, MAX_EXPONENT, Lobe
 
 __all__ = ["ALPHA_FLOOR", "LOBES", "MAX_EXPONENT", "Lobe", "kind_weights", "lobe_weights", "spread"]
 
-LOBES = ("diffuse", "phong", "ggx")
 #: GGX's α² never falls below this square (a delta lobe has no finite value).
 ALPHA_FLOOR = 1e-4
-#: Phong exponents up to this (a cosine power beyond it is a mirror at any resolution).
-MAX_EXPONENT = 1e6
 #: The variance added to each glossy lobe, in units of its light's solid angle: Phong's
 #: per-axis variance 1/e, GGX's α² (see the module's docstring).
 PHONG_SPREAD = 0.36
 GGX_SPREAD = 0.5
 #: n·v below this counts as this (the view at grazing incidence).
 COS_VIEW_FLOOR = 1e-4
-
-
-@dataclass(frozen=True)
-class Lobe:
-    """``diffuse``, ``phong:E`` (exponent E ≥ 0) or ``ggx:A`` (α in (0, 1])."""
-
-    kind: str
-    parameter: float = 0.0
-
-    @classmethod
-    def parse(cls, text: str) -> Lobe:
-        kind, _, value = text.partition(":")
-        if kind == "diffuse" and not value:
-            return cls("diffuse")
-        if kind not in ("phong", "ggx") or not value:
-            raise ValueError(
-                f"unknown lobe {text!r}: expected diffuse, phong:EXPONENT or ggx:ALPHA"
-            )
-        try:
-            number = float(value)
-        except ValueError:
-            raise ValueError(f"lobe {text!r}: {value!r} is not a number") from None
-        if kind == "phong" and not (math.isfinite(number) and 0 <= number <= MAX_EXPONENT):
-            raise ValueError(f"lobe {text!r}: a Phong exponent is 0 to {MAX_EXPONENT:g}")
-        if kind == "ggx" and not (math.isfinite(number) and 0 < number <= 1):
-            raise ValueError(f"lobe {text!r}: GGX's alpha is in (0, 1]")
-        return cls(kind, number)
-
-    @property
-    def name(self) -> str:
-        return self.kind if self.kind == "diffuse" else f"{self.kind}:{self.parameter:g}"
-
-    @property
-    def glossy(self) -> bool:
-        return self.kind != "diffuse"
 
 
 def _dot(a: Array, b: Array) -> Array:

@@ -28,10 +28,12 @@ from jax import Array
 from numpy.typing import ArrayLike, NDArray
 
 from shadefit import geometry
+from shadefit.data.memo import memoised
 from shadefit.fresnel import float64
 
-from ._cube import CubeTexels, texel_solid_angles
+from ._cube import CLUSTERING_CODE, CubeTexels, texel_solid_angles
 from ._estimates import FresnelTable, fresnel_rgb
+from ._knobs import MAX_REFERENCE_SIZE
 from ._lobes import Lobe, kind_weights, spread
 
 __all__ = [
@@ -49,8 +51,6 @@ F64 = NDArray[np.float64]
 #: pairs a batch may hold (its arrays stay within a few hundred MB).
 REFERENCE_CHUNK = 16
 REFERENCE_PAIRS = 1 << 21
-#: The largest cube map the reference sums texel by texel (6 · 512² quads, 150 MB).
-MAX_REFERENCE_SIZE = 512
 #: A corner ray this close to parallel to its texel's plane is cut at the centre's distance.
 PARALLEL = 1e-9
 #: Shaded points one traced reference may cover (each traces 6 · size² rays).
@@ -121,9 +121,17 @@ def texel_reference(
     fresnel: FresnelTable | None = None,
 ) -> F64:
     """``(N, 3)``: irradiance (diffuse) or reflected radiance (glossy) at ``x`` summed
-    over every texel of ``texels`` with its exact solid angle from ``x``."""
-    with float64():
-        return _texel_reference(texels, lobe, x, normal, view, fresnel)
+    over every texel of ``texels`` with its exact solid angle from ``x``; kept by
+    :mod:`shadefit.data.memo` under its inputs."""
+    xs, ns = np.asarray(x, np.float64), np.asarray(normal, np.float64)
+    vs = None if view is None else np.asarray(view, np.float64)
+
+    def compute() -> F64:
+        with float64():
+            return _texel_reference(texels, lobe, xs, ns, vs, fresnel)
+
+    key = (texels, lobe, xs, ns, vs, fresnel)
+    return memoised("clustering.texel_reference", key, compute, code=CLUSTERING_CODE)
 
 
 def _texel_reference(
@@ -178,6 +186,20 @@ def traced_irradiance(
     ns = np.asarray(normal, np.float64).reshape(-1, 3)
     if len(xs) > MAX_TRACED_POINTS:
         raise ValueError(f"{len(xs)} points to trace; at most {MAX_TRACED_POINTS}")
+    return memoised(
+        "clustering.traced_irradiance",
+        (scene, xs, ns, size),
+        lambda: _traced_irradiance(scene, xs, ns, size),
+        code=CLUSTERING_CODE,
+    )
+
+
+def _traced_irradiance(
+    scene: geometry.CompiledScene | geometry.SceneArrays,
+    xs: NDArray[np.float64],
+    ns: NDArray[np.float64],
+    size: int,
+) -> F64:
     d = geometry.cube_directions(size).reshape(-1, 3)
     d /= np.linalg.norm(d, axis=1, keepdims=True)
     omega = np.tile(texel_solid_angles(size).reshape(-1), 6)

@@ -21,7 +21,7 @@ import numpy as np
 from shadefit.data.options import EVALUATION_SAMPLES
 from shadefit.fresnel import ColourSettings, Metal, float64, shader_source
 
-from ._glsl_text import comment, glsl_float, glsl_identifier
+from ._glsl_text import comment, glsl_float, metal_identifier
 from ._languages import target_language
 from ._model_fits import ModelFit
 from ._model_table import MODELS
@@ -63,11 +63,7 @@ class FittedMetal:
     def identifier(self) -> str:
         """``au`` for a registry default, ``au_johnson`` for another dataset, the file
         name for a user's file: only ``[a-z0-9_]``."""
-        if self.metal.is_default:
-            return glsl_identifier(self.metal.key)
-        if self.metal.dataset == "file":
-            return glsl_identifier(self.metal.key)
-        return glsl_identifier(f"{self.metal.key}_{self.metal.dataset}")
+        return metal_identifier(self.metal.key, self.metal.dataset, self.metal.is_default)
 
 
 @dataclass(frozen=True)

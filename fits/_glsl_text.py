@@ -39,6 +39,15 @@ def glsl_identifier(name: str) -> str:
     return stem
 
 
+def metal_identifier(key: str, dataset: str, is_default: bool) -> str:
+    """The identifier of a metal in shader names: ``au`` for a registry default,
+    ``au_johnson`` for another dataset, the file name for a user's file (``dataset ==
+    "file"``): only ``[a-z0-9_]``."""
+    if is_default or dataset == "file":
+        return glsl_identifier(key)
+    return glsl_identifier(f"{key}_{dataset}")
+
+
 def comment(text: str) -> str:
     """``text`` safe inside a ``//`` comment: printable ASCII, one line, no backslash
     (a trailing one would continue the comment onto the next line)."""

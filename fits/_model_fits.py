@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from shadefit.data.memo import memoised
 from shadefit.data.options import FIT_SAMPLES
 from shadefit.fresnel import ColourSettings, Metal, float64, unknown_name
 
@@ -24,6 +25,8 @@ from ._targets import Target, target
 __all__ = ["CLOSED_FORM", "ModelFit", "fit_model", "fit_models"]
 
 FloatArray = NDArray[np.float64]
+#: The subpackages whose code computes a fit (for :func:`shadefit.data.memo.memoised`).
+FIT_CODE = ("fits", "fresnel", "data")
 
 
 @dataclass(frozen=True, eq=False)
@@ -105,12 +108,19 @@ def fit_models(
     weighting: str = "cos",
     samples: int = FIT_SAMPLES,
 ) -> list[ModelFit]:
-    """Fit ``models`` (default: all, in :data:`fits.MODELS` order) to ``metal``."""
+    """Fit ``models`` (default: all, in :data:`fits.MODELS` order) to ``metal``; kept by
+    :mod:`shadefit.data.memo` under what the fits read (the metal's constants, the
+    models, method, target, colour settings, weighting and samples)."""
     names = list(MODELS) if models is None else list(models)
     for name in names:
         model(name)  # unknown names fail before any work
     if method not in METHODS:
         raise unknown_name("fit method", method, METHODS)
     settings = settings or ColourSettings()
-    t = target(metal, kind, settings, weighting, samples)
-    return [fit_model(t, name, method) for name in names]
+    key = (metal.label, metal.constants, tuple(names), method, kind, settings, weighting, samples)
+
+    def compute() -> list[ModelFit]:
+        t = target(metal, kind, settings, weighting, samples)
+        return [fit_model(t, name, method) for name in names]
+
+    return memoised("fits.fit_models", key, compute, code=FIT_CODE)

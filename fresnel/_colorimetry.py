@@ -19,15 +19,20 @@ reflector is exactly (1, 1, 1) (DESIGN.md, "Conventions"). The whole chain is on
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cache
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from shadefit.data.memo import memoised
+
 from ._errors import unknown_name
 from ._optical_constants import WavelengthGrid
+
+T = TypeVar("T")
 
 __all__ = [
     "COLOUR_SPACES",
@@ -175,7 +180,14 @@ def _white_scale(settings: ColourSettings) -> FloatArray:
 
 @cache
 def _weights(settings: ColourSettings) -> FloatArray:
-    return _unnormalised_weights(settings) / _white_scale(settings)[:, None]
+    # Kept by shadefit.data.memo: a run whose colour settings it has met before does not
+    # import colour-science for them (0.9 s, and its plotting stack).
+    return memoised(
+        "fresnel.rgb_weights",
+        settings,
+        lambda: _unnormalised_weights(settings) / _white_scale(settings)[:, None],
+        code=("fresnel", "data"),
+    )
 
 
 def rgb_weights(settings: ColourSettings | None = None) -> FloatArray:
@@ -197,9 +209,20 @@ def out_of_gamut(rgb: ArrayLike) -> bool:
     return bool(np.any(values < -GAMUT_TOLERANCE) or np.any(values > 1 + GAMUT_TOLERANCE))
 
 
+def _kept(kind: str, inputs: Any, compute: Callable[[], T]) -> T:
+    """A colorimetric result kept by :mod:`shadefit.data.memo` (a run whose colours it has
+    met before does not import colour-science)."""
+    return memoised(f"fresnel.{kind}", inputs, compute, code=("fresnel", "data"))
+
+
 def rgb_to_lab(rgb: ArrayLike, settings: ColourSettings | None = None) -> FloatArray:
     """CIE L*a*b* of linear RGB (of the settings' space), white = the perfect reflector."""
     settings = settings or ColourSettings()
+    values = np.asarray(rgb, dtype=np.float64)
+    return _kept("rgb_to_lab", (values, settings), lambda: _rgb_to_lab(values, settings))
+
+
+def _rgb_to_lab(rgb: FloatArray, settings: ColourSettings) -> FloatArray:
     colour = _colour()
     # Undo the white normalisation and the space matrix: back to illuminant-relative XYZ.
     _, _, white_xyz = _spectral_tables(settings)
@@ -214,6 +237,11 @@ def rgb_to_display(rgb: ArrayLike, settings: ColourSettings | None = None) -> ND
     chromatic adaptation, then clipped to [0, 1] (out-of-gamut colours are clipped, never
     wrapped), encoded and rounded."""
     settings = settings or ColourSettings()
+    values = np.asarray(rgb, dtype=np.float64)
+    return _kept("rgb_to_display", (values, settings), lambda: _rgb_to_display(values, settings))
+
+
+def _rgb_to_display(rgb: FloatArray, settings: ColourSettings) -> NDArray[np.uint8]:
     colour = _colour()
     _, _, white_xyz = _spectral_tables(settings)
     to_xyz = np.linalg.inv(_xyz_to_rgb_matrix(settings))
@@ -238,5 +266,9 @@ def delta_e_2000(
 
 def delta_e_2000_lab(lab_a: ArrayLike, lab_b: ArrayLike) -> FloatArray:
     """CIEDE2000 difference of two CIE L*a*b* arrays (see :func:`delta_e_2000`)."""
-    colour = _colour()
-    return np.asarray(colour.delta_E(lab_a, lab_b, method="CIE 2000"), dtype=np.float64)
+    a, b = np.asarray(lab_a, np.float64), np.asarray(lab_b, np.float64)
+    return _kept(
+        "delta_e_2000",
+        (a, b),
+        lambda: np.asarray(_colour().delta_E(a, b, method="CIE 2000"), dtype=np.float64),
+    )

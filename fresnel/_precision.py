@@ -7,9 +7,9 @@ caller's JAX); the references and fits that need float64 run inside :func:`float
 from __future__ import annotations
 
 import contextlib
+import os
+import sys
 from collections.abc import Iterator
-
-import jax
 
 from shadefit.data.cache import cache_directory
 
@@ -19,6 +19,8 @@ __all__ = ["enable_compilation_cache", "float64"]
 @contextlib.contextmanager
 def float64() -> Iterator[None]:
     """Enable JAX's 64-bit mode for the duration of the ``with`` block only."""
+    import jax  # here, so that importing this module (and the CLI) stays light
+
     with jax.enable_x64(True):
         yield
 
@@ -27,9 +29,21 @@ def enable_compilation_cache() -> str:
     """Keep XLA's compiled executables under ``xla/`` of shadefit's cache folder
     (data.cache), every one of them (JAX's defaults skip compilations under a second,
     which is all of shadefit's), so a later process compiles nothing it compiled before.
-    Called by the command line; library users opt in. Returns the folder."""
+    Called by the command line; library users opt in. Returns the folder.
+
+    Before JAX is imported this sets its environment variables (which JAX reads as it
+    starts), so the command line validates its input without importing JAX."""
     folder = str(cache_directory("xla"))
-    jax.config.update("jax_compilation_cache_dir", folder)
-    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
-    jax.config.update("jax_persistent_cache_min_entry_size_bytes", -1)
+    options: dict[str, str | float | int] = {
+        "jax_compilation_cache_dir": folder,
+        "jax_persistent_cache_min_compile_time_secs": 0.0,
+        "jax_persistent_cache_min_entry_size_bytes": -1,
+    }
+    if "jax" in sys.modules:
+        import jax
+
+        for name, value in options.items():
+            jax.config.update(name, value)
+    else:
+        os.environ.update({name.upper(): str(value) for name, value in options.items()})
     return folder

@@ -23,7 +23,15 @@ FILE_SUFFIXES = (".yml", ".yaml", ".csv")
 #: ``Metal.dataset`` of a user's file.
 USER_FILE = "file"
 
-__all__ = ["Metal", "RegistryEntry", "load_material", "load_metal", "metal_datasets", "registry"]
+__all__ = [
+    "Metal",
+    "RegistryEntry",
+    "load_material",
+    "load_metal",
+    "metal_datasets",
+    "metal_label",
+    "registry",
+]
 
 REGISTRY_FILE = "metals.toml"
 _KEY = re.compile(r"^[A-Z][a-z]?$")
@@ -128,6 +136,19 @@ def load_metal(spec: str) -> Metal:
             constants.comments,
         )
     return Metal(entry.key, chosen, constants, chosen == entry.dataset)
+
+
+def metal_label(spec: str) -> tuple[str, str, bool]:
+    """``(key, dataset, is_default)`` of ``"Au"`` or ``"Au@Johnson"``, checked as
+    :func:`load_metal` checks it, without loading the constants: a registry key alone is
+    answered from the registry (no database is read), so a scene is validated before any
+    heavy work; a named dataset is looked up in the database."""
+    key, at, _ = spec.partition("@")
+    entry = _entry(key.strip())
+    if not at:
+        return entry.key, entry.dataset, True
+    metal = load_metal(spec)
+    return metal.key, metal.dataset, metal.is_default
 
 
 def load_material(spec: str) -> Metal:

@@ -14,6 +14,8 @@ import jax.numpy as jnp
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from shadefit.data.memo import memoised
+
 from ._colorimetry import ColourSettings, rgb_weights
 from ._conductor import conductor_reflectance
 from ._optical_constants import OpticalConstants, SampledConstants
@@ -60,8 +62,23 @@ def rgb_reflectance(
     cos_theta: ArrayLike,
     settings: ColourSettings | None = None,
 ) -> FloatArray:
-    """Exact spectral reflectance projected to linear RGB: shape ``cos_theta.shape + (3,)``."""
+    """Exact spectral reflectance projected to linear RGB: shape ``cos_theta.shape + (3,)``
+    (kept by :mod:`shadefit.data.memo`)."""
     settings = settings or ColourSettings()
+    cos = np.asarray(cos_theta, np.float64)
+    return memoised(
+        "fresnel.rgb_reflectance",
+        (constants, cos, settings),
+        lambda: _rgb_reflectance(constants, cos, settings),
+        code=("fresnel", "data"),
+    )
+
+
+def _rgb_reflectance(
+    constants: OpticalConstants | SampledConstants,
+    cos_theta: FloatArray,
+    settings: ColourSettings,
+) -> FloatArray:
     sampled = (
         constants.resample(settings.grid) if isinstance(constants, OpticalConstants) else constants
     )

@@ -19,6 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from shadefit.data.memo import memoised
+
 from ._patterns import pattern_piece
 from ._render import Images
 from ._scene import CompiledScene
@@ -91,8 +93,13 @@ def _pieces(
 
 def corner_hits(scene: CompiledScene, views: Sequence[View]) -> list[SceneHit]:
     """The traced rays through every pixel corner of ``views`` (sharing one eye), in one
-    batch."""
-    return trace_each(scene, views[0].eye, [v.corner_directions() for v in views])
+    batch (kept by :mod:`shadefit.data.memo`)."""
+
+    def compute() -> list[SceneHit]:
+        hits = trace_each(scene, views[0].eye, [v.corner_directions() for v in views])
+        return [SceneHit(*(np.asarray(a) for a in hit)) for hit in hits]
+
+    return memoised("geometry.corner_hits", (scene, tuple(views)), compute, code=("geometry",))
 
 
 def compare_images(

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shadefit import glrun
+from shadefit.data.memo import memoised
 
 from ._patterns import RADIANCE_GLSL
 from ._scene import CompiledScene, SceneGeometry
@@ -167,9 +168,14 @@ def scene_views(geometry: SceneGeometry, compiled: CompiledScene) -> list[ViewSe
 
 
 def traced_set(views: ViewSet) -> list[Images]:
-    """Every image of the set, traced in one batch of rays (they share one eye)."""
-    hits = trace_each(views.scene, views.views[0].eye, [v.directions() for v in views.views])
-    return [_images(hit, v) for hit, v in zip(hits, views.views, strict=True)]
+    """Every image of the set, traced in one batch of rays (they share one eye); kept by
+    :mod:`shadefit.data.memo` under the scene's arrays and the views."""
+
+    def compute() -> list[Images]:
+        hits = trace_each(views.scene, views.views[0].eye, [v.directions() for v in views.views])
+        return [_images(hit, v) for hit, v in zip(hits, views.views, strict=True)]
+
+    return memoised("geometry.traced_set", views, compute, code=("geometry",))
 
 
 def gpu_set(views: ViewSet) -> list[Images]:

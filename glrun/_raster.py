@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._context import GLContext, gl_context
+from ._memo import on_device
 
 __all__ = ["GBuffer", "RasterScene", "RasterView", "render_gbuffers"]
 
@@ -194,6 +195,12 @@ def render_gbuffers(
         width, height = view.size
         if not (1 <= width <= MAX_SIDE and 1 <= height <= MAX_SIDE):
             raise ValueError(f"view size {view.size}: each side in [1, {MAX_SIDE}]")
+    return on_device(
+        "render_gbuffers", (scene, tuple(views)), lambda: _render_gbuffers(scene, views, name)
+    )
+
+
+def _render_gbuffers(scene: RasterScene, views: Sequence[RasterView], name: str) -> list[GBuffer]:
     context = gl_context()
     ctx = context.ctx
     shading = scene.shading

@@ -10,6 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._context import gl_context
+from ._memo import code_text, on_device
 from ._source import es_header, split_version
 
 __all__ = ["TEXTURE_CUBE_MAP_SEAMLESS", "cube_texture", "render_fullscreen"]
@@ -71,6 +72,29 @@ def render_fullscreen(
     width, height = size
     if width < 1 or height < 1:
         raise ValueError(f"`size` must be positive; got {size}")
+    as_float32 = {k: np.asarray(v, np.float32) for k, v in (textures or {}).items()}
+    cubes32 = {k: np.asarray(v, np.float32) for k, v in (cubes or {}).items()}
+    storage32 = {k: np.asarray(v, np.float32) for k, v in (storage or {}).items()}
+    return on_device(
+        "render_fullscreen",
+        (code_text(fragment), size, dict(uniforms or {}), as_float32, cubes32, storage32, linear),
+        lambda: _render_fullscreen(
+            fragment, size, uniforms, as_float32, cubes32, storage32, linear, name
+        ),
+    )
+
+
+def _render_fullscreen(
+    fragment: str,
+    size: tuple[int, int],
+    uniforms: Mapping[str, float | tuple[float, ...]] | None,
+    textures: Mapping[str, NDArray[np.float32]],
+    cubes: Mapping[str, NDArray[np.float32]],
+    storage: Mapping[int, NDArray[np.float32]],
+    linear: bool,
+    name: str,
+) -> NDArray[np.float32]:
+    width, height = size
     context = gl_context()
     ctx = context.ctx
     version, body = split_version(fragment)

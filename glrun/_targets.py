@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._errors import ShaderCompileError, ToolMissingError
+from ._memo import code_text, on_device, with_tools, with_tools_key
 from ._samples import INPUTS, render_sample_shader, render_samples, sample_count
 
 __all__ = [
@@ -358,6 +359,37 @@ def run_samples(
         return render_samples(library, call, inputs, textures=textures, cubes=cubes, name=name)
     n = sample_count(inputs)
     tools = target_tools(language)
+    arrays = [np.asarray(v, np.float32) for v in inputs]
+    key = (language, code_text(library), call, arrays, _float32(textures), _float32(cubes))
+    if language == "msl":  # compiled and run on the CPU
+        return with_tools(
+            "run_samples_msl",
+            tools,
+            key,
+            lambda: _run_samples(language, library, call, inputs, textures, cubes, name, n, tools),
+        )
+    return on_device(  # cross-compiled, then run on the GL device
+        f"run_samples_{language}",
+        (with_tools_key(tools), key),
+        lambda: _run_samples(language, library, call, inputs, textures, cubes, name, n, tools),
+    )
+
+
+def _float32(arrays: Mapping[str, NDArray[np.floating]]) -> dict[str, NDArray[np.float32]]:
+    return {k: np.asarray(v, np.float32) for k, v in arrays.items()}
+
+
+def _run_samples(
+    language: str,
+    library: str,
+    call: str,
+    inputs: Sequence[NDArray[np.floating]],
+    textures: Mapping[str, NDArray[np.float32]],
+    cubes: Mapping[str, NDArray[np.float32]],
+    name: str,
+    n: int,
+    tools: list[str],
+) -> NDArray[np.float32]:
     with tempfile.TemporaryDirectory(prefix="shadefit-target-") as folder:
         root = Path(folder)
         if language == "msl":

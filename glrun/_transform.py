@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._context import gl_context
+from ._memo import code_text, on_device
 from ._source import es_header, split_version
 
 __all__ = ["SilentFailureError", "Timing", "evaluate", "time_evaluation"]
@@ -68,7 +69,21 @@ def evaluate(
     counts = {a.shape for a in arrays.values()}
     if len(counts) != 1 or len(next(iter(counts))) != 1 or next(iter(counts))[0] == 0:
         raise ValueError(f"inputs must be 1-D arrays of one non-zero length; got {counts}")
-    count = next(iter(counts))[0]
+    return on_device(
+        "evaluate",
+        (code_text(library), dict(outputs), arrays, output_type),
+        lambda: _evaluate(library, outputs, arrays, output_type, name),
+    )
+
+
+def _evaluate(
+    library: str,
+    outputs: Mapping[str, str],
+    arrays: Mapping[str, NDArray[np.float32]],
+    output_type: str,
+    name: str,
+) -> dict[str, NDArray[np.float32]]:
+    count = next(iter(arrays.values())).shape[0]
     context = gl_context()
     ctx = context.ctx
     source = _program_source(library, outputs, {k: 1 for k in arrays}, output_type)

@@ -5,35 +5,44 @@
 trace (:mod:`reflect._errors`). Above ``geometry``; below ``fits`` and ``reports``.
 """
 
-from ._environment import CubeMap as CubeMap
-from ._environment import Environment as Environment
-from ._environment import ExactEnvironment as ExactEnvironment
-from ._environment import cube_map as cube_map
-from ._environment import fetch as fetch
-from ._errors import BUDGET_METRICS as BUDGET_METRICS
-from ._errors import FALLBACK_NAMES as FALLBACK_NAMES
-from ._errors import RAY_OFFSET as RAY_OFFSET
-from ._errors import Found as Found
-from ._errors import MetricSet as MetricSet
-from ._errors import Samples as Samples
-from ._errors import angles as angles
-from ._errors import angles_between as angles_between
-from ._errors import camera_samples as camera_samples
-from ._errors import evaluate as evaluate
-from ._errors import measure as measure
-from ._errors import metrics as metrics
-from ._errors import read as read
-from ._errors import reference as reference
-from ._errors import sphere_samples as sphere_samples
-from ._glsl import glsl_source as glsl_source
-from ._glsl import method_call as method_call
-from ._glsl import method_function as method_function
-from ._glsl import shader_source as shader_source
-from ._gpu import run_reflection as run_reflection
-from ._methods import FALLBACKS as FALLBACKS
-from ._methods import METHODS as METHODS
-from ._methods import Lookup as Lookup
-from ._methods import Method as Method
-from ._methods import box_exit as box_exit
-from ._methods import fetches as fetches
-from ._methods import lookup as lookup
+from typing import TYPE_CHECKING
+
+from shadefit._lazy import attach
+
+# The public names, each loaded from its module on first use (shadefit._lazy).
+if TYPE_CHECKING:
+    from ._environment import CubeMap as CubeMap
+    from ._environment import Environment as Environment
+    from ._environment import ExactEnvironment as ExactEnvironment
+    from ._environment import cube_map as cube_map
+    from ._environment import fetch as fetch
+    from ._errors import FALLBACK_NAMES as FALLBACK_NAMES
+    from ._errors import RAY_OFFSET as RAY_OFFSET
+    from ._errors import Found as Found
+    from ._errors import MetricSet as MetricSet
+    from ._errors import Samples as Samples
+    from ._errors import angles as angles
+    from ._errors import angles_between as angles_between
+    from ._errors import camera_samples as camera_samples
+    from ._errors import evaluate as evaluate
+    from ._errors import measure as measure
+    from ._errors import metrics as metrics
+    from ._errors import read as read
+    from ._errors import reference as reference
+    from ._errors import sphere_samples as sphere_samples
+    from ._glsl import glsl_source as glsl_source
+    from ._glsl import method_call as method_call
+    from ._glsl import method_function as method_function
+    from ._glsl import shader_source as shader_source
+    from ._gpu import run_reflection as run_reflection
+    from ._knobs import BUDGET_METRICS as BUDGET_METRICS
+    from ._knobs import KNOB_GRAMMAR as KNOB_GRAMMAR
+    from ._knobs import METHODS as METHODS
+    from ._knobs import Method as Method
+    from ._knobs import fetches as fetches
+    from ._methods import FALLBACKS as FALLBACKS
+    from ._methods import Lookup as Lookup
+    from ._methods import box_exit as box_exit
+    from ._methods import lookup as lookup
+
+__getattr__, __dir__, __all__ = attach(__name__, __file__)

@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shadefit import geometry
+from shadefit.data.memo import memoised
 from shadefit.fresnel import float64
 
 from ._environment import Environment, fetch
@@ -56,6 +57,9 @@ F64 = NDArray[np.float64]
 HIDDEN_TOLERANCE = 1e-6
 #: Sample counts are padded to a multiple of this, so that reflectors share compilations.
 PAD = 4096
+#: The subpackages whose code computes thesis II's references and lookups (the keys of
+#: :func:`shadefit.data.memo.memoised`).
+REFLECT_CODE = ("reflect", "geometry", "fresnel")
 #: Shaded points start their reflected ray this far (metres) off the surface.
 RAY_OFFSET = 1e-7
 
@@ -92,7 +96,26 @@ def reference(
     pixel: NDArray[np.int64],
 ) -> Samples:
     """Trace every reflected ray through ``environment`` and check which hits the
-    reference point ``origin`` sees."""
+    reference point ``origin`` sees (kept by :mod:`shadefit.data.memo`)."""
+    o, xs, rs, ns, cos = (np.asarray(a, np.float64) for a in (origin, x, r, normal, cos_theta))
+    pixels = np.asarray(pixel, np.int64)
+    return memoised(
+        "reflect.reference",
+        (environment, o, xs, rs, ns, cos, pixels),
+        lambda: _reference(environment, o, xs, rs, ns, cos, pixels),
+        code=REFLECT_CODE,
+    )
+
+
+def _reference(
+    environment: geometry.CompiledScene,
+    origin: F64,
+    x: F64,
+    r: F64,
+    normal: F64,
+    cos_theta: F64,
+    pixel: NDArray[np.int64],
+) -> Samples:
     hit = geometry.trace(environment, x + RAY_OFFSET * normal, r)
     seen_from = hit.point - origin
     distance = np.linalg.norm(seen_from, axis=1)
@@ -184,9 +207,14 @@ def read(
     the point (world), its radiance and shape id, as NumPy arrays (for lookups made
     elsewhere, such as the GPU's)."""
     directions = np.asarray(directions, np.float64)
-    with float64():
-        reads = fetch(environment, jnp.asarray(directions))
-        return _shown(origin, directions, reads, len(directions))
+    origin = np.asarray(origin, np.float64)
+
+    def compute() -> tuple[F64, F64, NDArray[np.int32]]:
+        with float64():
+            reads = fetch(environment, jnp.asarray(directions))
+            return _shown(origin, directions, reads, len(directions))
+
+    return memoised("reflect.read", (environment, origin, directions), compute, code=REFLECT_CODE)
 
 
 def evaluate(
@@ -197,7 +225,24 @@ def evaluate(
     room: tuple[F64, F64],
 ) -> Found:
     """``method``'s lookup of every sample (relative to ``origin``), with what the
-    environment shows there, as NumPy arrays."""
+    environment shows there, as NumPy arrays (kept by :mod:`shadefit.data.memo`)."""
+    origin = np.asarray(origin, np.float64)
+    box = (np.asarray(room[0], np.float64), np.asarray(room[1], np.float64))
+    return memoised(
+        "reflect.evaluate",
+        (method, environment, samples, origin, box),
+        lambda: _evaluate(method, environment, samples, origin, box),
+        code=REFLECT_CODE,
+    )
+
+
+def _evaluate(
+    method: Method,
+    environment: Environment,
+    samples: Samples,
+    origin: F64,
+    room: tuple[F64, F64],
+) -> Found:
     n = len(samples)
     size = -(-max(n, 1) // PAD) * PAD  # one compilation per method for every reflector
     x = np.zeros((size, 3))
@@ -234,7 +279,6 @@ def angles(direction: F64, samples: Samples, origin: F64) -> F64:
 
 
 #: The metrics a budget may bound, the first the one "most accurate" means.
-BUDGET_METRICS = ("p99_angle", "radiance_rmse")
 
 
 @dataclass(frozen=True)

@@ -49,13 +49,13 @@ looks up the hit.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import jax.numpy as jnp
 from jax import Array
 
 from ._environment import Environment, fetch
+from ._knobs import METHODS, Method, fetches
 
 __all__ = [
     "FALLBACKS",
@@ -66,8 +66,6 @@ __all__ = [
     "lookup",
 ]
 
-#: The methods, in order of cost.
-METHODS = ("classical", "box", "fixed_point", "secant", "robust")
 #: Fallback codes: what a method answered where it could not find the surface.
 FALLBACKS = {
     0: "found",
@@ -83,58 +81,6 @@ FLAT_SECANT = 1e-9
 SEARCH_OVERSHOOT = 1.05
 #: Points nearer the reference point than this (metres) are looked up along R.
 NEAR_ORIGIN = 1e-9
-
-
-@dataclass(frozen=True)
-class Method:
-    """A method and its knobs: ``iterations`` (fixed-point, secant and regula falsi
-    steps) and ``steps`` (the robust variant's linear search)."""
-
-    name: str
-    iterations: int = 0
-    steps: int = 0
-
-    def __post_init__(self) -> None:
-        if self.name not in METHODS:
-            raise ValueError(f"unknown method {self.name!r} (known: {', '.join(METHODS)})")
-        if not 0 <= self.iterations <= 64 or not 0 <= self.steps <= 256:
-            raise ValueError(f"{self.name}: iterations 0–64 and steps 0–256, got {self}")
-        if self.name == "robust" and (self.steps < 1 or self.iterations < 1):
-            raise ValueError("robust needs at least one search step and one iteration")
-        if self.name in ("classical", "box") and (self.iterations or self.steps):
-            raise ValueError(f"{self.name} has no knobs")
-        if self.name in ("fixed_point", "secant") and self.steps:
-            raise ValueError(f"{self.name} has no linear search")
-
-    @property
-    def knob(self) -> str:
-        """``fixed_point:2``, ``robust:8x2``, ``classical``."""
-        if self.name == "robust":
-            return f"robust:{self.steps}x{self.iterations}"
-        if self.name in ("fixed_point", "secant"):
-            return f"{self.name}:{self.iterations}"
-        return self.name
-
-    @classmethod
-    def parse(cls, knob: str) -> Method:
-        name, _, rest = knob.partition(":")
-        if name == "robust":
-            steps, _, iterations = rest.partition("x")
-            return cls(name, int(iterations), int(steps))
-        return cls(name, int(rest) if rest else 0)
-
-
-def fetches(method: Method) -> int:
-    """Cube-map reads per pixel, counted in the GLSL: the cost the choice ranks by (each
-    read returns radiance and distance together, so the last guess's read gives the
-    radiance)."""
-    if method.name in ("classical", "box"):
-        return 1
-    if method.name == "fixed_point":
-        return method.iterations + 2  # |r|, one per step, the radiance
-    if method.name == "secant":
-        return method.iterations + 3  # |r|, f(d0), f(d1), one per further step, radiance
-    return method.steps + method.iterations + 1  # search points, further steps, radiance
 
 
 class Lookup(NamedTuple):

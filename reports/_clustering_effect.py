@@ -26,8 +26,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shadefit import clustering, geometry
+from shadefit.clustering import knob, parse_knob
+from shadefit.data.memo import memoised
 from shadefit.fits import (
-    Budget,
     Candidate,
     Choice,
     EmittedReceiver,
@@ -42,22 +43,19 @@ from shadefit.fits import (
 )
 from shadefit.fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 
-from ._effect import CheckRow, Figure, RunContext, Section, metal_fresnel, table_section
+from ._clustering_scene import ClusteringSetup, Receiver
+from ._effect import CheckRow, Figure, RunContext, Section, table_section
 from ._images import crop_box, panels_png
 from ._knob_figures import knob_pareto_png, knob_study_png
-from ._schema import Node
 from ._shader_targets import target_paragraph, target_results, target_rows
 
-__all__ = ["CLUSTERING", "ClusteringEffect", "ClusteringSetup", "Receiver"]
+__all__ = ["ClusteringMeasured", "measure_clustering"]
 
-#: Clusters a face side that every receiver chooses from (each must divide the cube
-#: map's resolution).
-SIDES = (1, 2, 4, 8, 16)
+#: The subpackages whose code computes this effect's studies (memo keys).
+_CODE = ("reports", "clustering", "geometry", "fresnel")
+
 #: Cluster-texture reads per cluster of each variant's loop (the cost's factor).
 VARIANT_READS = {"classical": 2, "point": 2, "disc": 2, "oriented": 3}
-#: The budget's metrics: the mean relative irradiance error (diffuse receivers) and the
-#: RMSE of the reflected radiance (glossy receivers).
-METRICS = ("irradiance_error", "glossy_rmse")
 #: Shaded points of one receiver at most (its camera pixels on a regular stride).
 MAX_RECEIVER_SAMPLES = 192
 #: The offset study: shaded points at ``o + s·h·u`` (``h`` the distance from ``o`` to
@@ -97,34 +95,6 @@ REDUCTION_LIMIT = 1e-3
 MIRROR_LIMIT = 1e-4
 #: Irradiance below this (relative to the largest of the receiver) is not divided by.
 IRRADIANCE_FLOOR = 1e-6
-
-
-@dataclass(frozen=True)
-class Receiver:
-    """A shape shaded from the clusters of a reference point's cube map."""
-
-    shape: str
-    point: str
-    lobe: clustering.Lobe
-    material: str  # glossy: the scene's material; diffuse: ""
-    metal: str  # glossy: "Cu" or "Cu@Johnson"
-    fresnel: str | None  # glossy: fresnel_cu
-    albedo: tuple[float, float, float] | None  # diffuse
-    budget: Budget
-    node: Node | None = field(default=None, compare=False, repr=False)  # for errors
-
-    @property
-    def metric(self) -> str:
-        return "glossy_rmse" if self.lobe.glossy else "irradiance_error"
-
-
-def knob(variant: str, side: int) -> str:
-    return f"{variant}:{side}"
-
-
-def parse_knob(text: str) -> tuple[str, int]:
-    variant, _, side = text.partition(":")
-    return variant, int(side)
 
 
 def reads(text: str) -> int:
@@ -332,7 +302,22 @@ def _offset_study(
 ) -> dict[str, list[float]]:
     """Mean relative irradiance error of every knob over random points at each offset
     of :data:`STUDY_OFFSETS` from the reference point, with random normals (the points
-    the reference point cannot see left out)."""
+    the reference point cannot see left out); kept by :mod:`shadefit.data.memo`."""
+    return memoised(
+        "reports.clustering_offsets",
+        (texels, clusters, environment, room, tuple(knobs), STUDY_OFFSETS, STUDY_POINTS),
+        lambda: _offsets(texels, clusters, environment, room, knobs),
+        code=_CODE,
+    )
+
+
+def _offsets(
+    texels: clustering.CubeTexels,
+    clusters: dict[int, clustering.Clusters],
+    environment: geometry.CompiledScene,
+    room: tuple[NDArray[np.float64], NDArray[np.float64]],
+    knobs: Sequence[str],
+) -> dict[str, list[float]]:
     o = texels.origin
     h = float(min(np.min(o - room[0]), np.min(room[1] - o)))
     rng = np.random.default_rng(STUDY_SEED)
@@ -364,7 +349,13 @@ def _offset_study(
 def box_study() -> dict[str, Any]:
     """The prototype's measurement, against Lambert's closed form: mean relative
     irradiance error of every variant at :data:`BOX_SIDES` over random points at each
-    offset ``s`` (``|x| = s``) with random normals, in the box [−1, 1]³."""
+    offset ``s`` (``|x| = s``) with random normals, in the box [−1, 1]³. It depends on no
+    scene: computed once per version (:mod:`shadefit.data.memo`)."""
+    key = (BOX_RADIANCE, BOX_SIZE, BOX_SIDES, BOX_POINTS, STUDY_OFFSETS, STUDY_SEED)
+    return memoised("reports.clustering_box_study", key, _box_study, code=_CODE)
+
+
+def _box_study() -> dict[str, Any]:
     texels = clustering.box_texels(1.0, BOX_RADIANCE, BOX_SIZE)
     clusters = {side: clustering.reduce(texels, side) for side in BOX_SIDES}
     rng = np.random.default_rng(STUDY_SEED)
@@ -929,205 +920,49 @@ class ClusteringMeasured:
         )
 
 
-@dataclass(frozen=True)
-class ClusteringSetup:
-    receivers: tuple[Receiver, ...]
-    knobs: tuple[str, ...]
-    scene: geometry.SceneGeometry
-    effect: str = "clustering"
-    #: Shader targets beyond the GLSL whose functions are checked against it.
-    targets: tuple[str, ...] = ()
-
-    def measure(self, context: RunContext) -> ClusteringMeasured:
-        context.progress(f"clustering: tracing the camera for {len(self.receivers)} receivers")
-        compiled = self.scene.compile()
-        names = compiled.shape_names
-        dropped = compiled.reflector.copy()
-        for r in self.receivers:
-            dropped[names.index(r.shape)] = True
-        environment = compiled.without(dropped)
-        camera = geometry.view_set(self.scene, compiled, "camera")
-        image = geometry.traced_set(camera)[0]
-        eye = camera.views[0].eye
-        texels: dict[str, clustering.CubeTexels] = {}
-        clusters: dict[str, dict[int, clustering.Clusters]] = {}
-        sides = sorted({parse_knob(k)[1] for k in self.knobs})
-        results = []
-        for spec in self.receivers:
-            if spec.point not in texels:
-                point = self.scene.point(spec.point)
-                context.progress(f"clustering: tracing the cube map at {spec.point}")
-                texels[spec.point] = _texels(environment, point.position, point.cube_size)
-                clusters[spec.point] = {s: clustering.reduce(texels[spec.point], s) for s in sides}
-            results.append(
-                _measure_receiver(
-                    spec,
-                    texels[spec.point],
-                    clusters[spec.point],
-                    environment,
-                    (image, eye),
-                    names.index(spec.shape),
-                    self.knobs,
-                    context.settings,
-                    context.progress,
-                )
+def measure_clustering(setup: ClusteringSetup, context: RunContext) -> ClusteringMeasured:
+    """Trace the camera and each reference point's cube map, then measure every
+    receiver's candidates and the studies."""
+    context.progress(f"clustering: tracing the camera for {len(setup.receivers)} receivers")
+    compiled = setup.scene.compile()
+    names = compiled.shape_names
+    dropped = compiled.reflector.copy()
+    for r in setup.receivers:
+        dropped[names.index(r.shape)] = True
+    environment = compiled.without(dropped)
+    camera = geometry.view_set(setup.scene, compiled, "camera")
+    image = geometry.traced_set(camera)[0]
+    eye = camera.views[0].eye
+    texels: dict[str, clustering.CubeTexels] = {}
+    clusters: dict[str, dict[int, clustering.Clusters]] = {}
+    sides = sorted({parse_knob(k)[1] for k in setup.knobs})
+    results = []
+    for spec in setup.receivers:
+        if spec.point not in texels:
+            point = setup.scene.point(spec.point)
+            context.progress(f"clustering: tracing the cube map at {spec.point}")
+            texels[spec.point] = _texels(environment, point.position, point.cube_size)
+            clusters[spec.point] = {s: clustering.reduce(texels[spec.point], s) for s in sides}
+        results.append(
+            _measure_receiver(
+                spec,
+                texels[spec.point],
+                clusters[spec.point],
+                environment,
+                (image, eye),
+                names.index(spec.shape),
+                setup.knobs,
+                context.settings,
+                context.progress,
             )
-        room = (
-            np.asarray(self.scene.room_min, np.float64),
-            np.asarray(self.scene.room_max, np.float64),
         )
-        context.progress("clustering: the offset and box studies")
-        offsets = {
-            point: _offset_study(t, clusters[point], environment, room, self.knobs)
-            for point, t in texels.items()
-        }
-        return ClusteringMeasured(self, compiled, environment, image, results, offsets, box_study())
-
-
-def _budget(node: Node) -> dict[str, float]:
-    """A budget table bounding some of :data:`METRICS`."""
-    node.table(METRICS)
-    if not node.value:
-        raise node.error(f"bound at least one of {', '.join(METRICS)}")
-    bounds = {k: node.get(k).number() for k in METRICS if node.has(k)}
-    try:
-        Budget(bounds)
-    except (TypeError, ValueError) as error:
-        raise node.error(str(error)) from None
-    return bounds
-
-
-class ClusteringEffect:
-    """Reads the ``[clustering]`` table of a scene (schema: docs/scenes.md "Glossy and
-    diffuse reflections")."""
-
-    name = "clustering"
-    scene_tables: tuple[str, ...] = ("clustering",)
-    #: A glossy receiver's radiance multiplies by the fresnel effect's function.
-    requires: tuple[str, ...] = ("fresnel",)
-
-    def read_scene(
-        self, root: Node, scene: geometry.SceneGeometry | None = None
-    ) -> ClusteringSetup:
-        table = root.require("clustering", "the clustering effect's table").table(
-            ("budget", "sides", "variants", "receivers")
-        )
-        if scene is None:
-            raise table.error("clustering needs the scene's geometry: a [room] with its shapes")
-        if scene.camera is None:
-            raise table.error("clustering shades the receivers' pixels of the [camera]: add one")
-        sides: tuple[int, ...] = SIDES
-        if table.has("sides"):
-            node = table.get("sides")
-            if not isinstance(node.value, list) or not node.value:
-                raise node.error("expected a non-empty list of clusters a face side")
-            sides = tuple(
-                node.child(str(i), v).integer(1, clustering.MAX_SIDE)
-                for i, v in enumerate(node.value)
-            )
-            if len(set(sides)) != len(sides):
-                raise node.error(f"a cluster count is listed twice: {list(sides)}")
-        variants = (
-            table.get("variants").names(clustering.VARIANTS, "variant")
-            if table.has("variants")
-            else clustering.VARIANTS
-        )
-        default = _budget(table.get("budget")) if table.has("budget") else {}
-        receivers_node = table.require("receivers", "a table of receiver shapes")
-        receivers_node.table()
-        if not receivers_node.value:
-            raise receivers_node.error("list at least one receiver shape")
-        shapes = {s.name: s for s in scene.shapes}
-        materials = root.get("materials", {}).table()
-        out = []
-        for name, node in receivers_node.items():
-            node.table(("point", "lobe", "budget"))
-            if name not in shapes:
-                raise node.error(
-                    f"no shape {name!r} (the scene has: {', '.join(shapes) or 'none'})"
-                )
-            surface = scene.surfaces[shapes[name].surface]
-            point_node = node.require("point", "the reference point its cube map is rendered from")
-            try:
-                point = scene.point(point_node.text())
-            except KeyError as error:
-                raise point_node.error(str(error.args[0])) from None
-            if point.cube_size > clustering.MAX_REFERENCE_SIZE:
-                raise point_node.error(
-                    f"point {point.name!r} has cube_size {point.cube_size}: the reference sums "
-                    f"every texel, at most {clustering.MAX_REFERENCE_SIZE} a side for a receiver"
-                )
-            for side in sides:
-                if point.cube_size % side:
-                    hint = (
-                        ""
-                        if table.has("sides")
-                        else f" (the default sides are {list(SIDES)}: list `sides` that divide it)"
-                    )
-                    raise table.get("sides", sides).error(
-                        f"{side} clusters a side do not divide point {point.name!r}'s "
-                        f"cube_size {point.cube_size}{hint}"
-                    )
-            if surface.kind == "metal":
-                lobe_node = node.require("lobe", "a glossy lobe: ggx:ALPHA or phong:EXPONENT")
-                try:
-                    lobe = clustering.Lobe.parse(lobe_node.text())
-                except ValueError as error:
-                    raise lobe_node.error(str(error)) from None
-                if not lobe.glossy:
-                    raise lobe_node.error(
-                        f"{name!r} is a metal ({surface.material}): its lobe is glossy "
-                        "(ggx:ALPHA or phong:EXPONENT), not diffuse"
-                    )
-            elif surface.kind == "diffuse":
-                lobe = clustering.Lobe("diffuse")
-                if node.has("lobe") and node.get("lobe").text() != "diffuse":
-                    raise node.get("lobe").error(
-                        f"{name!r} has the diffuse surface {shapes[name].surface!r}: its lobe is "
-                        "diffuse (a glossy lobe needs a metal surface and its Fresnel)"
-                    )
-            else:
-                raise node.error(
-                    f"{name!r} has surface {shapes[name].surface!r} ({surface.kind}): a receiver "
-                    "is a diffuse or metal surface"
-                )
-            metric = "glossy_rmse" if lobe.glossy else "irradiance_error"
-            bounds = _budget(node.get("budget")) if node.has("budget") else default
-            if metric not in bounds:
-                raise node.error(
-                    f"no {metric} budget for this {lobe.name} receiver: give "
-                    f"`budget = {{ {metric} = ... }}` here or in `clustering.budget`"
-                )
-            budget = Budget({metric: bounds[metric]})
-            if lobe.glossy:
-                spec, function = metal_fresnel(
-                    materials, surface.material, "the receiver's material"
-                )
-                out.append(
-                    Receiver(
-                        name,
-                        point.name,
-                        lobe,
-                        surface.material,
-                        spec,
-                        function,
-                        None,
-                        budget,
-                        node,
-                    )
-                )
-            else:
-                out.append(
-                    Receiver(name, point.name, lobe, "", "", None, surface.albedo, budget, node)
-                )
-        knobs = tuple(knob(v, s) for v in variants for s in sides)
-        return ClusteringSetup(tuple(out), knobs, scene)
-
-    def read_gate(self, table: Node) -> ClusteringSetup:
-        raise table.error(
-            "clustering is gated through its scene: `shadefit run SCENE` checks and gates it "
-            "(exit status 1 on a breach), since it needs the scene's geometry"
-        )
-
-
-CLUSTERING = ClusteringEffect()
+    room = (
+        np.asarray(setup.scene.room_min, np.float64),
+        np.asarray(setup.scene.room_max, np.float64),
+    )
+    context.progress("clustering: the offset and box studies")
+    offsets = {
+        point: _offset_study(t, clusters[point], environment, room, setup.knobs)
+        for point, t in texels.items()
+    }
+    return ClusteringMeasured(setup, compiled, environment, image, results, offsets, box_study())

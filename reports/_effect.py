@@ -17,8 +17,8 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Protocol
 
-from shadefit.fits import FittedMetal, ShaderPart, assemble_shader
-from shadefit.fresnel import ColourSettings, load_metal
+from shadefit.fits import ShaderPart, assemble_shader, metal_identifier
+from shadefit.fresnel import ColourSettings, metal_label
 
 from ._plotting import Plotter, _serial
 
@@ -118,7 +118,7 @@ def metal_fresnel(materials: Node, material: str, what: str) -> tuple[str, str]:
     metal = node.get("metal").text()
     dataset = node.get("dataset", "").text()
     spec = f"{metal}@{dataset}" if dataset else metal
-    return spec, f"fresnel_{FittedMetal(load_metal(spec), ()).identifier}"
+    return spec, f"fresnel_{metal_identifier(*metal_label(spec))}"
 
 
 def table_section(

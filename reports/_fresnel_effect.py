@@ -1,4 +1,5 @@
-"""The Fresnel effect (thesis result I) behind the effect interface of :mod:`._effect`.
+"""The Fresnel effect (thesis result I) behind the effect interface of :mod:`._effect`:
+its measurement, GPU checks and report section (its tables: :mod:`._fresnel_scene`).
 
 In a scene, each material is an item: every candidate model is fitted to its metal's
 spectral reflectance, its static cost is measured from the SPIR-V it compiles to (after
@@ -16,7 +17,6 @@ equals the fit's reported one), and the budget's ``max_abs`` and ``delta_e``.
 from __future__ import annotations
 
 import os
-import re
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -25,12 +25,9 @@ from typing import Any
 import numpy as np
 
 from shadefit import glrun
-from shadefit.data.options import FIT_METHODS, FIT_SAMPLES, WEIGHTINGS
+from shadefit.data.options import FIT_SAMPLES
 from shadefit.fits import (
-    MODELS,
-    SHADER_TARGETS,
     TARGET_TOLERANCE,
-    Budget,
     Candidate,
     Choice,
     FittedMetal,
@@ -44,8 +41,7 @@ from shadefit.fits import (
     fresnel_part,
     target_language,
 )
-from shadefit.fresnel import UnknownNameError, load_metal
-from shadefit.geometry import SceneGeometry
+from shadefit.fresnel import load_metal
 
 from ._effect import CheckRow, Figure, RunContext, Section
 from ._figures import (
@@ -57,71 +53,40 @@ from ._figures import (
     shortcut_png,
     swatches_png,
 )
+from ._fresnel_scene import FresnelSetup, Item
 from ._gpu_checks import PARITY_TOLERANCE, REPRODUCE_TOLERANCE, GPUCheck, run_gpu_checks
 from ._plotting import _serial
 from ._report_data import MaterialData, material_data
-from ._schema import Node
 from ._shader_targets import target_results
 from ._swatches import SWATCH_PIXELS, render_swatch
 
-__all__ = ["FRESNEL", "FresnelEffect", "FresnelMeasured", "FresnelSetup", "Item"]
-
-#: The metrics a Fresnel budget bounds, the first the one "most accurate" means.
-METRICS = ("max_abs", "delta_e")
-_MATERIAL = re.compile(r"^[a-z][a-z0-9_]*$")
+__all__ = ["FresnelMeasured", "measure_fresnel"]
 
 
-@dataclass(frozen=True)
-class Item:
-    """A material of a scene (or a metal of a gate file) and its budget per model."""
-
-    name: str
-    metal: str  # "Au" or "Au@Johnson"
-    label: str  # "Au@McPeak"
-    budgets: dict[str, Budget]  # model → budget
-
-    @property
-    def budget(self) -> Budget:
-        """The budget of a scene material (the same for every model)."""
-        return next(iter(self.budgets.values()))
-
-
-@dataclass(frozen=True)
-class FresnelSetup:
-    """The Fresnel effect as a scene or gate file configured it."""
-
-    items: tuple[Item, ...]
-    models: tuple[str, ...]
-    method: str
-    weighting: str
-    gate: bool  # emit every model (a gate file), not the cheapest within budget
-    effect: str = "fresnel"
-    #: Shader targets beyond the GLSL whose every function is checked against it.
-    targets: tuple[str, ...] = ()
-
-    def measure(self, context: RunContext) -> FresnelMeasured:
-        say = context.progress
-        say(f"fitting {len(self.models)} models for {len(self.items)} materials")
-        fitted = []
-        for item in self.items:
-            metal = load_metal(item.metal)
-            fits = fit_models(
-                metal, self.models, self.method, "rgb", context.settings, self.weighting
-            )
-            fitted.append(FittedMetal(metal, tuple(fits)))
-        provenance = Provenance(
-            context.command,
-            context.settings,
-            self.method,
-            self.weighting,
-            FIT_SAMPLES,
-            context.version,
+def measure_fresnel(setup: FresnelSetup, context: RunContext) -> FresnelMeasured:
+    """Fit every model to every item and, in a scene, choose within its budget."""
+    say = context.progress
+    say(f"fitting {len(setup.models)} models for {len(setup.items)} materials")
+    fitted = []
+    for item in setup.items:
+        metal = load_metal(item.metal)
+        fits = fit_models(
+            metal, setup.models, setup.method, "rgb", context.settings, setup.weighting
         )
-        choices: tuple[Choice, ...] = ()
-        if not self.gate:
-            say("measuring SPIR-V costs")
-            choices = tuple(_choices(self.items, fitted, provenance))
-        return FresnelMeasured(self, tuple(fitted), choices, provenance)
+        fitted.append(FittedMetal(metal, tuple(fits)))
+    provenance = Provenance(
+        context.command,
+        context.settings,
+        setup.method,
+        setup.weighting,
+        FIT_SAMPLES,
+        context.version,
+    )
+    choices: tuple[Choice, ...] = ()
+    if not setup.gate:
+        say("measuring SPIR-V costs")
+        choices = tuple(_choices(setup.items, fitted, provenance))
+    return FresnelMeasured(setup, tuple(fitted), choices, provenance)
 
 
 def _choices(
@@ -501,97 +466,3 @@ def _section(
 def _metric(choice: Choice, knob: str) -> float | None:
     """The worst-channel max abs of candidate ``knob``, if it was fitted."""
     return next((c.metrics["max_abs"] for c in choice.candidates if c.knob == knob), None)
-
-
-def _read_models(node: Node) -> tuple[str, ...]:
-    if node.value is None:
-        return tuple(MODELS)
-    return node.names(tuple(MODELS), "model")
-
-
-class FresnelEffect:
-    """Reads the Fresnel tables of scene and gate files (schema: docs/scenes.md)."""
-
-    name = "fresnel"
-    scene_tables: tuple[str, ...] = ("fresnel", "materials")
-
-    def read_scene(self, root: Node, scene: SceneGeometry | None = None) -> FresnelSetup:
-        table = root.get("fresnel", {}).table(("method", "weighting", "models", "budget"))
-        method = table.get("method", FIT_METHODS[0]).text(FIT_METHODS)
-        weighting = table.get("weighting", WEIGHTINGS[0]).text(WEIGHTINGS)
-        models = _read_models(table.get("models"))
-        default = table.get("budget").budget(METRICS) if table.has("budget") else None
-        materials = root.get("materials", {}).table()
-        if not materials.value:
-            raise materials.error("a scene needs at least one material")
-        items = []
-        used: dict[str, str] = {}  # metal@dataset → the material that uses it
-        for key, node in materials.items():
-            if not _MATERIAL.match(key):
-                raise node.error("material names must match [a-z][a-z0-9_]*")
-            node.table(("metal", "dataset", "budget"))
-            metal = node.require("metal", "a registry key such as 'Au'").text()
-            dataset = node.get("dataset", "").text()
-            spec = f"{metal}@{dataset}" if dataset else metal
-            where = node.get("dataset" if dataset else "metal")
-            try:
-                label = load_metal(spec).label
-            except UnknownNameError as error:
-                raise where.error(str(error)) from None
-            if label in used:
-                raise where.error(
-                    f"{label} is already material {used[label]!r}: the shader has one "
-                    "function per metal and dataset, so give one material the budget both need"
-                )
-            used[label] = key
-            if node.has("budget"):
-                budget = node.get("budget").budget(METRICS)
-            elif default is not None:
-                budget = default
-            else:
-                raise node.error("no budget: give `budget` here or `fresnel.budget`")
-            items.append(Item(key, spec, label, dict.fromkeys(models, budget)))
-        return FresnelSetup(tuple(items), models, method, weighting, gate=False)
-
-    def read_gate(self, table: Node) -> FresnelSetup:
-        table.table(("metals", "models", "method", "weighting", "budget", "overrides", "targets"))
-        targets: tuple[str, ...] = ()
-        if table.has("targets"):
-            targets = table.get("targets").names(
-                [t for t in SHADER_TARGETS if not t.startswith("glsl")], "shader target"
-            )
-        metals = table.require("metals", "registry keys or Key@Dataset").names(what="metal")
-        models = _read_models(table.get("models"))
-        method = table.get("method", FIT_METHODS[0]).text(FIT_METHODS)
-        weighting = table.get("weighting", WEIGHTINGS[0]).text(WEIGHTINGS)
-        labels = {}
-        for index, spec in enumerate(metals):
-            try:
-                labels[spec] = load_metal(spec).label
-            except UnknownNameError as error:
-                raise table.get("metals").child(str(index), spec).error(str(error)) from None
-        defaults = table.get("budget", {}).table(MODELS)
-        per_model = {name: node.budget(METRICS) for name, node in defaults.items()}
-        overrides = table.get("overrides", {}).table(metals)
-        special: dict[tuple[str, str], Budget] = {}
-        for spec, node in overrides.items():
-            for name, budget in node.table(MODELS).items():
-                special[(spec, name)] = budget.budget(METRICS)
-        items = []
-        for spec in metals:
-            budgets = {}
-            for name in models:
-                if (spec, name) in special:
-                    budgets[name] = special[(spec, name)]
-                elif name in per_model:
-                    budgets[name] = per_model[name]
-                else:
-                    raise table.error(
-                        f"no budget for {spec} and {name}: add budget.{name} "
-                        f"or overrides.{spec}.{name}"
-                    )
-            items.append(Item(spec, spec, labels[spec], budgets))
-        return FresnelSetup(tuple(items), models, method, weighting, gate=True, targets=targets)
-
-
-FRESNEL = FresnelEffect()

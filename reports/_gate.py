@@ -10,7 +10,6 @@ spectral truth equals the fit's reported one to 1e-5), and the budgets ``max_abs
 from __future__ import annotations
 
 import json
-import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -20,6 +19,7 @@ from shadefit.fresnel import ColourSettings
 
 from ._budgets import GateSpec
 from ._effect import CheckRow, RunContext, shader_file
+from ._junit import junit_xml
 from ._results import verdict
 
 __all__ = ["GateResult", "run_gate"]
@@ -84,51 +84,13 @@ class GateResult:
 
     def as_junit(self) -> str:
         """JUnit XML: one test suite, one test case per metal, model and check."""
-        suite = ET.Element(
-            "testsuite",
-            name="shadefit gate",
-            tests=str(len(self.rows)),
-            failures=str(len(self.failures)),
-            errors="0",
-            skipped="0",
-        )
-        properties = ET.SubElement(suite, "properties")
-        for name, value in (
+        properties = (
             ("device", self.device),
             ("budgets", self.spec.source),
             ("glsl", self.spec.glsl),
             ("shadefit", self.version),
-        ):
-            ET.SubElement(properties, "property", name=name, value=value)
-        for row in self.rows:
-            case = ET.SubElement(
-                suite,
-                "testcase",
-                classname=f"{row.effect}.{row.item}.{row.candidate}",
-                name=row.check,
-                time="0",
-            )
-            if not row.passed:
-                failure = ET.SubElement(
-                    case,
-                    "failure",
-                    message=f"{row.check} {row.measured:.6g} exceeds {row.limit:.6g}",
-                    type="BudgetExceeded",
-                )
-                failure.text = (
-                    f"{row.item} {row.candidate} ({row.function}): {row.check} = "
-                    f"{row.measured!r}, limit {row.limit!r}"
-                )
-        root = ET.Element(
-            "testsuites", tests=suite.get("tests", "0"), failures=suite.get("failures", "0")
         )
-        root.append(suite)
-        ET.indent(root)
-        return (
-            '<?xml version="1.0" encoding="UTF-8"?>\n'
-            + ET.tostring(root, encoding="unicode")
-            + "\n"
-        )
+        return junit_xml("shadefit gate", self.rows, properties)
 
 
 def run_gate(

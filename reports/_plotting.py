@@ -20,6 +20,8 @@ import threading
 from collections.abc import Callable, Iterator
 from typing import Any, Protocol
 
+from shadefit.data.memo import lookup, store
+
 __all__ = ["Plotter", "figure_workers", "plotter"]
 
 #: Worker processes at most (the run's own process is busy too).
@@ -35,9 +37,38 @@ class Plotter(Protocol):
         ...
 
 
-def _serial(function: Callable[..., bytes], *args: Any) -> Callable[[], bytes]:
+def _drawn(function: Callable[..., bytes], *args: Any) -> Callable[[], bytes]:
     png = function(*args)
     return lambda: png
+
+
+#: The subpackages whose code draws the figures (with matplotlib's version, in every key).
+FIGURE_CODE = ("reports",)
+
+
+def remembered(plot: Plotter) -> Plotter:
+    """``plot``, with every figure kept by :mod:`shadefit.data.memo` under its drawing
+    function and arguments: a figure drawn before is not drawn again."""
+
+    def submit(function: Callable[..., bytes], *args: Any) -> Callable[[], bytes]:
+        key = (function, args)
+        found, png = lookup("reports.figure", key, code=FIGURE_CODE)
+        if found:
+            return lambda: png
+        pending = plot(function, *args)
+
+        def result() -> bytes:
+            drawn = pending()
+            store("reports.figure", key, drawn, code=FIGURE_CODE)
+            return drawn
+
+        return result
+
+    return submit
+
+
+#: Figures drawn here, in this process, remembered.
+_serial: Plotter = remembered(_drawn)
 
 
 def _warm() -> None:
@@ -135,7 +166,7 @@ def plotter(workers: int = 0) -> Iterator[Plotter]:
 
             return result
 
-        yield submit
+        yield remembered(submit)
     finally:
         # Every figure was collected (or the run failed): the workers hold nothing, so
         # they are stopped at once instead of waiting for their interpreters to exit.

@@ -1,8 +1,8 @@
-"""Thesis II in ``shadefit run`` (the ``reflect`` effect): per reflector, every lookup
-method and knob measured against the exact ray trace of its camera pixels' reflected
-rays, the cheapest within the budget emitted (:func:`fits.reflect_part`) next to the
-Fresnel functions it multiplies by, run on the GPU with a GPU-rendered cube map, gated
-and reported.
+"""Thesis II in ``shadefit run`` (the ``reflect`` effect; its tables:
+:mod:`._reflect_scene`): per reflector, every lookup method and knob measured against the
+exact ray trace of its camera pixels' reflected rays, the cheapest within the budget
+emitted (:func:`fits.reflect_part`) next to the Fresnel functions it multiplies by, run on
+the GPU with a GPU-rendered cube map, gated and reported.
 
 The choice is made on the cube map traced at the reference point's resolution (what
 the GPU renders, in float64): cost is cube-map reads per pixel (:func:`reflect.fetches`,
@@ -24,8 +24,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shadefit import geometry, reflect
+from shadefit.data.memo import memoised
 from shadefit.fits import (
-    Budget,
     Candidate,
     Choice,
     EmittedReflector,
@@ -39,31 +39,17 @@ from shadefit.fits import (
 )
 from shadefit.fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 
-from ._effect import CheckRow, Figure, RunContext, Section, metal_fresnel, table_section
+from ._effect import CheckRow, Figure, RunContext, Section, table_section
 from ._images import crop_box, panels_png
 from ._reflect_figures import iterations_png, pareto_angle_png, resolution_png, study_png
-from ._schema import Node
+from ._reflect_scene import Reflector, ReflectSetup
 from ._shader_targets import target_paragraph, target_results, target_rows
 
-__all__ = ["REFLECT", "ReflectEffect", "ReflectMeasured", "ReflectSetup", "Reflector"]
+__all__ = ["ReflectMeasured", "measure_reflect"]
 
-#: Every knob a scene's reflectors choose from, cheapest first within each method.
-CANDIDATES = (
-    "classical",
-    "box",
-    "fixed_point:0",
-    "fixed_point:1",
-    "fixed_point:2",
-    "fixed_point:3",
-    "fixed_point:4",
-    "secant:1",
-    "secant:2",
-    "secant:3",
-    "robust:4x1",
-    "robust:8x1",
-    "robust:8x2",
-    "robust:16x2",
-)
+#: The subpackages whose code computes this effect's studies (memo keys).
+_CODE = ("reports", "reflect", "geometry", "fresnel")
+
 #: The knobs every study follows (and the chosen one).
 STUDY_KNOBS = ("classical", "box", "fixed_point:2", "robust:8x2")
 #: Cube-map resolutions of the resolution study (texels a face side).
@@ -86,21 +72,6 @@ MAX_REFLECTOR_SAMPLES = 1 << 18
 MIRROR_ANGLE = 1e-3
 #: … may be at most this fraction (a texel boundary crossed under float32 rounding).
 MIRROR_LIMIT = 1e-3
-_METRICS = reflect.BUDGET_METRICS
-
-
-@dataclass(frozen=True)
-class Reflector:
-    """A metal shape, the reference point its cube map is rendered from, the material
-    whose Fresnel it multiplies by, and its budget."""
-
-    shape: str
-    point: str
-    material: str
-    metal: str  # "Au" or "Au@Johnson"
-    fresnel: str  # the GLSL function of the fresnel effect: fresnel_au
-    budget: Budget
-    node: Node | None = field(default=None, compare=False, repr=False)  # for errors
 
 
 @dataclass
@@ -139,11 +110,15 @@ def _visible(
     environment: geometry.CompiledScene, origin: NDArray[np.float64], samples: reflect.Samples
 ) -> reflect.Samples:
     """The samples whose shaded point the reference point sees (a study's sphere may
-    reach into a box or through the floor)."""
-    towards = samples.x - origin
-    distance = np.linalg.norm(towards, axis=1)
-    hit = geometry.trace(environment, origin, towards / distance[:, None])
-    return samples.subset(hit.t > distance)
+    reach into a box or through the floor); kept by :mod:`shadefit.data.memo`."""
+
+    def compute() -> reflect.Samples:
+        towards = samples.x - origin
+        distance = np.linalg.norm(towards, axis=1)
+        hit = geometry.trace(environment, origin, towards / distance[:, None])
+        return samples.subset(hit.t > distance)
+
+    return memoised("reports.reflect_visible", (environment, origin, samples), compute, code=_CODE)
 
 
 def _measure_reflector(
@@ -757,124 +732,22 @@ class ReflectMeasured:
         )
 
 
-@dataclass(frozen=True)
-class ReflectSetup:
-    reflectors: tuple[Reflector, ...]
-    knobs: tuple[str, ...]
-    scene: geometry.SceneGeometry
-    effect: str = "reflect"
-    #: Shader targets beyond the GLSL whose functions are checked against it.
-    targets: tuple[str, ...] = ()
-
-    @property
-    def eye(self) -> NDArray[np.float64]:
-        assert self.scene.camera is not None
-        return np.asarray(self.scene.camera.position, np.float64)
-
-    @property
-    def room(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        return np.asarray(self.scene.room_min, np.float64), np.asarray(
-            self.scene.room_max, np.float64
+def measure_reflect(setup: ReflectSetup, context: RunContext) -> ReflectMeasured:
+    """Trace the camera, then measure every reflector's candidates and studies."""
+    context.progress(f"reflect: tracing the camera for {len(setup.reflectors)} reflectors")
+    compiled = setup.scene.compile()
+    camera = geometry.view_set(setup.scene, compiled, "camera")
+    image = geometry.traced_set(camera)[0]
+    results = [
+        _measure_reflector(
+            spec,
+            setup.scene,
+            compiled,
+            (image, camera.views[0].eye),
+            setup.knobs,
+            context.settings,
+            context.progress,
         )
-
-    def measure(self, context: RunContext) -> ReflectMeasured:
-        context.progress(f"reflect: tracing the camera for {len(self.reflectors)} reflectors")
-        compiled = self.scene.compile()
-        camera = geometry.view_set(self.scene, compiled, "camera")
-        image = geometry.traced_set(camera)[0]
-        results = [
-            _measure_reflector(
-                spec,
-                self.scene,
-                compiled,
-                (image, camera.views[0].eye),
-                self.knobs,
-                context.settings,
-                context.progress,
-            )
-            for spec in self.reflectors
-        ]
-        return ReflectMeasured(self, compiled, image, results)
-
-
-class ReflectEffect:
-    """Reads the ``[reflect]`` table of a scene (schema: docs/scenes.md "Reflections")."""
-
-    name = "reflect"
-    scene_tables: tuple[str, ...] = ("reflect",)
-    #: Its reflected colour multiplies by the fresnel effect's function of the material.
-    requires: tuple[str, ...] = ("fresnel",)
-
-    def read_scene(self, root: Node, scene: geometry.SceneGeometry | None = None) -> ReflectSetup:
-        table = root.require("reflect", "the reflect effect's table").table(
-            ("budget", "methods", "reflectors")
-        )
-        if scene is None:
-            raise table.error("reflect needs the scene's geometry: a [room] with its shapes")
-        if scene.camera is None:
-            raise table.error("reflect samples the reflectors' pixels of the [camera]: add one")
-        knobs: tuple[str, ...] = CANDIDATES
-        if table.has("methods"):
-            node = table.get("methods")
-            knobs = node.names(what="method")
-            for index, knob in enumerate(knobs):
-                try:
-                    reflect.Method.parse(knob)
-                except ValueError as error:
-                    raise node.child(str(index), knob).error(
-                        f"{error} (a knob is classical, box, fixed_point:N, secant:N or "
-                        "robust:STEPSxN)"
-                    ) from None
-        default = table.get("budget").budget(_METRICS) if table.has("budget") else None
-        reflectors_node = table.require("reflectors", "a table of reflector shapes")
-        reflectors_node.table()
-        if not reflectors_node.value:
-            raise reflectors_node.error("list at least one reflector shape")
-        shapes = {s.name: s for s in scene.shapes}
-        materials = root.get("materials", {}).table()
-        out = []
-        for name, node in reflectors_node.items():
-            node.table(("point", "budget"))
-            if name not in shapes:
-                raise node.error(
-                    f"no shape {name!r} (the scene has: {', '.join(shapes) or 'none'})"
-                )
-            surface = scene.surfaces[shapes[name].surface]
-            if surface.kind != "metal" or not surface.material:
-                raise node.error(
-                    f"{name!r} has surface {shapes[name].surface!r} ({surface.kind}), not a "
-                    "metal: a reflector needs a metal surface"
-                )
-            point_node = node.require("point", "the reference point its cube map is rendered from")
-            try:
-                scene.point(point_node.text())
-            except KeyError as error:
-                raise point_node.error(str(error.args[0])) from None
-            if node.has("budget"):
-                budget = node.get("budget").budget(_METRICS)
-            elif default is not None:
-                budget = default
-            else:
-                raise node.error("no budget: give `budget` here or `reflect.budget`")
-            spec, function = metal_fresnel(materials, surface.material, "the reflector's material")
-            out.append(
-                Reflector(
-                    name,
-                    point_node.text(),
-                    surface.material,
-                    spec,
-                    function,
-                    budget,
-                    node,
-                )
-            )
-        return ReflectSetup(tuple(out), tuple(knobs), scene)
-
-    def read_gate(self, table: Node) -> ReflectSetup:
-        raise table.error(
-            "reflect is gated through its scene: `shadefit run SCENE` checks and gates it "
-            "(exit status 1 on a breach), since it needs the scene's geometry"
-        )
-
-
-REFLECT = ReflectEffect()
+        for spec in setup.reflectors
+    ]
+    return ReflectMeasured(setup, compiled, image, results)

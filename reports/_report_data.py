@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from shadefit.data.memo import memoised
 from shadefit.fits import MODELS, FittedMetal, evaluation_cosines
 from shadefit.fresnel import (
     THREE_WAVELENGTHS_NM,
@@ -153,7 +154,17 @@ def _datasets(item: FittedMetal, settings: ColourSettings, used_f0: FloatArray) 
 
 
 def material_data(item: FittedMetal, settings: ColourSettings) -> MaterialData:
-    """The report's numbers for ``item`` (its metal and every model fitted to it)."""
+    """The report's numbers for ``item`` (its metal and every model fitted to it), kept by
+    :mod:`shadefit.data.memo`."""
+    return memoised(
+        "reports.material_data",
+        (item, settings),
+        lambda: _material_data(item, settings),
+        code=("reports", "fits", "fresnel", "data"),
+    )
+
+
+def _material_data(item: FittedMetal, settings: ColourSettings) -> MaterialData:
     constants = item.metal.constants
     angles = np.linspace(0.0, 90.0, round(90.0 / CURVE_STEP_DEG) + 1)
     cos = np.clip(np.cos(np.radians(angles)), 0.0, 1.0)

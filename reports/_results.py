@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ._effect import CheckRow, Measured, Section
+from ._junit import junit_xml
 from ._scene import Scene
 
 __all__ = ["EffectOutcome", "RunResult", "verdict"]
@@ -68,3 +69,17 @@ class RunResult:
     @property
     def verdict(self) -> str:
         return verdict(self.failures, self.rows, "all budgets met, GPU checks passed")
+
+    def as_junit(self, version: str) -> str:
+        """JUnit XML of every GPU check row of every effect (``shadefit run --junit``),
+        with the budgets no candidate met as failed cases of their own."""
+        properties = (
+            ("device", self.device),
+            ("scene", self.scene.source),
+            ("glsl", self.scene.glsl),
+            ("shadefit", version),
+        )
+        unmet = [
+            (o.measured.effect, reason) for o in self.outcomes for reason in o.measured.failures
+        ]
+        return junit_xml(f"shadefit run {self.scene.name}", self.rows, properties, unmet)

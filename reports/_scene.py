@@ -14,20 +14,21 @@ from shadefit.data.options import (
     COLOUR_SPACE_NAMES,
     DEFAULT_ILLUMINANT,
     GLSL_VERSIONS,
+    ILLUMINANT_NAMES,
     OBSERVER_NAMES,
     SHADER_TARGETS,
 )
-from shadefit.fresnel import ColourSettings, UnknownNameError, rgb_weights
+from shadefit.fresnel import ColourSettings, unknown_name
 from shadefit.geometry import SceneGeometry
 
-from ._clustering_effect import CLUSTERING
+from ._clustering_scene import CLUSTERING
 from ._effect import Effect, EffectSetup
-from ._fresnel_effect import FRESNEL
+from ._fresnel_scene import FRESNEL
 from ._geometry_effect import GeometrySetup
 from ._geometry_scene import GEOMETRY_TABLES, read_geometry
-from ._reflect_effect import REFLECT
+from ._reflect_scene import REFLECT
 from ._schema import Node, mapping_node, read_toml
-from ._vpl_effect import VPL
+from ._vpl_scene import VPL
 
 __all__ = ["DEFAULT_SCENE", "EFFECTS", "PLANNED_EFFECTS", "Scene", "colour_settings", "load_scene"]
 
@@ -64,16 +65,14 @@ def colour_settings(node: Node) -> ColourSettings:
     """The ``[colour]`` table: working space, illuminant, observer."""
     colour = node.table(("space", "illuminant", "observer"))
     illuminant = colour.get("illuminant", DEFAULT_ILLUMINANT)
-    settings = ColourSettings(
+    if illuminant.text() not in ILLUMINANT_NAMES:  # checked without colour-science
+        error = unknown_name("illuminant", illuminant.value, ILLUMINANT_NAMES)
+        raise illuminant.error(str(error))
+    return ColourSettings(
         space=colour.get("space", COLOUR_SPACE_NAMES[0]).text(COLOUR_SPACE_NAMES),
-        illuminant=illuminant.text(),
+        illuminant=illuminant.value,
         observer=colour.get("observer", OBSERVER_NAMES[0]).text(OBSERVER_NAMES),
     )
-    try:
-        rgb_weights(settings)  # an unknown illuminant fails here, with the valid names
-    except UnknownNameError as error:
-        raise illuminant.error(str(error)) from None
-    return settings
 
 
 def effect_names(node: Node) -> tuple[str, ...]:

@@ -1,9 +1,9 @@
-"""Thesis IV in ``shadefit run`` (the ``vpl`` effect): light paths shot once, every
-VPL count × τ × mode rendered through the GPU's marks and Embree's shadow rays at the
-camera's G-buffer, measured against the image with every shadow ray (the threshold's
-bias) and against a path-traced reference (the total error), the cheapest setting
-within the budget emitted (:func:`fits.vpl_part`), run again with the emitted functions
-on the GPU, gated and reported.
+"""Thesis IV in ``shadefit run`` (the ``vpl`` effect; its tables: :mod:`._vpl_scene`):
+light paths shot once, every VPL count × τ × mode rendered through the GPU's marks and
+Embree's shadow rays at the camera's G-buffer, measured against the image with every
+shadow ray (the threshold's bias) and against a path-traced reference (the total error),
+the cheapest setting within the budget emitted (:func:`fits.vpl_part`), run again with
+the emitted functions on the GPU, gated and reported.
 
 Cost is deterministic, so a choice repeats: the shadow rays traced plus the GPU's pair
 evaluations (two a pair: the total pass and the mark pass) divided by
@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from shadefit import geometry, vpl
+from shadefit import vpl
 from shadefit.fits import (
     Budget,
     Candidate,
@@ -38,32 +38,16 @@ from shadefit.fits import (
 from ._effect import CheckRow, Figure, RunContext, Section, table_section
 from ._images import _encode_srgb, _heat, _png, side_by_side
 from ._knob_figures import knob_pareto_png, knob_study_png
-from ._schema import Node
 from ._shader_targets import target_paragraph, target_results
+from ._vpl_scene import VplSetup, knob, parse_knob, parse_mode
 
-__all__ = ["VPL", "VplEffect", "VplSetup"]
+__all__ = ["VplMeasured", "measure_vpl"]
 
-#: Defaults of the scene's ``[vpl]`` table.
-COUNTS = (256, 1024, 4096)
-TAUS = (0.0, 0.005, 0.02)
-MODES = ("unoccluded", "skip:0.5", "ratio:6", "ratio:8")
-EPSILON = 0.01
-RESOLUTION = (64, 64)
-REFERENCE_SAMPLES = 512
-SEED = 1
-#: Bounds on a scene's lists and sizes (every count is bounded: the run's time and
-#: memory grow with pixels × VPLs and pixels × samples).
-MAX_LIST = 12
-MAX_STRIDE = 1000
-MAX_PIXELS = 1 << 16
-MAX_PAIRS = 1 << 26
 #: GPU pair evaluations that cost one Embree shadow ray (with its NumPy set-up): 29.3
 #: measured on the shipped box at 64² pixels, llvmpipe and 2 cores by
 #: benchmarks/bench_vpl.py (22 ns a pair, 650 ns a ray; medians of 5,
 #: benchmarks/results_vpl.json).
 PAIRS_PER_RAY = 30.0
-#: The scene's budget keys, and the metrics they bound (``rays_saved`` is a floor).
-BUDGET_KEYS = ("relative_rmse", "added_rmse", "rays_saved")
 #: The emitted functions run again on the GPU must give the measured image to this
 #: (relative to the image's largest value; the same float32 code, bound by constants).
 MIRROR_LIMIT = 1e-6
@@ -80,127 +64,6 @@ MODE_COLOURS = {
     "ratio": "tab:purple",
     "full": "black",
 }
-
-
-def parse_mode(text: str) -> vpl.Settings:
-    """``unoccluded``, ``ward``, ``drop``, ``skip:P`` or ``ratio:K`` as settings (τ and
-    ε zero)."""
-    name, _, value = text.partition(":")
-    if name == "skip":
-        try:
-            p = float(value)
-        except ValueError:
-            raise ValueError(
-                f"skip takes a probability: skip:P, P in [0, 1]; got {text!r}"
-            ) from None
-        return vpl.Settings(0.0, 0.0, "skip", p)
-    if name == "ratio":
-        if not value.isdigit() or not 1 <= int(value) <= MAX_STRIDE:
-            raise ValueError(
-                f"ratio takes a stride: ratio:K, K a whole number in [1, {MAX_STRIDE}]; "
-                f"got {text!r}"
-            )
-        return vpl.Settings(0.0, 0.0, "ratio", stride=int(value))
-    if value or name not in ("unoccluded", "ward", "drop"):
-        raise ValueError(f"expected unoccluded, ward, drop, skip:P or ratio:K; got {text!r}")
-    return vpl.Settings(0.0, 0.0, name)
-
-
-def knob(count: int, tau: float, mode: str) -> str:
-    """``512:0.001:ward``; τ = 0 traces every pair, whatever the mode (``512:0``)."""
-    return f"{count}:0" if tau == 0 else f"{count}:{tau:g}:{mode}"
-
-
-def parse_knob(text: str) -> tuple[int, float, str | None]:
-    """The VPL count, τ and mode (None for τ = 0) of a :func:`knob`."""
-    count, tau, *mode = text.split(":", 2)
-    return int(count), float(tau), mode[0] if mode else None
-
-
-@dataclass(frozen=True)
-class VplSetup:
-    scene: geometry.SceneGeometry
-    budget: Budget
-    counts: tuple[int, ...]
-    taus: tuple[float, ...]
-    modes: tuple[str, ...]
-    epsilon: float
-    resolution: tuple[int, int]
-    samples: int
-    seed: int
-    drop: float
-    effect: str = "vpl"
-    #: Shader targets beyond the GLSL whose functions are checked against it.
-    targets: tuple[str, ...] = ()
-
-    def measure(self, context: RunContext) -> VplMeasured:
-        progress = context.progress
-        camera = self.scene.camera
-        assert camera is not None
-        scene = vpl.VplScene.from_compiled(self.scene.compile(), self.scene.lights)
-        gbuffer = vpl.camera_gbuffer(scene, camera, self.resolution)
-        valid = gbuffer.valid
-        progress(f"vpl: {max(self.counts)} light paths, the path-traced reference")
-        shot = vpl.shoot(scene, min(vpl.MAX_PATHS, max(self.counts)), self.seed)
-        shot = shot.dropped(self.drop)
-        sets = {n: shot.first(n) for n in self.counts}
-        reference = vpl.path_traced(scene, gbuffer, self.samples, self.seed + 1)
-        progress(f"vpl: full visibility at {len(self.counts)} VPL counts")
-        largest = sets[max(self.counts)]
-        prefixes = vpl.full_visibility(
-            scene, gbuffer, largest, self.epsilon, tuple(len(sets[n]) for n in self.counts)
-        )
-        full = {}
-        for n in self.counts:
-            image = prefixes[len(sets[n])]
-            scale = largest.paths / sets[n].paths
-            full[n] = vpl.VplImage(
-                image.radiance * scale, image.traced, image.unmarked, image.pairs, 0, 0, 0
-            )
-        measured: dict[str, dict[str, float]] = {}
-        images: dict[str, vpl.VplImage] = {}
-        for n in self.counts:
-            progress(f"vpl: {len(sets[n])} VPLs, {len(self.taus)} τ × {len(self.modes)} modes")
-            for tau in self.taus:
-                for mode in self.modes if tau > 0 else (self.modes[0],):
-                    k = knob(n, tau, mode)
-                    settings = _settings(tau, self.epsilon, mode)
-                    image = vpl.render(
-                        scene, gbuffer, sets[n], settings, seed=self.seed, pairs=full[n].pairs
-                    )
-                    images[k] = image
-                    measured[k] = _metrics(image, full[n], reference, valid, len(sets[n]))
-        candidates = [
-            Candidate(k, m, m["cost"], (float(parse_knob(k)[0]),)) for k, m in measured.items()
-        ]
-        choice = choose(candidates, self.budget)
-        emitted = choice.emitted.knob
-        n, _, chosen_mode = parse_knob(emitted)
-        progress("vpl: the chosen setting's serial and parallel paths at every τ > 0")
-        timings = {}
-        for tau in (t for t in self.taus if t > 0):
-            settings = _settings(tau, self.epsilon, chosen_mode or self.modes[0])
-            runs = {
-                name: vpl.render(
-                    scene,
-                    gbuffer,
-                    sets[n],
-                    settings,
-                    seed=self.seed,
-                    parallel=flag,
-                    pairs=full[n].pairs,
-                )
-                for name, flag in (("serial", False), ("parallel", True))
-            }
-            timings[f"{tau:g}"] = {
-                "serial_s": runs["serial"].wall_seconds,
-                "parallel_s": runs["parallel"].wall_seconds,
-                "gpu_s": runs["parallel"].gpu_seconds,
-                "cpu_s": runs["parallel"].cpu_seconds,
-            }
-        return VplMeasured(
-            self, scene, gbuffer, reference, sets, full, images, measured, choice, timings
-        )
 
 
 def _settings(tau: float, epsilon: float, mode: str) -> vpl.Settings:
@@ -683,121 +546,72 @@ def _budget_dict(budget: Budget) -> dict[str, float]:
     }
 
 
-def _list(table: Node, key: str, default: tuple[Any, ...], read: Any) -> tuple[Any, ...]:
-    if not table.has(key):
-        return default
-    node = table.get(key)
-    if not isinstance(node.value, list) or not node.value:
-        raise node.error(f"expected a non-empty list of {key}")
-    if len(node.value) > MAX_LIST:
-        raise node.error(f"at most {MAX_LIST} {key}; got {len(node.value)}")
-    values = tuple(read(node.child(str(i), v)) for i, v in enumerate(node.value))
-    if len(set(values)) != len(values):
-        raise node.error(f"a value is listed twice: {list(node.value)}")
-    return values
-
-
-def _mode(node: Node) -> str:
-    text = node.text()
-    try:
-        parse_mode(text)
-    except ValueError as error:
-        raise node.error(str(error)) from None
-    return text
-
-
-class VplEffect:
-    """Reads the ``[vpl]`` table of a scene (schema: docs/scenes.md "Virtual point
-    lights")."""
-
-    name = "vpl"
-    scene_tables: tuple[str, ...] = ("vpl",)
-
-    def read_scene(self, root: Node, scene: geometry.SceneGeometry | None = None) -> VplSetup:
-        table = root.require("vpl", "the vpl effect's table").table(
-            (
-                "budget",
-                "counts",
-                "taus",
-                "modes",
-                "epsilon",
-                "resolution",
-                "reference_samples",
-                "seed",
-                "drop",
-            )
+def measure_vpl(setup: VplSetup, context: RunContext) -> VplMeasured:
+    """Shoot the light paths, render every candidate and the references, choose."""
+    progress = context.progress
+    camera = setup.scene.camera
+    assert camera is not None
+    scene = vpl.VplScene.from_compiled(setup.scene.compile(), setup.scene.lights)
+    gbuffer = vpl.camera_gbuffer(scene, camera, setup.resolution)
+    valid = gbuffer.valid
+    progress(f"vpl: {max(setup.counts)} light paths, the path-traced reference")
+    shot = vpl.shoot(scene, min(vpl.MAX_PATHS, max(setup.counts)), setup.seed)
+    shot = shot.dropped(setup.drop)
+    sets = {n: shot.first(n) for n in setup.counts}
+    reference = vpl.path_traced(scene, gbuffer, setup.samples, setup.seed + 1)
+    progress(f"vpl: full visibility at {len(setup.counts)} VPL counts")
+    largest = sets[max(setup.counts)]
+    prefixes = vpl.full_visibility(
+        scene, gbuffer, largest, setup.epsilon, tuple(len(sets[n]) for n in setup.counts)
+    )
+    full = {}
+    for n in setup.counts:
+        image = prefixes[len(sets[n])]
+        scale = largest.paths / sets[n].paths
+        full[n] = vpl.VplImage(
+            image.radiance * scale, image.traced, image.unmarked, image.pairs, 0, 0, 0
         )
-        if scene is None:
-            raise table.error("vpl needs the scene's geometry: a [room] with its shapes")
-        if scene.camera is None:
-            raise table.error("vpl renders the [camera]'s view: add one")
-        if not scene.lights:
-            raise table.error("vpl shoots light paths from the scene's [[lights]]: add one")
-        if not any(s.kind == "diffuse" and max(s.albedo) > 0 for s in scene.surfaces.values()):
-            raise table.error("vpl lights diffuse surfaces: the scene has none with albedo > 0")
-        budget_node = table.require(
-            "budget", "{ relative_rmse = ..., added_rmse = ..., rays_saved = ... }"
-        )
-        budget_node.table(BUDGET_KEYS)
-        if not budget_node.value:
-            raise budget_node.error(f"bound at least one of {', '.join(BUDGET_KEYS)}")
-        bounds: dict[str, float] = {}
-        for key in ("relative_rmse", "added_rmse"):
-            if budget_node.has(key):
-                bounds[key] = budget_node.get(key).number()
-        if budget_node.has("rays_saved"):
-            floor = budget_node.get("rays_saved").real(0.0, 1.0)
-            if floor >= 1.0:
-                raise budget_node.get("rays_saved").error(
-                    "a floor on the share of rays saved below 1 (1 would trace none)"
+    measured: dict[str, dict[str, float]] = {}
+    images: dict[str, vpl.VplImage] = {}
+    for n in setup.counts:
+        progress(f"vpl: {len(sets[n])} VPLs, {len(setup.taus)} τ × {len(setup.modes)} modes")
+        for tau in setup.taus:
+            for mode in setup.modes if tau > 0 else (setup.modes[0],):
+                k = knob(n, tau, mode)
+                settings = _settings(tau, setup.epsilon, mode)
+                image = vpl.render(
+                    scene, gbuffer, sets[n], settings, seed=setup.seed, pairs=full[n].pairs
                 )
-            bounds["rays_traced"] = 1.0 - floor
-        counts = _list(table, "counts", COUNTS, lambda n: n.integer(1, vpl.MAX_VPLS))
-        taus = _list(table, "taus", TAUS, lambda n: n.real(0.0, 1.0))
-        modes = _list(table, "modes", MODES, _mode)
-        epsilon = table.get("epsilon", EPSILON).real(0.0, 1e6)
-        resolution: tuple[int, int] = RESOLUTION
-        if table.has("resolution"):
-            node = table.get("resolution")
-            if not isinstance(node.value, list) or len(node.value) != 2:
-                raise node.error("expected [width, height]")
-            w, h = (node.child(str(i), v).integer(1, 4096) for i, v in enumerate(node.value))
-            if w * h > MAX_PIXELS:
-                raise node.error(f"at most {MAX_PIXELS} pixels; got {w} × {h}")
-            resolution = (w, h)
-        pixels = resolution[0] * resolution[1]
-        if pixels * max(counts) > MAX_PAIRS:
-            raise table.get("counts", list(counts)).error(
-                f"{pixels} pixels × {max(counts)} VPLs is over {MAX_PAIRS} pairs (full "
-                "visibility traces each): fewer VPLs or a smaller resolution"
+                images[k] = image
+                measured[k] = _metrics(image, full[n], reference, valid, len(sets[n]))
+    candidates = [
+        Candidate(k, m, m["cost"], (float(parse_knob(k)[0]),)) for k, m in measured.items()
+    ]
+    choice = choose(candidates, setup.budget)
+    emitted = choice.emitted.knob
+    n, _, chosen_mode = parse_knob(emitted)
+    progress("vpl: the chosen setting's serial and parallel paths at every τ > 0")
+    timings = {}
+    for tau in (t for t in setup.taus if t > 0):
+        settings = _settings(tau, setup.epsilon, chosen_mode or setup.modes[0])
+        runs = {
+            name: vpl.render(
+                scene,
+                gbuffer,
+                sets[n],
+                settings,
+                seed=setup.seed,
+                parallel=flag,
+                pairs=full[n].pairs,
             )
-        samples_node = table.get("reference_samples", REFERENCE_SAMPLES)
-        samples = samples_node.integer(1, vpl.MAX_SAMPLES)
-        if pixels * samples > MAX_PAIRS:
-            raise samples_node.error(
-                f"{pixels} pixels × {samples} samples is over {MAX_PAIRS} paths: fewer samples "
-                "or a smaller resolution"
-            )
-        seed = table.get("seed", SEED).integer(0, 2**31 - 1)
-        drop = table.get("drop", 0.0).real(0.0, 0.999)
-        return VplSetup(
-            scene,
-            Budget(bounds),
-            tuple(counts),
-            tuple(sorted(taus)),
-            tuple(modes),
-            epsilon,
-            resolution,
-            samples,
-            seed,
-            drop,
-        )
-
-    def read_gate(self, table: Node) -> VplSetup:
-        raise table.error(
-            "vpl is gated through its scene: `shadefit run SCENE` checks and gates it (exit "
-            "status 1 on a breach), since it needs the scene's geometry and lights"
-        )
-
-
-VPL = VplEffect()
+            for name, flag in (("serial", False), ("parallel", True))
+        }
+        timings[f"{tau:g}"] = {
+            "serial_s": runs["serial"].wall_seconds,
+            "parallel_s": runs["parallel"].wall_seconds,
+            "gpu_s": runs["parallel"].gpu_seconds,
+            "cpu_s": runs["parallel"].cpu_seconds,
+        }
+    return VplMeasured(
+        setup, scene, gbuffer, reference, sets, full, images, measured, choice, timings
+    )

@@ -19,13 +19,16 @@ use so that ``import shadefit`` and the command line stay light):
 from __future__ import annotations
 
 from importlib import metadata
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from ._lazy import attach
 
 try:
     __version__ = metadata.version("shadefit")
 except metadata.PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0+unknown"
 
+# The API, loaded from shadefit._api on first use (shadefit._lazy).
 if TYPE_CHECKING:
     from ._api import ColourSettings as ColourSettings
     from ._api import Fit as Fit
@@ -38,31 +41,5 @@ if TYPE_CHECKING:
     from ._api import reflectance as reflectance
     from ._api import run_scene as run_scene
 
-#: The public API, resolved from :mod:`shadefit._api` on first access (PEP 562).
-_API = (
-    "ColourSettings",
-    "Fit",
-    "FitErrors",
-    "Metal",
-    "ModelFit",
-    "emit",
-    "fit",
-    "load_metal",
-    "reflectance",
-    "run_scene",
-)
+__getattr__, __dir__, _API = attach(__name__, __file__)
 __all__ = ["__version__", *_API]
-
-
-def __getattr__(name: str) -> Any:
-    if name in _API:
-        from . import _api
-
-        value = getattr(_api, name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'shadefit' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *_API})

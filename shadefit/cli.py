@@ -405,6 +405,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     scene = reports.load_scene(args.scene)
     folder = Path(args.out) if args.out else Path("out") / scene.name
+    if args.no_cache:  # for this process and the figure workers it starts
+        import os
+
+        os.environ["SHADEFIT_CACHE"] = "off"
     try:
         result = reports.run_scene(
             scene,
@@ -417,6 +421,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         )
     except glrun.GLUnavailableError as error:
         raise UsageError(f"cannot run the GPU checks: {error}") from None
+    if args.junit:
+        _emit_all([(args.junit, result.as_junit(__version__))])
     print((folder / "summary.md").read_text(encoding="utf-8"), end="")
     return EXIT_OK if result.passed else EXIT_BREACH
 
@@ -443,6 +449,44 @@ def _cmd_render(args: argparse.Namespace) -> int:
         f"written to {result.folder}"
     )
     return EXIT_OK if result.passed else EXIT_BREACH
+
+
+def _size(count: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB"):
+        if count < 1024 or unit == "GiB":
+            return f"{count:.0f} {unit}" if unit == "B" else f"{count:.1f} {unit}"
+        count /= 1024
+    raise AssertionError  # pragma: no cover
+
+
+def _cmd_cache(args: argparse.Namespace) -> int:
+    from shadefit.data.cache import cache_directory, cache_usage, clear_cache
+    from shadefit.data.memo import max_bytes
+
+    folder = cache_directory()
+    if args.clear:
+        files, freed = clear_cache()
+        print(f"removed {files} files ({_size(freed)}) from {folder}")
+        return EXIT_OK
+    usage = cache_usage()
+    if args.format == "json":
+        document = {
+            "folder": str(folder),
+            "memo_bound_bytes": max_bytes(),
+            "areas": [
+                {"name": a.name, "holds": a.what, "files": a.files, "bytes": a.bytes} for a in usage
+            ],
+        }
+        print(json.dumps(document, indent=1))
+        return EXIT_OK
+    print(f"cache folder: {folder} (SHADEFIT_CACHE_DIR sets another)")
+    print(f"bound of memo/: {_size(max_bytes())} (SHADEFIT_CACHE_MAX_MB sets another)")
+    width = max(len(a.name) for a in usage)
+    for a in usage:
+        print(f"  {a.name:<{width}}  {a.files:7d} files  {_size(a.bytes):>10}  {a.what}")
+    total = sum(a.bytes for a in usage)
+    print(f"  {'total':<{width}}  {sum(a.files for a in usage):7d} files  {_size(total):>10}")
+    return EXIT_OK
 
 
 def _replace_option(parser: argparse.ArgumentParser) -> None:
@@ -615,14 +659,24 @@ def build_parser() -> argparse.ArgumentParser:
     run = commands.add_parser(
         "run",
         help="the main job: a scene's cheapest shaders that meet its budgets",
-        description="For each material of the scene fit every model, choose the cheapest "
-        "(by weighted SPIR-V cost) that meets the material's budget, emit one GLSL file "
-        "with only those, run it through the GPU checks (a scene with a room also has its "
-        "views traced and checked against the GPU's renders) and write fresnel.glsl, "
-        "results.json, summary.md, report.html (self-contained) and figures/*.png to the "
-        "output folder (replaced only when complete). Exit 1 when a material has no model "
-        "within budget or a GPU check fails (the outputs are still written), 2 when the "
-        "scene is invalid or the run cannot happen.",
+        description="Every effect the scene lists measures its candidates against its "
+        "exact reference and emits the cheapest that meets its budget: fresnel (thesis I) "
+        "fits every model to each material's spectral reflectance and ranks them by "
+        "weighted SPIR-V cost; reflect (II) measures each reflector's distance-impostor "
+        "lookups against the traced mirror reflection, ranked by cube-map reads; "
+        "clustering (III) measures each receiver's clustered-map sums against the "
+        "per-texel reference, ranked by cluster reads; vpl (IV) renders each VPL count, "
+        "threshold and mode against full visibility and a path-traced reference, ranked "
+        "by shadow rays and pair evaluations. A scene with a room also has its views "
+        "traced and checked against the GPU's renders. One shader file holds what was "
+        "chosen (fresnel.glsl, and .hlsl/.metal/.wgsl for the further targets); every "
+        "emitted function is run on the GPU and gated. Writes the shaders, results.json, "
+        "summary.md, report.html (self-contained), figures/*.png and the effects' samples "
+        "(*.npz) to the output folder (replaced only when complete). Results are kept in "
+        "the cache folder under what they depend on (`shadefit cache`), so an unchanged "
+        "scene re-runs in seconds. Exit 1 when a budget is not met or a GPU check fails "
+        "(the outputs are still written), 2 when the scene is invalid (refused before "
+        "any work) or the run cannot happen.",
     )
     run.add_argument(
         "scene",
@@ -631,6 +685,18 @@ def build_parser() -> argparse.ArgumentParser:
         help="scene TOML (default: the shipped data/scene.toml)",
     )
     run.add_argument("--out", metavar="DIR", help="output folder (default: out/<scene name>)")
+    run.add_argument(
+        "--junit",
+        metavar="FILE",
+        help="also write every GPU check row of every effect (and every unmet budget) as "
+        "JUnit XML for CI systems",
+    )
+    run.add_argument(
+        "--no-cache",
+        action="store_true",
+        help="compute everything again, reading and writing nothing of the cache's run "
+        "results (fits, traces, references, studies, GPU passes, figures)",
+    )
     run.add_argument(
         "--replace",
         action="store_true",
@@ -672,6 +738,27 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _quiet_option(render)
     render.set_defaults(run=_cmd_render)
+
+    cache = commands.add_parser(
+        "cache",
+        help="what the cache folder holds, or clear it",
+        description="The cache folder keeps what shadefit can compute again: extracted "
+        "datasets, SPIR-V costs, XLA executables and the results of runs (fits, traces, "
+        "references, studies, GPU passes, figures), each under a key of exactly what it "
+        "depends on, so an unchanged scene re-runs in seconds. Deleting it costs time, "
+        "never a result.",
+    )
+    action = cache.add_mutually_exclusive_group()
+    action.add_argument(
+        "--info", action="store_true", help="list each area's files and size (the default)"
+    )
+    action.add_argument(
+        "--clear",
+        action="store_true",
+        help="remove what shadefit keeps there (nothing else in the folder)",
+    )
+    cache.add_argument("--format", choices=("table", "json"), default="table", help="--info's form")
+    cache.set_defaults(run=_cmd_cache)
     return parser
 
 
@@ -770,7 +857,11 @@ def _check_outputs(args: argparse.Namespace) -> None:
     run's folder is checked by reports.run_scene, before its work)."""
     from ._outputs import Output, OutputError, written_by_shadefit
 
-    if args.command in ("run", "render"):
+    if args.command == "run":  # its folder is checked by reports.run_scene
+        if args.junit:
+            Output.check(args.junit, "--junit", replace=args.replace)
+        return
+    if args.command == "render":
         return
     if args.command == "tradeoff":
         folder = Path(args.out)

@@ -97,7 +97,10 @@ def gl() -> object:
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """Tests marked ``gl`` get the ``gl`` fixture (and with it the skip or failure)."""
+    """Tests marked ``gl`` get the ``gl`` fixture (and with it the skip or failure); the
+    tests marked ``slow`` run first, so that the workers of ``pytest -n`` (pytest-xdist)
+    share the long ones and no worker is left with one at the end."""
     for item in items:
         if item.get_closest_marker("gl") and "gl" not in getattr(item, "fixturenames", ()):
             item.fixturenames.append("gl")  # type: ignore[attr-defined]
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)

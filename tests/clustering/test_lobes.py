@@ -104,9 +104,10 @@ def test_a_sharp_lobe_tends_to_the_mirror(lobe: str) -> None:
         ("ggx:abc", "not a number"),
         ("ggx:0", r"in \(0, 1\]"),
         ("ggx:1.5", r"in \(0, 1\]"),
-        ("ggx:nan", r"in \(0, 1\]"),
+        ("ggx:nan", "not a number"),
         ("phong:-1", "0 to"),
-        ("phong:inf", "0 to"),
+        ("phong:inf", "not a number"),
+        ("phong:1e999", "0 to"),
         ("diffuse:2", "unknown lobe"),
     ],
 )

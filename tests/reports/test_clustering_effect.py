@@ -108,7 +108,7 @@ def _write(tmp_path: Path, text: str) -> Path:
         (
             "sides = [1, 2, 4, 8]",
             "sides = [1, 3]",
-            r"`clustering.sides`: 3 clusters a side do not divide",
+            r"`clustering.sides.1`: 3 clusters a side do not divide",
         ),
         (
             "sides = [1, 2, 4, 8]",
@@ -118,7 +118,7 @@ def _write(tmp_path: Path, text: str) -> Path:
         (
             "sides = [1, 2, 4, 8]",
             "sides = [2, 2]",
-            r"`clustering.sides`: a cluster count is listed twice",
+            r"`clustering.sides.1`: 2 clusters a side is listed twice",
         ),
         (
             "sides = [1, 2, 4, 8]",

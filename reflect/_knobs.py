@@ -1,0 +1,111 @@
+"""Thesis II's knobs, as scene files and results name them (DESIGN.md "II."): a lookup
+method and its counts. This module imports nothing heavy, so a scene's methods are
+checked before any work.
+
+The grammar (every error states it, and the range of each count):
+
+- ``classical``, ``box``: no count;
+- ``fixed_point:N``, ``secant:N``: ``N`` steps after the first guess (0–64);
+- ``robust:STEPSxN``: a linear search of ``STEPS`` points (1–256) that brackets the root,
+  then ``N`` regula falsi steps (1–64).
+
+A bare ``fixed_point``, ``secant`` or ``robust`` is refused: its count is part of what is
+measured and chosen, so every output names it.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+__all__ = ["BUDGET_METRICS", "KNOB_GRAMMAR", "METHODS", "Method", "fetches"]
+
+#: The methods, in order of cost.
+METHODS = ("classical", "box", "fixed_point", "secant", "robust")
+#: What a reflect budget bounds: the 99th-percentile hit-point angle (degrees) and the
+#: radiance RMSE over the reflector's pixels.
+BUDGET_METRICS = ("p99_angle", "radiance_rmse")
+#: Largest step count of the searches, and largest linear search.
+MAX_ITERATIONS = 64
+MAX_STEPS = 256
+KNOB_GRAMMAR = (
+    f"a method is classical, box, fixed_point:N or secant:N (N 0–{MAX_ITERATIONS} steps), "
+    f"or robust:STEPSxN (STEPS 1–{MAX_STEPS} search points, N 1–{MAX_ITERATIONS} steps)"
+)
+_COUNT = re.compile(r"^[0-9]{1,6}$")
+
+
+@dataclass(frozen=True)
+class Method:
+    """A method and its knobs: ``iterations`` (fixed-point, secant and regula falsi
+    steps) and ``steps`` (the robust variant's linear search)."""
+
+    name: str
+    iterations: int = 0
+    steps: int = 0
+
+    def __post_init__(self) -> None:
+        if self.name not in METHODS:
+            raise ValueError(f"unknown method {self.name!r}; {KNOB_GRAMMAR}")
+        if self.name in ("classical", "box"):
+            if self.iterations or self.steps:
+                raise ValueError(f"{self.name} has no counts; {KNOB_GRAMMAR}")
+        elif self.name in ("fixed_point", "secant"):
+            if self.steps:
+                raise ValueError(f"{self.name} has no linear search; {KNOB_GRAMMAR}")
+            if not 0 <= self.iterations <= MAX_ITERATIONS:
+                raise ValueError(
+                    f"{self.name}:{self.iterations}: N is 0–{MAX_ITERATIONS}; {KNOB_GRAMMAR}"
+                )
+        elif not (1 <= self.steps <= MAX_STEPS and 1 <= self.iterations <= MAX_ITERATIONS):
+            raise ValueError(
+                f"robust:{self.steps}x{self.iterations}: STEPS is 1–{MAX_STEPS} and N is "
+                f"1–{MAX_ITERATIONS}; {KNOB_GRAMMAR}"
+            )
+
+    @property
+    def knob(self) -> str:
+        """``fixed_point:2``, ``robust:8x2``, ``classical``."""
+        if self.name == "robust":
+            return f"robust:{self.steps}x{self.iterations}"
+        if self.name in ("fixed_point", "secant"):
+            return f"{self.name}:{self.iterations}"
+        return self.name
+
+    @classmethod
+    def parse(cls, knob: str) -> Method:
+        """The method of a knob of :data:`KNOB_GRAMMAR`; a ValueError says what is wrong
+        with it and states the grammar."""
+        name, colon, rest = knob.partition(":")
+        if name not in METHODS:
+            raise ValueError(f"unknown method {name!r}; {KNOB_GRAMMAR}")
+        if name in ("classical", "box"):
+            if colon:
+                raise ValueError(f"{knob!r}: {name} has no counts; {KNOB_GRAMMAR}")
+            return cls(name)
+        if not colon:
+            form = "robust:STEPSxN" if name == "robust" else f"{name}:N"
+            raise ValueError(f"{knob!r}: give {name}'s counts as {form}; {KNOB_GRAMMAR}")
+        if name == "robust":
+            steps, times, iterations = rest.partition("x")
+            if not times or not _COUNT.match(steps) or not _COUNT.match(iterations):
+                raise ValueError(
+                    f"{knob!r}: expected robust:STEPSxN with whole numbers; {KNOB_GRAMMAR}"
+                )
+            return cls(name, int(iterations), int(steps))
+        if not _COUNT.match(rest):
+            raise ValueError(f"{knob!r}: expected {name}:N with a whole number N; {KNOB_GRAMMAR}")
+        return cls(name, int(rest))
+
+
+def fetches(method: Method) -> int:
+    """Cube-map reads per pixel, counted in the GLSL: the cost the choice ranks by (each
+    read returns radiance and distance together, so the last guess's read gives the
+    radiance)."""
+    if method.name in ("classical", "box"):
+        return 1
+    if method.name == "fixed_point":
+        return method.iterations + 2  # |r|, one per step, the radiance
+    if method.name == "secant":
+        return method.iterations + 3  # |r|, f(d0), f(d1), one per further step, radiance
+    return method.steps + method.iterations + 1  # search points, further steps, radiance
