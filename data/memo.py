@@ -340,17 +340,28 @@ def _store(path: Path, value: Any) -> bool:
         os.replace(handle.name, path)
     except OSError:
         return False  # a read-only or full cache folder costs time, never a result
-    _bound()
+    _bound(len(blob) + len(payload))
     return True
 
 
-def _bound() -> None:
-    """Remove least recently used entries while the folder is beyond :func:`max_bytes`."""
-    limit = max_bytes()
+#: The memo folder's size as this process last knew it: scanned once (by the first
+#: write), then kept up to date by each write, so a write costs no scan of the folder.
+_known_size: dict[Path, int] = {}
+
+
+def _bound(written: int) -> None:
+    """Remove least recently used entries when the folder is beyond :func:`max_bytes`
+    (scanned again then: other processes write there too)."""
+    root, limit = memo_folder(), max_bytes()
+    with _lock:
+        if root not in _known_size:
+            _known_size[root] = sum(e.size for e in entries())
+        else:
+            _known_size[root] += written
+        if _known_size[root] <= limit:
+            return
     found = entries()
     total = sum(e.size for e in found)
-    if total <= limit:
-        return
     for entry in found:
         if total <= EVICT_TO * limit:
             break
@@ -359,6 +370,8 @@ def _bound() -> None:
         except OSError:
             continue
         total -= entry.size
+    with _lock:
+        _known_size[root] = total
 
 
 def _path(kind: str, inputs: Any, code: tuple[str, ...]) -> Path:

@@ -45,7 +45,7 @@ class Hit(NamedTuple):
     t: Array  # (...,): distance along the ray, +inf where it missed
     hit: Array  # (...,) bool
     normal: Array  # (..., 3): the shape's outward unit normal (zero where it missed)
-    uv: Array  # (..., 2): surface coordinates in [0, 1]² (zero where it missed)
+    uv: Array  # (..., 2): surface coordinates (see each function; zero where it missed)
 
 
 def _dot(a: Array, b: Array) -> Array:
@@ -68,8 +68,10 @@ def intersect_sphere(
     radius: ArrayLike,
     t_min: float = 0.0,
 ) -> Hit:
-    """Rays against the sphere ``|p − centre| = radius``; ``uv`` = (longitude around +z,
-    latitude from −z) / (2π, π)."""
+    """Rays against the sphere ``|p − centre| = radius``; ``uv`` are the scene's surface
+    coordinates of a sphere (docs/scenes.md), here with the world's axes: (longitude
+    about +y, from +z towards +x, in [0, 2π); latitude from −y, in [0, π]) times the
+    radius, in metres. The scene tracer computes the same in each sphere's own frame."""
     o, d = jnp.asarray(origin), jnp.asarray(direction)
     c, r = jnp.asarray(centre), jnp.asarray(radius)
     length = jnp.linalg.norm(d, axis=-1)
@@ -89,10 +91,10 @@ def intersect_sphere(
     t = t_unit / jnp.where(length > 0, length, 1.0)
     point = o + t[..., None] * d
     normal = (point - c) / jnp.where(r > 0, r, 1.0)[..., None]
-    local = normal
-    u = (jnp.arctan2(local[..., 1], local[..., 0]) / (2 * jnp.pi)) % 1.0
-    v = jnp.arccos(jnp.clip(local[..., 2], -1.0, 1.0)) / jnp.pi
-    return _finish(t, hit & (r > 0), normal, jnp.stack([u, 1.0 - v], axis=-1))
+    longitude = jnp.mod(jnp.arctan2(normal[..., 0], normal[..., 2]), 2 * jnp.pi)
+    latitude = jnp.arccos(jnp.clip(-normal[..., 1], -1.0, 1.0))
+    uv = jnp.stack([longitude, latitude], axis=-1) * r[..., None]
+    return _finish(t, hit & (r > 0), normal, uv)
 
 
 def intersect_box(

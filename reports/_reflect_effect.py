@@ -90,6 +90,11 @@ class ReflectorResult:
     choice: Choice
     resolution: dict[str, list[tuple[int, float]]]
     exact: dict[str, float]  # knob → p99 angle with exact distances
+    exact_metrics: dict[str, reflect.MetricSet]  # knob → every metric, exact distances
+    #: The chosen knob's radiance RMSE on the map, split: ``texels`` (what the map shows
+    #: in the looked-up directions against the exact environment there) and ``search``
+    #: (the exact environment there against the true hits).
+    radiance_parts: dict[str, float]
     texel_dominated_below: int | None
     sizes: dict[str, list[float]]
     offsets: dict[str, list[float]]
@@ -174,9 +179,17 @@ def _measure_reflector(
     emitted = choice.emitted.knob
     followed = list(dict.fromkeys([k for k in STUDY_KNOBS if k in knobs] + [emitted]))
     progress(f"reflect: {spec.shape}: resolution and exact-distance studies")
-    exact_p99 = {
-        k: reflect.measure(reflect.Method.parse(k), exact, samples, origin, room).p99_angle
-        for k in followed
+    exact_metrics = {
+        k: reflect.measure(reflect.Method.parse(k), exact, samples, origin, room) for k in followed
+    }
+    exact_p99 = {k: m.p99_angle for k, m in exact_metrics.items()}
+    looked = found[emitted] - origin  # o itself where the map stores nothing there
+    looked = np.where(np.linalg.norm(looked, axis=1, keepdims=True) > 0, looked, samples.r)
+    _, truth_there, _ = reflect.read(exact, origin, looked)
+    radiance_parts = {
+        "map": measured[emitted].radiance_rmse,
+        "texels": float(np.sqrt(np.mean((radiance[emitted] - truth_there) ** 2))),
+        "search": float(np.sqrt(np.mean((truth_there - samples.hit_radiance) ** 2))),
     }
     resolution: dict[str, list[tuple[int, float]]] = {k: [] for k in followed}
     dominated: int | None = None
@@ -213,9 +226,45 @@ def _measure_reflector(
         choice,
         resolution,
         exact_p99,
+        exact_metrics,
+        radiance_parts,
         dominated,
         sizes,
         offsets,
+    )
+
+
+def _exact_cell(r: ReflectorResult, knob: str) -> str:
+    """The report's exact-distance column: p99 and radiance RMSE when the knob is
+    followed by the studies (the others were not measured so)."""
+    m = r.exact_metrics.get(knob)
+    return "" if m is None else f"{m.p99_angle:.3g} / {m.radiance_rmse:.3g}"
+
+
+def _texel_part(r: ReflectorResult) -> str:
+    parts = r.radiance_parts
+    return (
+        f"Its radiance RMSE {parts['map']:.3g} splits into the map's texels, "
+        f"{parts['texels']:.3g} (what the {r.cube_size}² map shows in the directions it "
+        "looked up against the exact environment in those directions: nearest-texel "
+        f"sampling, which a finer map reduces and more iterations do not), and the search, "
+        f"{parts['search']:.3g} (the exact environment in those directions against the true "
+        "hits: which a better method reduces). "
+    )
+
+
+def _flattered(r: ReflectorResult) -> str:
+    """Where the map's p99 is below the exact-distance one: the texels flatter a knob."""
+    flattered = [
+        f"{k} ({r.measured[k].p99_angle:.3g}° on the map, {m.p99_angle:.3g}° exact)"
+        for k, m in r.exact_metrics.items()
+        if k in r.measured and r.measured[k].p99_angle < m.p99_angle
+    ]
+    if not flattered:
+        return ""
+    return (
+        "The map flatters " + ", ".join(flattered) + ": its texels happen to land nearer the "
+        "true hits than the search finds with exact distances, so a finer map may read worse. "
     )
 
 
@@ -343,6 +392,8 @@ class ReflectMeasured:
                 "colour": colour[:, :3].astype(np.float64),
                 "found": point,
                 "code": code,
+                "radiance": gpu_rad,
+                "shape": shape,
             }
             knob = r.choice.emitted.knob
             for check, measured, limit in (
@@ -438,6 +489,8 @@ class ReflectMeasured:
             arrays["found_gpu"] = r.gpu["found"]
             arrays["code_gpu"] = r.gpu["code"]
             arrays["colour_gpu"] = r.gpu["colour"]
+            arrays["radiance_gpu"] = r.gpu["radiance"]  # what the GPU's lookup read
+            arrays["shape_gpu"] = r.gpu["shape"]  # the shape id of the texel it read
         buffer = io.BytesIO()
         np.savez_compressed(buffer, **arrays)  # type: ignore[arg-type]
         return buffer.getvalue()
@@ -597,6 +650,8 @@ class ReflectMeasured:
                     for k, m in r.measured.items()
                 },
                 "exact_distances_p99_angle": r.exact,
+                "exact_distances": {k: m.as_dict() for k, m in r.exact_metrics.items()},
+                "radiance_rmse_parts": r.radiance_parts,
                 "resolution_p99_angle": {k: dict(v) for k, v in r.resolution.items()},
                 "texel_dominated_at_or_below": r.texel_dominated_below,
                 "size_study": {"radii_m": list(STUDY_RADII), "p99_angle": r.sizes},
@@ -631,6 +686,7 @@ class ReflectMeasured:
             "max °",
             "wrong surface (of hits seen)",
             "radiance RMSE",
+            "p99 ° / radiance RMSE, exact distances",
             "fallbacks",
             "",
         ]
@@ -659,6 +715,7 @@ class ReflectMeasured:
                         f"{m.max_angle:.3g}",
                         f"{m.wrong_surface:.2%} ({m.wrong_visible:.2%})",
                         f"{m.radiance_rmse:.3g}",
+                        _exact_cell(r, k),
                         fallbacks or "none",
                         mark,
                     ]
@@ -678,6 +735,7 @@ class ReflectMeasured:
                         f"{g['max_angle']:.3g}",
                         f"{g['wrong_surface']:.2%} ({g['wrong_surface_visible']:.2%})",
                         f"{g['radiance_rmse']:.3g}",
+                        "",
                         fallbacks or "none",
                         f"mirror {r.gpu['mirror_disagreement']:.2%}",
                     ]
@@ -714,7 +772,7 @@ class ReflectMeasured:
             paragraphs.append(
                 f"{r.spec.shape} (point {r.spec.point}, {r.cube_size}² faces, {len(r.samples)} "
                 f"rays, {hidden:.2%} of them hit what the reference point cannot see): chosen "
-                f"{r.choice.emitted.knob}; {dominated}.{gpu}"
+                f"{r.choice.emitted.knob}; {dominated}. {_texel_part(r)}{_flattered(r)}{gpu}"
             )
         results = self.results()
         if self.setup.targets:

@@ -8,7 +8,8 @@ Files: ``reference.exr`` and ``gpu.exr`` (channels R, G, B: radiance; Z: distanc
 the eye, +inf where nothing is seen; id: shape id + 1, 0 for nothing), ``difference.exr``
 (R, G, B: |GPU − reference|; edge: 1 on edge pixels, not compared), and a PNG of each.
 A cube map's EXRs stack its faces top to bottom in GL's order (+X, −X, +Y, −Y, +Z, −Z),
-each face's row t = 0 on top; its PNGs show the cross.
+each face's row t = 0 on top (GL's storage order: an engine loads each block as a face
+as it is); its PNGs show the cross.
 """
 
 from __future__ import annotations
@@ -49,11 +50,13 @@ def default_render_folder(scene: Scene, view: str) -> Path:
 
 
 def _stack(views: geometry.ViewSet, images: list[np.ndarray]) -> np.ndarray:
-    """The EXR layout: one image, or the six faces top to bottom (t = 0 on top), in GL
-    row order (row 0 at the bottom, as every image here; exr_bytes flips)."""
+    """The EXR layout: one image, or the six faces top to bottom, each with its row t = 0
+    on top (GL's storage order: the file's first row is face +X's t = 0), returned in the
+    row order of every image here (row 0 at the bottom; exr_bytes writes the last row
+    first). A face's image row ``r`` is its texel row t = r (:func:`geometry.cube_views`)."""
     if not views.cube:
         return images[0]
-    return np.concatenate([np.asarray(i)[::-1] for i in images])[::-1]
+    return np.concatenate([np.asarray(i) for i in images])[::-1]
 
 
 def _exr(views: geometry.ViewSet, images: list[geometry.Images], comments: dict[str, str]) -> bytes:

@@ -99,10 +99,14 @@ def _run(scene: Scene, staging: Staging | None, context: RunContext, device: str
     command, version = context.command, context.version
     folder = None if staging is None else staging.folder
     measured = [setup.measure(context) for setup in scene.setups]
-    glsl = shader_file(measured, context)
+    # A scene of geometry alone emits nothing: its checks run without a shader file.
+    emits = any(m.shader(context) is not None for m in measured)
+    glsl = shader_file(measured, context) if emits else ""
     # The scene's further targets: the same parts in HLSL, Metal, WGSL (their effects
     # check each function against the GLSL among their GPU checks).
-    in_targets = {t: shader_file(measured, replace(context, glsl=t)) for t in scene.targets}
+    in_targets = {
+        t: shader_file(measured, replace(context, glsl=t)) for t in scene.targets if emits
+    }
     others = {
         f"{Path(SHADER_FILE).stem}{target_language(t)[0].suffix}": text
         for t, text in in_targets.items()
@@ -136,7 +140,7 @@ def _run(scene: Scene, staging: Staging | None, context: RunContext, device: str
     context.progress(f"writing {staging.folder}")
     staging.commit(
         {
-            SHADER_FILE: glsl,
+            **({SHADER_FILE: glsl} if glsl else {}),
             **others,
             "results.json": json.dumps(document, indent=1, allow_nan=False) + "\n",
             "summary.md": _summary(result, command),

@@ -125,8 +125,20 @@ def load_scene(path: str | Path | Mapping[str, Any] | None = None) -> Scene:
     else:
         root = read_toml(path, DEFAULT_SCENE)
         default_name = Path(root.source).stem
-    effects_node = root.table().get("effects", ["fresnel"])
-    effects = effect_names(effects_node)
+    header = root.table()
+    # Without `effects`, a scene of materials is a Fresnel scene and one of geometry alone
+    # runs the geometry's checks; `effects = []` says so (it needs a room to check).
+    default = ["fresnel"] if header.has("materials") or not header.has("room") else []
+    effects_node = header.get("effects", default)
+    if effects_node.value == []:
+        if not header.has("room"):
+            raise effects_node.error(
+                "a scene without effects runs its geometry's checks alone: it needs a "
+                "[room] (or list effects: fresnel, reflect, clustering, vpl)"
+            )
+        effects: tuple[str, ...] = ()
+    else:
+        effects = effect_names(effects_node)
     for effect in effects:  # an effect that calls another's shader functions names it
         for needed in getattr(EFFECTS[effect], "requires", ()):
             if needed not in effects:
@@ -134,13 +146,19 @@ def load_scene(path: str | Path | Mapping[str, Any] | None = None) -> Scene:
                     f"{effect} calls the {needed} effect's shader functions: list {needed} "
                     "in effects"
                 )
-    root.table((*_HEADER, *GEOMETRY_TABLES, *(t for e in effects for t in EFFECTS[e].scene_tables)))
+    # A scene of geometry alone may name materials for its metal surfaces (drawn black).
+    tables = [t for e in effects for t in EFFECTS[e].scene_tables] or ["materials"]
+    root.table((*_HEADER, *GEOMETRY_TABLES, *tables))
     name = root.get("name", default_name)
     if not _NAME.match(name.text()):
         raise name.error(f"expected [a-z0-9_-] (a folder name), got {name.value!r}")
     glsl, targets = _targets(root.get("glsl", GLSL_VERSIONS[0]), effects)
     settings = colour_settings(root.get("colour", {}))
-    materials = tuple(root.get("materials", {}).table().value) if "fresnel" in effects else ()
+    materials = (
+        tuple(root.get("materials", {}).table().value)
+        if "fresnel" in effects or not effects
+        else ()
+    )
     scene_geometry = read_geometry(root, materials)
     setups = tuple(EFFECTS[e].read_scene(root, scene_geometry) for e in effects)
     if targets:  # each effect checks its functions in them

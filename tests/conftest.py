@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import shutil
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import jax
 import pytest
+
+from shadefit.data.cache import cache_directory
 
 # Tests compare against float64 references; float32 paths pass float32 inputs explicitly.
 jax.config.update("jax_enable_x64", True)
@@ -15,14 +19,51 @@ jax.config.update("jax_enable_x64", True)
 SEED = 20261214
 #: Seconds a page may take to load, or a script in it to run, in headless Chromium.
 BROWSER_TIMEOUT_S = 120
+#: The user's cache folder, as it was before the tests isolated theirs (read only: see
+#: :func:`seeded_cache`).
+USER_CACHE = cache_directory()
+#: A seed copied from the user's cache is this large at most.
+MAX_SEED_BYTES = 1 << 30
+
+
+def _copy_area(name: str, folder: Path) -> None:
+    """Copy the user's cache area ``name`` (``memo``, ``xla``) into ``folder`` when it is
+    at most :data:`MAX_SEED_BYTES` (the user's folder is only read)."""
+    source = USER_CACHE / name
+    files = [p for p in source.rglob("*") if p.is_file()] if source.is_dir() else []
+    if sum(p.stat().st_size for p in files) > MAX_SEED_BYTES:
+        return
+    for path in files:
+        target = folder / name / path.relative_to(source)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(path, target)
+
+
+def seeded_cache(folder: Path) -> Path:
+    """A new cache folder holding a copy of the user's run results (``memo/``), so that a
+    test that runs a whole scene the user has run (CI runs the default scene before the
+    tests) reads its results instead of computing them again. Only the test that runs
+    the installed wheel uses it: every other test computes what it checks."""
+    folder.mkdir(parents=True)
+    _copy_area("memo", folder)
+    _copy_area("xla", folder)
+    return folder
 
 
 @pytest.fixture(scope="session", autouse=True)
 def _isolated_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
-    """Extraction cache in a temporary folder, so tests never touch the user's cache."""
+    """The tests' cache in a temporary folder, so tests never touch the user's cache;
+    XLA's compiled executables are seeded from the user's (compiling is not what the
+    tests check, and JAX keys each by its program) and kept for the session's
+    processes."""
     import os
 
-    os.environ["SHADEFIT_CACHE_DIR"] = str(tmp_path_factory.mktemp("cache"))
+    from shadefit.fresnel import enable_compilation_cache
+
+    folder = tmp_path_factory.mktemp("cache")
+    os.environ["SHADEFIT_CACHE_DIR"] = str(folder)
+    _copy_area("xla", folder)
+    enable_compilation_cache()
 
 
 def require_tool(command: str, package: str, required_by: str = "SHADEFIT_REQUIRE_GL") -> str:

@@ -52,7 +52,13 @@ def test_sphere_against_the_textbook_quadratic() -> None:
     points = o[hit] + t[hit, None] * d[hit]
     assert np.allclose(np.linalg.norm(points - centre, axis=1), radius, atol=1e-12)
     assert np.allclose(normal[hit], (points - centre) / radius, atol=1e-12)
-    assert np.all((uv[hit] >= 0) & (uv[hit] <= 1))
+    # The scene's sphere coordinates (docs/scenes.md): longitude about +y from +z
+    # towards +x, latitude from −y, in metres along the surface.
+    unit = (points - centre) / radius
+    longitude = np.arctan2(unit[:, 0], unit[:, 2]) % (2 * np.pi)
+    latitude = np.pi - np.arccos(unit[:, 1])
+    np.testing.assert_allclose(uv[hit], np.stack([longitude, latitude], 1) * radius, atol=1e-9)
+    assert np.all((uv[hit] >= 0) & (uv[hit] <= [2 * np.pi * radius, np.pi * radius]))
 
 
 def test_sphere_edge_cases() -> None:

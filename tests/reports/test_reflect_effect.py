@@ -165,6 +165,17 @@ def test_a_run_chooses_emits_gates_and_writes_recomputable_samples(tmp_path: Pat
     gpu = ball["gpu"]["metrics"]
     angle = reflect.angles_between(samples["found_gpu"] - origin, samples["hit"] - origin)
     assert np.percentile(angle, 99) == pytest.approx(gpu["p99_angle"], rel=1e-6, abs=1e-9)
+    # the GPU's radiance RMSE and wrong-surface rates, from what its lookup read
+    rmse = np.sqrt(np.mean((samples["radiance_gpu"] - samples["hit_radiance"]) ** 2))
+    assert rmse == pytest.approx(gpu["radiance_rmse"], rel=1e-9, abs=1e-12)
+    wrong = samples["shape_gpu"] != samples["hit_shape"]
+    assert np.mean(wrong) == pytest.approx(gpu["wrong_surface"], abs=1e-12)
+    seen = ~samples["hidden"]
+    assert np.mean(wrong[seen]) == pytest.approx(gpu["wrong_surface_visible"], abs=1e-12)
+    colour = np.sqrt(
+        np.mean((samples["colour_gpu"] - samples["hit_radiance"] * samples["fresnel"]) ** 2)
+    )
+    assert colour == pytest.approx(ball["gpu"]["colour_rmse"], rel=1e-9, abs=1e-12)
     assert (out / "figures" / "reflect_ball_images.png").is_file()
     report = (out / "report.html").read_text(encoding="utf-8")
     assert "distance impostors" in report

@@ -83,6 +83,17 @@ def test_cube_map_files_stack_the_faces(tmp_path: Path) -> None:
     assert up.min() == pytest.approx(1.5 * np.sqrt(1 + 2 / 24**2), rel=1e-7)  # float32 in the file
     assert np.all(z[:24] > up.min())  # +X looks at a wall 2.5 m away
     assert z[24 : 2 * 24].min() < 1.2  # −X sees the plaster ball, 0.9 m off
+    # Each face's row t = 0 is its top row, as GL stores it: face +X's t = 0 looks up
+    # (GL: t runs along −y on ±X and ±Z), so the file's first row sees the ceiling and
+    # its 24th the floor; on +Y, t runs along +z, so its first row looks towards −z.
+    ids = _exr(out / "reference.exr")["id"]
+    ceiling, floor = 1 + 3, 1 + 2  # the room's faces are shapes 0-5: left, right, floor, ...
+    for face in (0, 1, 4, 5):  # +X, −X, +Z, −Z
+        block = ids[face * 24 : (face + 1) * 24]
+        assert block[0, 12] == ceiling and block[-1, 12] == floor, face
+    # The sky's gradient runs from warm white at z = −2.25 to blue at z = +2.25.
+    red = _exr(out / "reference.exr")["R"][2 * 24 : 3 * 24]
+    assert red[0, 12] > red[-1, 12] + 0.2
 
 
 def test_bad_views_and_foreign_folders_exit_2_before_any_work(

@@ -364,3 +364,41 @@ def test_a_folder_from_the_first_runs_is_still_shadefit_s(tmp_path: Path) -> Non
     (out / "figures" / "mine.png").write_text("a user's")
     with pytest.raises(_folders.OutputFolderError, match=r"figures/mine\.png"):
         _folders.check_output_folder(out)
+
+
+GEOMETRY_ONLY = """name = "geo"
+[room]
+min = [-2.0, 0.0, -2.0]
+max = [2.0, 3.0, 2.0]
+surface = "wall"
+[surfaces.wall]
+kind = "emitter"
+radiance = { pattern = "checker", colours = [[0.9, 0.8, 0.7], [0.1, 0.2, 0.4]], size = 0.5 }
+[camera]
+position = [0.0, 1.4, 1.6]
+look_at = [0.0, 1.2, 0.0]
+fov = 40.0
+resolution = [64, 48]
+[points.p]
+position = [0.0, 1.2, 0.0]
+cube_size = 32
+"""
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("header", ["", "effects = []\n"], ids=["no-effects-key", "empty-effects"])
+def test_a_scene_of_geometry_alone_runs_its_checks(tmp_path: Path, header: str) -> None:
+    scene = write(tmp_path, header + GEOMETRY_ONLY)
+    loaded = reports.load_scene(scene)
+    assert loaded.effects == () and [s.effect for s in loaded.setups] == ["geometry"]
+    out = tmp_path / "out"
+    assert main(["run", scene, "--out", str(out), "--quiet"]) == EXIT_OK
+    results = json.loads((out / "results.json").read_text(encoding="utf-8"))
+    assert list(results["effects"]) == ["geometry"] and results["passed"] is True
+    assert not (out / "fresnel.glsl").exists()  # nothing to emit, no shader file
+    assert main(["render", scene, "--view", "cube:p", "--out", str(tmp_path / "r"), "--quiet"]) == 0
+
+
+def test_no_effects_and_no_room_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(DataError, match=r"line 1: `effects`: a scene without effects .* \[room\]"):
+        reports.load_scene(write(tmp_path, 'effects = []\n[materials.a]\nmetal = "Au"\n'))
