@@ -147,23 +147,43 @@ def _texel_reference(
             f"a {texels.size}² cube map is too large to sum texel by texel "
             f"(at most {MAX_REFERENCE_SIZE}²)"
         )
-    quads = jnp.asarray(texel_quads(texels))
-    radiance = jnp.asarray(texels.radiance.reshape(-1, 3))
-    chunk = max(1, min(REFERENCE_CHUNK, REFERENCE_PAIRS // len(radiance)))
+    quads = texel_quads(texels)
+    radiance = texels.radiance.reshape(-1, 3)
+    return quad_sums(quads, radiance, texels.size, lobe, x, normal, view, fresnel)
+
+
+def quad_sums(
+    quads: ArrayLike,
+    radiance: ArrayLike,
+    size: int,
+    lobe: Lobe,
+    x: ArrayLike,
+    normal: ArrayLike,
+    view: ArrayLike | None,
+    fresnel: FresnelTable | None,
+) -> F64:
+    """``(N, 3)``: the lobe's sum at ``x`` over world quads ``(K, 4, 3)`` of constant
+    ``radiance`` ``(K, 3)``, each with its exact solid angle from ``x`` (the glossy lobes
+    widened for the texels of a ``size``² map). Call inside :func:`float64`."""
+    quad_array = jnp.asarray(quads, jnp.float64)
+    radiance_array = jnp.asarray(radiance, jnp.float64)
     xs = np.asarray(x, np.float64).reshape(-1, 3)
+    out = np.zeros((len(xs), 3))
+    if len(radiance_array) == 0:
+        return out
+    chunk = max(1, min(REFERENCE_CHUNK, REFERENCE_PAIRS // len(radiance_array)))
     ns = np.asarray(normal, np.float64).reshape(-1, 3)
     vs = ns if view is None else np.asarray(view, np.float64).reshape(-1, 3)
     table = None if fresnel is None else FresnelTable(*(jnp.asarray(a) for a in fresnel))
-    out = np.zeros((len(xs), 3))
     for start in range(0, len(xs), chunk):
         stop = min(start + chunk, len(xs))
         index = np.minimum(np.arange(start, start + chunk), stop - 1)
         values = _texel_sum(
             lobe.kind,
             jnp.asarray(lobe.parameter),
-            jnp.asarray(spread(texels.size)),
-            quads,
-            radiance,
+            jnp.asarray(spread(size)),
+            quad_array,
+            radiance_array,
             jnp.asarray(xs[index]),
             jnp.asarray(ns[index]),
             jnp.asarray(vs[index]),

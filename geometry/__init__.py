@@ -22,6 +22,7 @@ if TYPE_CHECKING:
     from ._compare import Comparison as Comparison
     from ._compare import compare_images as compare_images
     from ._compare import corner_hits as corner_hits
+    from ._compare import pattern_pieces as pattern_pieces
     from ._compare import summarise as summarise
     from ._embree import EmbreeHits as EmbreeHits
     from ._embree import EmbreeTracer as EmbreeTracer
@@ -65,6 +66,7 @@ if TYPE_CHECKING:
     from ._tracer import occluded as occluded
     from ._tracer import scene_arrays as scene_arrays
     from ._tracer import trace as trace
+    from ._tracer import trace_each as trace_each
     from ._tracer import trace_rays as trace_rays
     from ._views import CUBE_FACE_BASIS as CUBE_FACE_BASIS
     from ._views import CUBE_FACES as CUBE_FACES

@@ -36,6 +36,7 @@ __all__ = [
     "Comparison",
     "compare_images",
     "corner_hits",
+    "pattern_pieces",
     "summarise",
 ]
 
@@ -84,9 +85,12 @@ class Comparison:
         }
 
 
-def _pieces(
+def pattern_pieces(
     scene: CompiledScene, shape: NDArray[np.int32], uv: NDArray[np.float64]
 ) -> NDArray[np.int32]:
+    """The piece of each hit's radiance pattern (a checker's square, a grid's line or
+    cell; −1 where nothing was hit): hits of one shape and facet in one piece see one
+    constant or smooth radiance."""
     piece = pattern_piece(scene.patterns[np.maximum(shape, 0)], uv, np)
     return np.where(shape >= 0, piece, -1)
 
@@ -112,8 +116,8 @@ def compare_images(
     hit = corners if corners is not None else corner_hits(scene, [view])[0]
     c_shape = np.asarray(hit.shape).reshape(height + 1, width + 1)
     c_facet = np.asarray(hit.facet).reshape(height + 1, width + 1)
-    c_piece = _pieces(scene, c_shape, np.asarray(hit.uv).reshape(height + 1, width + 1, 2))
-    piece = _pieces(scene, traced.shape, traced.uv)
+    c_piece = pattern_pieces(scene, c_shape, np.asarray(hit.uv).reshape(height + 1, width + 1, 2))
+    piece = pattern_pieces(scene, traced.shape, traced.uv)
     edge = np.zeros((height, width), bool)
     for dy in (0, 1):
         for dx in (0, 1):
@@ -122,7 +126,7 @@ def compare_images(
             p = c_piece[dy : dy + height, dx : dx + width]
             edge |= (s != traced.shape) | (f != traced.facet) | (p != piece)
     mismatch = ~edge & (gpu.shape != traced.shape)
-    gpu_piece = _pieces(scene, gpu.shape, gpu.uv)
+    gpu_piece = pattern_pieces(scene, gpu.shape, gpu.uv)
     boundary = ~edge & ~mismatch & (gpu_piece != piece)
     compared = ~edge & ~mismatch & ~boundary & (traced.shape >= 0)
     scale = scene.brightest()

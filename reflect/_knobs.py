@@ -6,11 +6,14 @@ The grammar (every error states it, and the range of each count):
 
 - ``classical``, ``box``: no count;
 - ``fixed_point:N``, ``secant:N``: ``N`` steps after the first guess (0–64);
+- ``guarded:N``: ``N`` steps of the fixed point until two iterates' residuals change
+  sign, then of regula falsi inside that bracket (not in the thesis: the plain iteration
+  oscillates at depth discontinuities), with the fixed point's reads;
 - ``robust:STEPSxN``: a linear search of ``STEPS`` points (1–256) that brackets the root,
   then ``N`` regula falsi steps (1–64).
 
-A bare ``fixed_point``, ``secant`` or ``robust`` is refused: its count is part of what is
-measured and chosen, so every output names it.
+A bare ``fixed_point``, ``guarded``, ``secant`` or ``robust`` is refused: its count is
+part of what is measured and chosen, so every output names it.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from dataclasses import dataclass
 __all__ = ["BUDGET_METRICS", "KNOB_GRAMMAR", "METHODS", "Method", "fetches"]
 
 #: The methods, in order of cost.
-METHODS = ("classical", "box", "fixed_point", "secant", "robust")
+METHODS = ("classical", "box", "fixed_point", "guarded", "secant", "robust")
 #: What a reflect budget bounds: the 99th-percentile hit-point angle (degrees) and the
 #: radiance RMSE over the reflector's pixels.
 BUDGET_METRICS = ("p99_angle", "radiance_rmse")
@@ -29,7 +32,8 @@ BUDGET_METRICS = ("p99_angle", "radiance_rmse")
 MAX_ITERATIONS = 64
 MAX_STEPS = 256
 KNOB_GRAMMAR = (
-    f"a method is classical, box, fixed_point:N or secant:N (N 0–{MAX_ITERATIONS} steps), "
+    "a method is classical, box, fixed_point:N, guarded:N or secant:N "
+    f"(N 0–{MAX_ITERATIONS} steps), "
     f"or robust:STEPSxN (STEPS 1–{MAX_STEPS} search points, N 1–{MAX_ITERATIONS} steps)"
 )
 _COUNT = re.compile(r"^[0-9]{1,6}$")
@@ -50,7 +54,7 @@ class Method:
         if self.name in ("classical", "box"):
             if self.iterations or self.steps:
                 raise ValueError(f"{self.name} has no counts; {KNOB_GRAMMAR}")
-        elif self.name in ("fixed_point", "secant"):
+        elif self.name in ("fixed_point", "guarded", "secant"):
             if self.steps:
                 raise ValueError(f"{self.name} has no linear search; {KNOB_GRAMMAR}")
             if not 0 <= self.iterations <= MAX_ITERATIONS:
@@ -68,7 +72,7 @@ class Method:
         """``fixed_point:2``, ``robust:8x2``, ``classical``."""
         if self.name == "robust":
             return f"robust:{self.steps}x{self.iterations}"
-        if self.name in ("fixed_point", "secant"):
+        if self.name in ("fixed_point", "guarded", "secant"):
             return f"{self.name}:{self.iterations}"
         return self.name
 
@@ -104,7 +108,7 @@ def fetches(method: Method) -> int:
     radiance)."""
     if method.name in ("classical", "box"):
         return 1
-    if method.name == "fixed_point":
+    if method.name in ("fixed_point", "guarded"):
         return method.iterations + 2  # |r|, one per step, the radiance
     if method.name == "secant":
         return method.iterations + 3  # |r|, f(d0), f(d1), one per further step, radiance

@@ -161,6 +161,8 @@ def lookup(
     if method.name == "robust":
         return _robust(method, environment, x, r, low, high)
     radius, d, ok = _start(environment, x, r)
+    if method.name == "guarded":  # the fixed point, then regula falsi in a bracket
+        return _guarded(method, environment, x, r, radius, d, ok)
     if method.name == "fixed_point":
         for _ in range(method.iterations):
             f, usable = _residual(environment, x, r, d)
@@ -182,6 +184,45 @@ def lookup(
             f_p, usable = _residual(environment, x, r, d_p)
             ok &= usable
     return _found(x, r, d_p, ok)
+
+
+def _guarded(
+    method: Method, environment: Environment, x: Array, r: Array, radius: Array, d: Array, ok: Array
+) -> Lookup:
+    """Fixed-point steps until two iterates' residuals change sign, then regula falsi
+    inside that bracket (the GLSL's ``sf_reflect_guarded``, step for step)."""
+    zero = jnp.zeros_like(d)
+    f = zero
+    if method.iterations:  # fixed_point:0 reads no residual
+        f, usable = _residual(environment, x, r, d)
+        ok &= usable
+    bracketed = jnp.zeros(d.shape, bool)
+    a, f_a, b, f_b = zero, zero, zero, zero
+    for step in range(method.iterations):
+        slope = f_a - f_b
+        flat = jnp.abs(slope) < FLAT_SECANT
+        falsi = jnp.where(flat, b, a + (b - a) * f_a / jnp.where(flat, 1.0, slope))
+        nxt = jnp.where(bracketed, falsi, jnp.maximum(d + radius * f, 0.0))
+        if step + 1 < method.iterations:
+            f_next, usable = _residual(environment, x, r, nxt)
+            ok &= usable
+            front = f_next > 0
+            opened = ~bracketed & ((f > 0) != front)
+            inside_a = bracketed & front  # the new point replaces a
+            inside_b = bracketed & ~front  # … or b
+            first_front = opened & (f > 0)  # d in front, nxt behind
+            a = jnp.where(inside_a, nxt, jnp.where(opened, jnp.where(first_front, d, nxt), a))
+            f_a = jnp.where(
+                inside_a, f_next, jnp.where(opened, jnp.where(first_front, f, f_next), f_a)
+            )
+            b = jnp.where(inside_b, nxt, jnp.where(opened, jnp.where(first_front, nxt, d), b))
+            f_b = jnp.where(
+                inside_b, f_next, jnp.where(opened, jnp.where(first_front, f_next, f), f_b)
+            )
+            bracketed |= opened
+            f = f_next
+        d = nxt
+    return _found(x, r, d, ok)
 
 
 def _robust(

@@ -93,6 +93,9 @@ REDUCTION_LIMIT = 1e-3
 #: The emitted shading may differ from the JAX mirror on the same clusters by this much
 #: (relative to the largest value; about 2e-5 measured).
 MIRROR_LIMIT = 1e-4
+#: The reference is refined until its last refinement moves it by at most this share
+#: of the receiver's budget (issue 25: a tenth).
+REFERENCE_SHARE = 0.1
 #: Irradiance below this (relative to the largest of the receiver) is not divided by.
 IRRADIANCE_FLOOR = 1e-6
 
@@ -135,7 +138,11 @@ class ReceiverResult:
     x: NDArray[np.float64]
     normal: NDArray[np.float64]
     view: NDArray[np.float64]  # towards the eye
-    reference: NDArray[np.float64]  # irradiance (diffuse) or reflected radiance (glossy)
+    #: The budget's reference: the irradiance (diffuse) or reflected radiance (glossy)
+    #: the map stores, without the map's discretisation (:func:`clustering.converged_reference`).
+    reference: NDArray[np.float64]
+    texel_sum: NDArray[np.float64]  # the per-texel sum over the map itself
+    refinement: clustering.ConvergedReference
     estimates: dict[str, NDArray[np.float64]]
     measured: dict[str, dict[str, float]]
     choice: Choice
@@ -147,6 +154,19 @@ class ReceiverResult:
     @property
     def emitted(self) -> str:
         return self.choice.emitted.knob
+
+    @property
+    def parts(self) -> dict[str, float]:
+        """The chosen knob's error in the budget's metric, split: the map's own
+        discretisation (its per-texel sum against the reference: a finer map fixes it) and
+        the clustering's (the estimate against the per-texel sum: more clusters or another
+        variant fix it), beside the total the budget bounds."""
+        metric, glossy = self.spec.metric, self.spec.lobe.glossy
+        return {
+            "map": errors(self.texel_sum, self.reference, glossy)[metric],
+            "clustering": errors(self.estimates[self.emitted], self.texel_sum, glossy)[metric],
+            "total": self.measured[self.emitted][metric],
+        }
 
 
 def _fresnel_table(metal: str, settings: ColourSettings) -> clustering.FresnelTable:
@@ -221,7 +241,21 @@ def _measure_receiver(
         raise spec.node.error(message) if spec.node else ValueError(message)
     progress(f"clustering: {spec.shape}: {len(pixel)} points, {len(knobs)} candidates")
     table = _fresnel_table(spec.metal, settings) if spec.lobe.glossy else None
-    reference = clustering.texel_reference(texels, spec.lobe, x, normal, view, table)
+    texel_sum = clustering.texel_reference(texels, spec.lobe, x, normal, view, table)
+    progress(f"clustering: {spec.shape}: the reference, refined at the map's edge texels")
+    glossy, metric = spec.lobe.glossy, spec.metric
+    refinement = clustering.converged_reference(
+        environment,
+        texels,
+        spec.lobe,
+        x,
+        normal,
+        view,
+        table,
+        lambda a, b: errors(a, b, glossy)[metric],
+        spec.budget[metric] * REFERENCE_SHARE,
+    )
+    reference = refinement.value
     estimates, measured, candidates = {}, {}, []
     for k in knobs:
         variant, side = parse_knob(k)
@@ -284,6 +318,8 @@ def _measure_receiver(
         normal,
         view,
         reference,
+        texel_sum,
+        refinement,
         estimates,
         measured,
         choice,
@@ -596,6 +632,7 @@ class ClusteringMeasured:
             "view": r.view,
             "pixel": r.pixel,
             "reference": r.reference,
+            "texel_sum": r.texel_sum,
         }
         for k, value in r.estimates.items():
             arrays[f"estimate_{k.replace(':', '_')}"] = value
@@ -767,17 +804,19 @@ class ClusteringMeasured:
         lines = [
             "",
             "| receiver | lobe | point | budget | chosen | reads | error (traced map) "
-            "| error (GPU) |",
-            "|---|---|---|---|---|---|---|---|",
+            "| of it: map, clustering | error (GPU) |",
+            "|---|---|---|---|---|---|---|---|---|",
         ]
         for r in self.receivers:
             metric = r.spec.metric
             gpu = r.gpu.get("metrics", {}).get(metric, float("nan"))
+            parts = r.parts
             lines.append(
                 f"| {r.spec.shape} | {r.spec.lobe.name} | {r.spec.point} | {metric} "
                 f"{r.spec.budget[metric]:g} | {r.emitted}"
                 f"{'' if r.choice.chosen else ' (none meets)'} | {reads(r.emitted)} "
-                f"| {r.measured[r.emitted][metric]:.3g} | {gpu:.3g} |"
+                f"| {parts['total']:.3g} | {parts['map']:.3g}, {parts['clustering']:.3g} "
+                f"| {gpu:.3g} |"
             )
         return lines
 
@@ -795,6 +834,20 @@ class ClusteringMeasured:
                 "chosen": r.choice.chosen.knob if r.choice.chosen else None,
                 "emitted": r.emitted,
                 "candidates": {k: {"reads": reads(k), **m} for k, m in r.measured.items()},
+                "reference": {
+                    "method": "the per-texel sum with every edge texel refined into "
+                    "factor x factor sub-texels",
+                    "factor": r.refinement.factor,
+                    "convergence": r.refinement.convergence,
+                    "steps": [
+                        {"factor": f, "change_from_previous": c} for f, c in r.refinement.steps
+                    ],
+                    "tolerance": r.spec.budget[r.spec.metric] * REFERENCE_SHARE,
+                },
+                "error_parts": r.parts,
+                "candidates_against_texel_sum": {
+                    k: errors(v, r.texel_sum, r.spec.lobe.glossy) for k, v in r.estimates.items()
+                },
                 "baseline": {
                     "name": "sh9"
                     if not r.spec.lobe.glossy
@@ -828,7 +881,7 @@ class ClusteringMeasured:
             (f"clustering_{glsl_identifier(r.spec.shape)}.npz", self._npz(r))
             for r in self.receivers
         ]
-        head = ["receiver", "knob", "reads", "error", "max", "", ""]
+        head = ["receiver", "knob", "reads", "error", "max", "against the per-texel sum", "", ""]
         table = []
         for r in self.receivers:
             metric = r.spec.metric
@@ -838,8 +891,18 @@ class ClusteringMeasured:
                 mark = (
                     "chosen" if k == r.emitted else ("meets" if r.choice.meets(candidate) else "")
                 )
+                own = errors(r.estimates[k], r.texel_sum, r.spec.lobe.glossy)[metric]
                 table.append(
-                    [r.spec.shape, k, reads(k), f"{m[metric]:.3g}", f"{m[worst]:.3g}", mark, ""]
+                    [
+                        r.spec.shape,
+                        k,
+                        reads(k),
+                        f"{m[metric]:.3g}",
+                        f"{m[worst]:.3g}",
+                        f"{own:.3g}",
+                        mark,
+                        "",
+                    ]
                 )
             if r.gpu:
                 g = r.gpu["metrics"]
@@ -850,6 +913,7 @@ class ClusteringMeasured:
                         reads(r.emitted),
                         f"{g[metric]:.3g}",
                         f"{g[worst]:.3g}",
+                        "",
                         f"reduction {r.gpu['reduction_difference']:.1e}",
                         f"mirror {r.gpu['mirror_difference']:.1e}",
                     ]
@@ -858,9 +922,15 @@ class ClusteringMeasured:
         paragraphs = [
             "Each receiver's camera pixels (on a regular stride) are shaded from the clusters of "
             "the cube map traced at its reference point (the scene without the metals and the "
-            "receivers), and from every texel of that map with its exact solid angle from the "
-            "shaded point (Van Oosterom–Strackee per texel quad): the reference, which ignores "
-            "visibility from the shaded point as the method does. Diffuse receivers are measured "
+            "receivers). The reference is what that map stores, integrated without the map's own "
+            "discretisation: every texel with its exact solid angle from the shaded point (Van "
+            "Oosterom–Strackee per texel quad), the texels that straddle an edge (another shape, "
+            "facet or pattern piece at a corner) refined into sub-texels, each traced, until the "
+            "last refinement moves it by at most a tenth of the budget; like the method it "
+            "ignores visibility from the shaded point. Each error splits into the map's own "
+            "discretisation (the per-texel sum against the reference: a finer map fixes it) and "
+            "the clustering's (the estimate against the per-texel sum: more clusters or another "
+            "variant fix it; the table's column). Diffuse receivers are measured "
             "by the mean relative irradiance error, glossy ones by the RMSE of the reflected "
             "radiance (the exact spectral Fresnel in both). Cost: cluster-texture reads per "
             "pixel. The GPU row is the emitted function run on the GPU's reduction of a "
@@ -884,7 +954,7 @@ class ClusteringMeasured:
                 extra = (
                     " Against the irradiance traced with visibility at "
                     f"{int(r.visibility['points'])} of its points ({VISIBILITY_SIZE}² faces): "
-                    "the per-texel reference is off by "
+                    "the reference (visibility ignored) is off by "
                     f"{r.visibility['reference_error']:.1%}, the choice by "
                     f"{r.visibility['chosen_error']:.1%} (what the method cannot see)."
                     f" The spherical-harmonics baseline: {r.baseline['irradiance_error']:.1%}."
@@ -899,9 +969,15 @@ class ClusteringMeasured:
                     + "."
                 )
             gpu = f" On the GPU: {metric} {r.gpu['metrics'][metric]:.3g}." if r.gpu else ""
+            parts, refined = r.parts, r.refinement
+            steps = ", ".join(f"×{f}: {c:.2g}" for f, c in refined.steps)
             paragraphs.append(
                 f"{r.spec.shape} ({r.spec.lobe.name}, point {r.spec.point}, {len(r.x)} points): "
-                f"chosen {r.emitted}, {metric} {r.measured[r.emitted][metric]:.3g}.{extra}{gpu}"
+                f"chosen {r.emitted}, {metric} {parts['total']:.3g}, of which the {r.cube_size}² "
+                f"map's own discretisation {parts['map']:.3g} and the clustering's "
+                f"{parts['clustering']:.3g} (the two need not add). Reference refined ×"
+                f"{refined.factor} at the edge texels; each refinement moved it by ({metric}) "
+                f"{steps}.{extra}{gpu}"
             )
         results = self.results()
         if self.setup.targets:
@@ -910,7 +986,7 @@ class ClusteringMeasured:
             )
         return table_section(
             "Glossy and diffuse reflections: clustered cube maps against the "
-            "per-texel sum (thesis III)",
+            "integral of the map's environment (thesis III)",
             paragraphs,
             head,
             table,

@@ -9,9 +9,11 @@ import math
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 from shadefit import clustering, geometry
 from shadefit.reports import load_scene
+from tests.conftest import SEED
 
 from . import WALLS
 
@@ -133,3 +135,75 @@ def test_texel_quads_tile_the_walls() -> None:
         area = 0.5 * np.linalg.norm(np.cross(c - a, d - b), axis=1)
         assert float(area.sum()) == pytest.approx(4.0, rel=1e-12)
     assert geometry.CUBE_FACES[0] == "+x"
+
+
+def _constant_room() -> tuple[geometry.CompiledScene, dict[str, list[float]], NDArray[np.float64]]:
+    """A room of six constant walls, not a cube, with its reference point off centre:
+    the room's edges cut through texels of every face."""
+    radiance = {
+        "left": [0.9, 0.2, 0.1],
+        "right": [0.1, 0.8, 0.3],
+        "floor": [0.3, 0.3, 0.3],
+        "ceiling": [1.0, 1.0, 0.9],
+        "back": [0.2, 0.4, 0.9],
+        "front": [0.6, 0.5, 0.2],
+    }
+    low, high = [-1.5, 0.0, -1.0], [1.5, 2.4, 1.3]
+    scene = {
+        "effects": [],
+        "room": {"min": low, "max": high, "surface": "left", **{k: k for k in radiance}},
+        "surfaces": {
+            k: {"kind": "emitter", "radiance": {"pattern": "constant", "colour": v}}
+            for k, v in radiance.items()
+        },
+        "points": {"p": {"position": [0.3, 1.1, -0.2], "cube_size": 32}},
+    }
+    loaded = load_scene(scene).geometry
+    assert loaded is not None
+    return loaded.compile(), radiance, np.array([0.3, 1.1, -0.2])
+
+
+def test_the_refined_reference_meets_lamberts_closed_form() -> None:
+    """The per-texel sum carries the map's discretisation (a texel across a room edge
+    takes one wall's plane); refined at the edge texels it converges to the exact polygon
+    irradiance (Lambert), which shares nothing with the map."""
+    from shadefit.geometry._scene import room_faces
+
+    compiled, radiance, origin = _constant_room()
+    views = geometry.ViewSet("cube", tuple(geometry.cube_views(tuple(origin), 32)), compiled)  # type: ignore[arg-type]
+    texels = clustering.cube_texels(geometry.traced_set(views), origin)
+    rng = np.random.default_rng(SEED)
+    x = origin + rng.uniform(-0.4, 0.4, size=(48, 3))
+    n = rng.normal(size=(48, 3))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    exact = np.zeros((48, 3))
+    low, high = np.array([-1.5, 0.0, -1.0]), np.array([1.5, 2.4, 1.3])
+    for name, corner, eu, ev in room_faces(low, high):
+        polygon = np.array([corner, corner + eu, corner + eu + ev, corner + ev])
+        for i in range(48):
+            exact[i] += np.array(radiance[name]) * geometry.polygon_irradiance(x[i], n[i], polygon)
+
+    def error(value: NDArray[np.float64]) -> float:
+        return float(np.mean(np.linalg.norm(value - exact, axis=1) / np.linalg.norm(exact, axis=1)))
+
+    lobe = clustering.Lobe("diffuse")
+    per_texel = error(clustering.texel_reference(texels, lobe, x, n))
+    assert per_texel > 2e-3  # the map's own discretisation, at 32²
+    edge = clustering.edge_texels(compiled, texels)
+    assert 0.02 < edge.mean() < 0.2  # only the texels across the room's edges
+    refined = [
+        error(clustering.refined_reference(compiled, texels, f, lobe, x, n)) for f in (2, 4, 8)
+    ]
+    assert refined[0] < per_texel and refined[2] < 1e-3 and refined[2] < per_texel / 5
+    converged = clustering.converged_reference(
+        compiled,
+        texels,
+        lobe,
+        x,
+        n,
+        None,
+        None,
+        lambda a, b: float(np.mean(np.linalg.norm(a - b, axis=1) / np.linalg.norm(b, axis=1))),
+        1e-3,
+    )
+    assert converged.factor in (4, 8) and converged.convergence <= 2e-3

@@ -120,6 +120,63 @@ def test_one_regula_falsi_step_on_a_face_is_exact(
     assert np.all(found.code == 0)
 
 
+def _cluttered_room() -> geometry.CompiledScene:
+    """The box room with a pillar and a stool between the reference point and the walls:
+    depth discontinuities everywhere the fixed point looks."""
+    colours = ((0.9, 0.6, 0.3), (0.1, 0.2, 0.4))
+    wall = geometry.Surface("w", "emitter", geometry.Pattern("checker", colours, size=0.25))
+    grey = geometry.Surface("g", "emitter", geometry.Pattern("constant", ((0.5, 0.5, 0.5),)))
+    shapes = (
+        geometry.Shape(
+            "pillar",
+            "box",
+            "g",
+            size=(0.3, 3.0, 0.3),
+            transform=geometry.Transform((1.2, 1.5, 0.6)),
+        ),
+        geometry.Shape(
+            "stool",
+            "box",
+            "g",
+            size=(0.6, 0.5, 0.6),
+            transform=geometry.Transform((-1.0, 0.25, -1.2)),
+        ),
+    )
+    scene = geometry.SceneGeometry(
+        tuple(LOW), tuple(HIGH), ("w",) * 6, {"w": wall, "g": grey}, shapes
+    )  # type: ignore[arg-type]
+    return scene.compile()
+
+
+def test_the_guarded_fixed_point_settles_where_the_plain_one_oscillates() -> None:
+    """guarded:N takes the fixed point's steps until two iterates' residuals change sign,
+    then regula falsi inside that bracket: guarded:0 and :1 are the fixed point itself;
+    among a pillar and a stool (depth discontinuities everywhere) the plain iteration's
+    p99 angle jumps between the two surfaces with N's parity, the guarded one settles."""
+    scene = _cluttered_room()
+    exact = reflect.ExactEnvironment(geometry.scene_arrays(scene), jnp.asarray(ORIGIN))
+    s = reflect.sphere_samples(scene, ORIGIN, ORIGIN, 0.4, 4000, 3, ROOM)
+
+    def found(knob: str) -> reflect.Lookup:
+        with float64():
+            x, r = jnp.asarray(s.x - ORIGIN), jnp.asarray(s.r)
+            box = (jnp.asarray(LOW - ORIGIN), jnp.asarray(HIGH - ORIGIN))
+            return reflect.lookup(reflect.Method.parse(knob), exact, x, r, box)
+
+    for n in (0, 1):
+        np.testing.assert_array_equal(found(f"guarded:{n}").d, found(f"fixed_point:{n}").d)
+    p99 = {
+        method: [reflect.measure(reflect.Method(method, n), exact, s, ORIGIN, ROOM).p99_angle
+                 for n in range(2, 7)]
+        for method in ("fixed_point", "guarded")
+    }  # fmt: skip
+    plain, guarded = np.array(p99["fixed_point"]), np.array(p99["guarded"])
+    steps = np.diff(plain)  # N = 2 … 6: the plain one alternates with N's parity
+    assert np.all(np.abs(steps) > 0.5) and np.all(np.sign(steps[1:]) == -np.sign(steps[:-1]))
+    assert np.ptp(guarded[1:]) < 0.1  # from N = 3 on the guarded one has settled
+    assert np.all(guarded < plain)
+
+
 def test_the_secant_step_is_the_line_through_two_residuals() -> None:
     """A synthetic environment: a sphere of radius 2 around o stores |p'| = 2 in every
     direction, so f(d) = 1 − |x + R d|/2; from x = 0 the secant is exact at once."""
@@ -223,7 +280,7 @@ def test_the_glsl_twins_agree_with_the_jax_mirror_on_the_gpu(
         knob: reflect.method_call(
             reflect.Method.parse(knob), f"a - {v3(ORIGIN)}", "b", low, high, "sf_environment"
         )
-        for knob in ("classical", "box", "fixed_point:2", "secant:2", "robust:8x2")
+        for knob in ("classical", "box", "fixed_point:2", "guarded:3", "secant:2", "robust:8x2")
     }
     assert calls["robust:8x2"].startswith("sf_reflect_robust(sf_environment, ")
     for knob, call in calls.items():

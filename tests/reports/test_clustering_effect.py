@@ -209,17 +209,33 @@ def test_a_run_chooses_emits_gates_and_writes_recomputable_points(tmp_path: Path
         assert f"sf_cluster_{variant}(clusters" in glsl
         # every statistic from the NPZ alone
         points = np.load(out / receiver["samples_file"])
-        reference = points["reference"]
+        reference, texel_sum = points["reference"], points["texel_sum"]
+
+        def metric_of(estimate: np.ndarray, against: np.ndarray, metric: str = metric) -> float:
+            if metric == "glossy_rmse":
+                return float(np.sqrt(np.mean((estimate - against) ** 2)))
+            size = np.linalg.norm(against, axis=1)
+            return float(np.mean(np.linalg.norm(estimate - against, axis=1) / size))
+
         for knob, c in receiver["candidates"].items():
             estimate = points[f"estimate_{knob.replace(':', '_')}"]
-            if metric == "glossy_rmse":
-                value = float(np.sqrt(np.mean((estimate - reference) ** 2)))
-            else:
-                size = np.linalg.norm(reference, axis=1)
-                value = float(np.mean(np.linalg.norm(estimate - reference, axis=1) / size))
+            value = metric_of(estimate, reference)
             assert value == pytest.approx(c[metric], rel=1e-9, abs=1e-12), knob
+            own = receiver["candidates_against_texel_sum"][knob][metric]
+            assert metric_of(estimate, texel_sum) == pytest.approx(own, rel=1e-9, abs=1e-12)
+        # the two parts of the chosen knob's error: the map's and the clustering's
+        parts = receiver["error_parts"]
+        assert metric_of(texel_sum, reference) == pytest.approx(parts["map"], rel=1e-9)
+        emitted = points[f"estimate_{receiver['emitted'].replace(':', '_')}"]
+        assert metric_of(emitted, texel_sum) == pytest.approx(parts["clustering"], rel=1e-9)
+        refinement = receiver["reference"]
+        assert refinement["factor"] in (4, 8) and refinement["steps"]
+        assert refinement["convergence"] == refinement["steps"][-1]["change_from_previous"]
         gpu = points["estimate_gpu"]
         assert np.all(np.isfinite(gpu))
+        # the GPU row's statistic from what the GPU computed
+        gpu_rows = [r for r in results["gate"] if r["item"] == name and r["check"] == metric]
+        assert metric_of(gpu, reference) == pytest.approx(gpu_rows[0]["measured"], rel=1e-9)
         assert (out / "figures" / f"clustering_{name}_images.png").is_file()
     assert "vec3 clustering_ball(sampler2D clusters" in glsl and "fresnel_cu(w.y)" in glsl
     assert "vec3 clustering_plaster(sampler2D clusters" in glsl

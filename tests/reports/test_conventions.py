@@ -70,7 +70,7 @@ def test_image_row_zero_is_the_bottom_and_pixel_indices_are_row_major(
     up = np.asarray(shipped.camera.basis()[1])
     assert directions[0, 20] @ up < 0 < directions[-1, 20] @ up  # row 0 looks down
     image = geometry.traced_images(shipped.compile(), view)
-    pixel, stride, x, _, _ = _camera_points(image, np.asarray(view.eye), 6)  # the gold ball
+    pixel, _, x, _, _ = _camera_points(image, np.asarray(view.eye), 6)  # the gold ball
     row, col = np.divmod(pixel, 40)
     np.testing.assert_array_equal(x, image.position[row, col])
 

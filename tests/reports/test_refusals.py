@@ -137,9 +137,17 @@ def _refused(parse: object, text: str) -> str | None:
     [
         (
             reflect.Method.parse,
-            ("fixed_point:", "secant:", "robust:", "robust:8x", "robust:x2", "classical:"),
+            (
+                "fixed_point:",
+                "guarded:",
+                "secant:",
+                "robust:",
+                "robust:8x",
+                "robust:x2",
+                "classical:",
+            ),
             "a method is classical, box",
-            {"fixed_point:0", "secant:0"},
+            {"fixed_point:0", "guarded:0", "secant:0"},
         ),
         (
             clustering.Lobe.parse,
@@ -168,7 +176,7 @@ def test_every_knob_error_states_the_grammar(
 
 
 def test_the_bare_names_of_counted_methods_are_refused() -> None:
-    for bare in ("fixed_point", "secant", "robust"):
+    for bare in ("fixed_point", "guarded", "secant", "robust"):
         with pytest.raises(ValueError, match=f"give {bare}'s counts as {bare}:"):
             reflect.Method.parse(bare)
     assert reflect.Method.parse("fixed_point:64").iterations == 64
