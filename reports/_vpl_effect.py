@@ -197,6 +197,7 @@ class VplMeasured:
             "total_difference": total,
             "metrics": metrics,
             "radiance": image.radiance,
+            "traced": image.traced,
         }
         row = {
             "effect": "vpl",
@@ -244,6 +245,7 @@ class VplMeasured:
             arrays[f"traced_{key}"] = image.traced
         if self.gpu:
             arrays["image_gpu"] = self.gpu["radiance"]
+            arrays["traced_gpu"] = self.gpu["traced"]  # the GPU's marks, traced per pixel
         buffer = io.BytesIO()
         np.savez_compressed(buffer, **arrays)  # type: ignore[arg-type]
         return buffer.getvalue()
@@ -444,7 +446,7 @@ class VplMeasured:
             },
             "candidates": self.measured,
             "timings": self.timings,
-            "gpu": {k: v for k, v in self.gpu.items() if k != "radiance"},
+            "gpu": {k: v for k, v in self.gpu.items() if k not in ("radiance", "traced")},
             "targets": target_results(self.agreements, self.setup.targets),
             "samples_file": "vpl.npz",
         }

@@ -147,9 +147,23 @@ def test_a_run_chooses_emits_gates_and_writes_recomputable_images(tmp_path: Path
         assert images[f"traced_{key}"].sum() == c["rays"]
         if knob.endswith(":0"):  # τ = 0 is full visibility
             assert c["rays_saved"] == 0.0 and c["added_rmse"] < 1e-12
-    np.testing.assert_allclose(
-        images["image_gpu"], images[f"image_{chosen.replace(':', '_').replace('.', 'p')}"]
+    chosen_key = chosen.replace(":", "_").replace(".", "p")
+    np.testing.assert_allclose(images["image_gpu"], images[f"image_{chosen_key}"])
+    # The GPU rows' statistics from the GPU's image alone.
+    gpu_rows = {r["check"]: r["measured"] for r in results["gate"] if r["effect"] == "vpl"}
+    gpu = images["image_gpu"][valid]
+    full = images[f"full_{chosen.split(':')[0]}"][valid]
+    squared = max(float(((gpu - reference) ** 2).mean()) - noise, 0.0)
+    assert np.sqrt(squared) / reference.mean() == pytest.approx(
+        gpu_rows["relative_rmse"], rel=1e-9
     )
+    added = np.sqrt(((gpu - full) ** 2).mean()) / full.mean()
+    assert added == pytest.approx(gpu_rows["added_rmse"], rel=1e-9, abs=1e-15)
+    pairs = candidates[chosen]["pairs"]
+    assert images["traced_gpu"].sum() / pairs == pytest.approx(gpu_rows["rays_traced"])
+    chosen_image = images[f"image_{chosen_key}"]
+    mirror = np.abs(images["image_gpu"] - chosen_image).max() / np.abs(chosen_image).max()
+    assert mirror == pytest.approx(gpu_rows["mirror"], rel=1e-9, abs=1e-15)
     glsl = (out / "fresnel.glsl").read_text(encoding="utf-8")
     assert "vec3 vpl_contribution(vec3 x, vec3 nx, vec3 albedo, vec3 y, vec3 ny" in glsl
     assert "bool vpl_marked(vec3 c, vec3 total)" in glsl and "const float SF_VPL_TAU" in glsl
