@@ -1,7 +1,6 @@
-"""Benchmark: the main job, ``shadefit run`` on the shipped default scene, in two cases
-(targets on a 2-core machine without a GPU: the whole run at most 60 s cold, the scene
-geometry's part of it, tracing and rasterising its views, at most 10 s; before the room,
-issue 10's 20 s cold and 10 s warm).
+"""Benchmark: the main job, ``shadefit run`` on the shipped default scene, in two cases,
+and the refusal of a bad scene (issue 27's targets on a 2-core machine without a GPU:
+cold at most 40 s, an unchanged scene's second run at most 10 s, a refusal at most 1 s).
 
     .venv/bin/python benchmarks/bench_run.py [--repeats 3] [--out FILE]
 
@@ -11,7 +10,11 @@ cold
     executable compiled, every SPIR-V cost measured.
 warm
     each repeat the whole command in a fresh process with the caches an earlier run left
-    (the extraction cache, XLA's persistent compilation cache, the SPIR-V costs).
+    (the extraction cache, XLA's persistent compilation cache, the SPIR-V costs and the
+    run results of shadefit.data.memo): the second run of an unchanged scene.
+refusal
+    ``shadefit run`` of the default scene with one unknown metal, in a fresh process with
+    an empty cache (exit 2 before any work).
 
 The phases of each case come from a further fresh process that runs
 :func:`reports.run_scene` with a progress callback, as the command line sets it up.
@@ -27,6 +30,7 @@ import itertools
 import json
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -118,6 +122,21 @@ def main() -> None:
                 ).stdout
             )
         report = Path(scratch, "c0", "report.html").stat().st_size
+        scene = (HERE.parent / "data" / "scene.toml").read_text(encoding="utf-8")
+        bad = Path(scratch, "bad.toml")
+        bad.write_text(scene.replace('metal = "Au"', 'metal = "Aux"', 1), encoding="utf-8")
+        refusals = []
+        for _ in range(args.repeats):
+            t0 = time.perf_counter()
+            done = subprocess.run(
+                [str(SHADEFIT), "run", str(bad), "--out", f"{scratch}/refused", "--quiet"],
+                capture_output=True,
+                env=_environment(tempfile.mkdtemp(dir=scratch)),
+                check=False,
+            )
+            refusals.append(time.perf_counter() - t0)
+            assert done.returncode == 2, done.stderr
+        peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     from shadefit import glrun
 
     result = {
@@ -131,11 +150,11 @@ def main() -> None:
         "wall_s": walls,
         "wall_median_s": {case: statistics.median(v) for case, v in walls.items()},
         "phases_s": phases,
+        "refusal_s": refusals,
+        "refusal_median_s": statistics.median(refusals),
+        "peak_rss_mb": peak,  # the largest of every run above (the cold ones)
         "report_html_bytes": report,
-        # The geometry issue: the whole run cold under 60 s (with theses II-IV to come),
-        # its part (geometry_trace + geometry_gpu) under 10 s. Issue 10's 20 s cold and
-        # 10 s warm were for the Fresnel-only scene.
-        "target_s": {"cold": 60.0, "geometry_cold": 10.0},
+        "target_s": {"cold": 40.0, "warm": 10.0, "refusal": 1.0},
     }
     Path(args.out).write_text(json.dumps(result, indent=1) + "\n")
     print(json.dumps(result, indent=1))

@@ -843,6 +843,8 @@ class ClusteringMeasured:
                         {"factor": f, "change_from_previous": c} for f, c in r.refinement.steps
                     ],
                     "tolerance": r.spec.budget[r.spec.metric] * REFERENCE_SHARE,
+                    "settled": r.refinement.convergence
+                    <= r.spec.budget[r.spec.metric] * REFERENCE_SHARE,
                 },
                 "error_parts": r.parts,
                 "candidates_against_texel_sum": {
@@ -971,6 +973,12 @@ class ClusteringMeasured:
             gpu = f" On the GPU: {metric} {r.gpu['metrics'][metric]:.3g}." if r.gpu else ""
             parts, refined = r.parts, r.refinement
             steps = ", ".join(f"×{f}: {c:.2g}" for f, c in refined.steps)
+            tolerance = r.spec.budget[metric] * REFERENCE_SHARE
+            if refined.convergence > tolerance:
+                steps += (
+                    f" (not within a tenth of the budget, {tolerance:.2g}, at the finest "
+                    "refinement: the reference is uncertain by about its last step)"
+                )
             paragraphs.append(
                 f"{r.spec.shape} ({r.spec.lobe.name}, point {r.spec.point}, {len(r.x)} points): "
                 f"chosen {r.emitted}, {metric} {parts['total']:.3g}, of which the {r.cube_size}² "
