@@ -13,8 +13,8 @@ __all__ = ["MAX_MESH_BYTES", "MAX_MESH_TRIANGLES", "MeshError", "load_mesh"]
 
 #: A mesh file is read only up to this size.
 MAX_MESH_BYTES = 64 * 1024 * 1024
-#: Triangles at most in one mesh. The JAX tracer tests every ray against every
-#: triangle, so scenes for it stay far below this; Embree takes any of them.
+#: Triangles at most in one mesh (the float64 tracer takes a mesh through Embree's BVH:
+#: its rays/s hardly change from 10^2 to 10^6 triangles, benchmarks/bench_geometry.py).
 MAX_MESH_TRIANGLES = 200_000
 #: A triangle whose area is below this fraction of its longest edge squared is
 #: degenerate (its normal is noise).

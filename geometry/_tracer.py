@@ -1,19 +1,38 @@
 """The exact reference ray tracer of a scene (float64, JAX): closest hits with the
 radiance there, and any-hit (shadow) queries, over a :class:`~geometry.CompiledScene`.
 
-Every ray is tested against every primitive (a ``lax.scan`` over the triangles, then
-over the spheres, keeping the closest so far): exact and simple, with memory linear in
-the rays, and a cost of rays × primitives, so meshes of many thousands of triangles are
-for Embree (:class:`~geometry.EmbreeTracer`), not this tracer. The triangle test is
-Möller–Trumbore, the sphere test that of Haines et al. 2019 (:mod:`._rays`). A ray that
-starts on a surface skips it with ``t_min``; a ray through a shared edge takes the first
-triangle in scene order; a ray in a triangle's plane misses it; a miss is ``t = +inf``,
-shape −1 and zero radiance: values, never NaN. Safe under ``jit`` and ``vmap``.
+Two ways to the same float64 hits:
+
+- **direct** (scenes of at most :data:`DIRECT_TRIANGLES` triangles, the rooms of the
+  theses): every ray is tested against every primitive (a ``lax.scan`` over the
+  triangles, then over the spheres, keeping the closest so far): exact and simple, with
+  memory linear in the rays and a cost of rays × primitives.
+- **accelerated** (meshes): Embree's BVH (:class:`~geometry.EmbreeTracer`, float32)
+  names each ray's closest triangle; that triangle and every triangle sharing a vertex
+  with it (at most :data:`MAX_NEIGHBOURS`) are tested again in float64 and the closest
+  is kept, so a ray that float32 put on the wrong side of a shared edge gets the
+  triangle float64 finds; the spheres are tested exactly as in the direct way; a ray
+  whose float64 test misses every candidate (float32 let it through a crack, or put it
+  just inside a silhouette) is traced the direct way. The hit, its normal, surface
+  coordinates and radiance are then the direct way's, from the same formulas. A
+  triangle float32 misses although float64 hits it, with no neighbour of Embree's
+  triangle in between, is missed here too: a silhouette ray within float32's rounding
+  (about 1e-7 of the scene's size) of an open edge.
+
+The triangle test is Möller–Trumbore, the sphere test that of Haines et al. 2019
+(:mod:`._rays`). A ray that starts on a surface skips it with ``t_min``; a ray through a
+shared edge takes the first triangle in scene order; a ray in a triangle's plane misses
+it; a miss is ``t = +inf``, shape −1 and zero radiance: values, never NaN.
+:func:`trace_rays` (the direct way) is safe under ``jit`` and ``vmap``. Rays go in
+batches bounded by their work (:data:`BATCH_WORK` ray–primitive tests), so no batch
+holds the thread for long: Ctrl-C and SIGTERM are honoured between batches, and each
+batch reports the fraction done (:func:`shadefit._progress.fraction`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections import OrderedDict
+from collections.abc import Callable, Sequence
 from functools import partial
 from typing import Any, NamedTuple
 
@@ -23,6 +42,7 @@ import numpy as np
 from jax import Array
 from jax.typing import ArrayLike
 
+from shadefit._progress import fraction
 from shadefit.fresnel import float64
 
 from ._patterns import pattern_radiance
@@ -31,6 +51,9 @@ from ._scene import CompiledScene
 
 __all__ = [
     "BATCH",
+    "BATCH_WORK",
+    "DIRECT_TRIANGLES",
+    "MAX_NEIGHBOURS",
     "MAX_TRACE_RAYS",
     "SceneArrays",
     "SceneHit",
@@ -42,10 +65,24 @@ __all__ = [
 
 #: Rays at most in one call.
 MAX_TRACE_RAYS = 1 << 24
-#: Rays are traced in batches of this many (the last one padded), so one compilation
-#: serves every call on a scene and memory stays bounded (about 300 bytes of float64
-#: temporaries per ray).
+#: Rays are traced in batches of at most this many (the last one padded), so one
+#: compilation serves every call on a scene and memory stays bounded (about 300 bytes
+#: of float64 temporaries per ray).
 BATCH = 1 << 16
+#: Ray–primitive tests in one batch: a scene of P primitives is traced in batches of
+#: the power of two nearest below BATCH_WORK / P rays (at most BATCH, at least
+#: MIN_BATCH), about a quarter of a second at the direct way's 30 M tests/s on two cores.
+BATCH_WORK = 1 << 23
+#: The fewest rays in a batch.
+MIN_BATCH = 1 << 8
+#: Scenes with more triangles than this are traced the accelerated way (module
+#: docstring).
+DIRECT_TRIANGLES = 2048
+#: Triangles sharing a vertex with Embree's, at most, tested again in float64 (a
+#: vertex of more triangles, the pole of a fan, keeps the first in scene order).
+MAX_NEIGHBOURS = 64
+#: Accelerated scenes kept built (Embree's BVH and the neighbour table), newest last.
+_BUILT_SCENES = 4
 
 
 class SceneArrays(NamedTuple):
@@ -135,11 +172,10 @@ def _closest(s: SceneArrays, o: Array, d: Array, t_min: float) -> tuple[Array, A
     return carry
 
 
-@partial(jax.jit, static_argnames=("t_min",))
-def trace_rays(s: SceneArrays, o: Array, d: Array, t_min: float = 0.0) -> SceneHit:
-    """Closest hits of rays ``o + t·d`` (``(N, 3)`` JAX arrays) at ``t ≥ t_min``: the
-    pure JAX function (jit-compiled, safe under ``vmap``) that :func:`trace` batches."""
-    t, primitive = _closest(s, o, d, t_min)
+def _record(
+    s: SceneArrays, o: Array, d: Array, t: Array, primitive: Array, t_min: float
+) -> SceneHit:
+    """The :class:`SceneHit` of rays whose closest hit is ``t`` on ``primitive``."""
     hit = primitive >= 0
     count = s.triangles.shape[0]
     point = o + jnp.where(hit, t, 0.0)[:, None] * d
@@ -184,6 +220,178 @@ def trace_rays(s: SceneArrays, o: Array, d: Array, t_min: float = 0.0) -> SceneH
     )
 
 
+_record_jit = jax.jit(_record, static_argnames=("t_min",))
+
+
+@partial(jax.jit, static_argnames=("t_min",))
+def trace_rays(s: SceneArrays, o: Array, d: Array, t_min: float = 0.0) -> SceneHit:
+    """Closest hits of rays ``o + t·d`` (``(N, 3)`` JAX arrays) at ``t ≥ t_min``, every
+    primitive tested (the direct way): the pure JAX function (jit-compiled, safe under
+    ``vmap``) that :func:`trace` batches for the scenes of the theses."""
+    t, primitive = _closest(s, o, d, t_min)
+    return _record(s, o, d, t, primitive, t_min)
+
+
+_closest_jit = jax.jit(_closest, static_argnames=("t_min",))
+
+
+@partial(jax.jit, static_argnames=("t_min",))
+def _candidates_closest(
+    s: SceneArrays, o: Array, d: Array, candidates: Array, t_min: float
+) -> tuple[Array, Array, Array]:
+    """The closest hit of each ray among its candidate triangles ``(N, K)`` (−1: none;
+    each row in scene order, so a tie keeps the first as the direct way does) and the
+    spheres, in float64; and whether a candidate triangle was hit."""
+    n = o.shape[0]
+
+    def column(carry: tuple[Array, Array], index: Array) -> tuple[tuple[Array, Array], None]:
+        best, chosen = carry
+        tri = s.triangles[jnp.maximum(index, 0)]
+        t, u, v, crosses = _moller_trumbore(
+            o, d, tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0], t_min
+        )
+        closer = (index >= 0) & crosses & (u >= 0) & (v >= 0) & (u + v <= 1) & (t < best)
+        return (jnp.where(closer, t, best), jnp.where(closer, index, chosen)), None
+
+    carry = (jnp.full(n, jnp.inf, o.dtype), jnp.full(n, -1, jnp.int32))
+    carry, _ = jax.lax.scan(column, carry, candidates.T)
+    found = carry[1] >= 0
+    count = s.triangles.shape[0]
+
+    def sphere(
+        carry: tuple[Array, Array], item: tuple[Array, Array, Array]
+    ) -> tuple[tuple[Array, Array], None]:
+        best, chosen = carry
+        centre, radius, i = item
+        hit = intersect_sphere(o, d, centre, radius, t_min)
+        closer = hit.hit & (hit.t < best)
+        return (jnp.where(closer, hit.t, best), jnp.where(closer, count + i, chosen)), None
+
+    spheres = s.sphere_radius.shape[0]
+    if spheres:
+        carry, _ = jax.lax.scan(
+            sphere, carry, (s.sphere_centre, s.sphere_radius, jnp.arange(spheres, dtype=jnp.int32))
+        )
+    return carry[0], carry[1], found
+
+
+def _mix(z: np.ndarray) -> np.ndarray:
+    """SplitMix64's finaliser (Steele, Lea and Flood 2014): every bit of ``z`` reaches
+    every bit of the result."""
+    with np.errstate(over="ignore"):
+        z = z + np.uint64(0x9E3779B97F4A7C15)
+        z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+        z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+        return z ^ (z >> np.uint64(31))
+
+
+def vertex_neighbours(triangles: np.ndarray, limit: int = MAX_NEIGHBOURS) -> np.ndarray:
+    """For each triangle of a soup ``(M, 3, 3)``, the triangles sharing a vertex with it
+    (vertices equal to the bit), itself included, ascending, −1 padded: ``(M, K)``,
+    ``K ≤ limit + 1``. A vertex of more than ``limit`` triangles lends its first
+    ``limit``; the memory is bounded by 3 M × limit pairs."""
+    count = len(triangles)
+    # A vertex is named by a hash of its coordinates' bits (−0 as +0): two positions
+    # that collide only lend each other's triangles as extra candidates, which the
+    # float64 test then rejects.
+    corners = np.ascontiguousarray(triangles, np.float64).reshape(-1, 3) + 0.0
+    bits = corners.view(np.uint64)
+    key = np.zeros(len(bits), np.uint64)
+    for axis in range(3):
+        key = _mix(key ^ bits[:, axis])
+    by_key = np.argsort(key)
+    ordered = key[by_key]
+    vertex = np.empty(len(key), np.int64)
+    vertex[by_key] = np.cumsum(np.concatenate([[True], ordered[1:] != ordered[:-1]])) - 1
+    owner = np.repeat(np.arange(count), 3)
+    order = np.argsort(vertex, kind="stable")  # each vertex's triangles, in scene order
+    counts = np.bincount(vertex)
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    per = np.minimum(counts[vertex], limit)
+    rows = np.concatenate([np.arange(count), np.repeat(owner, per)])
+    within = np.arange(per.sum()) - np.repeat(np.cumsum(per) - per, per)
+    cols = np.concatenate([np.arange(count), owner[order][np.repeat(starts[vertex], per) + within]])
+    pairs = np.sort(rows.astype(np.int64) * count + cols)  # (a sort: faster than unique's hash)
+    pairs = pairs[np.concatenate([[True], pairs[1:] != pairs[:-1]])]
+    rows, cols = pairs // count, pairs % count
+    width = np.bincount(rows, minlength=count)
+    rank = np.arange(len(rows)) - np.repeat(np.cumsum(width) - width, width)
+    table = np.full((count, int(min(width.max(), limit + 1))), -1, np.int32)
+    keep = rank < table.shape[1]
+    table[rows[keep], rank[keep]] = cols[keep]
+    return table
+
+
+class _Built(NamedTuple):
+    triangles: Array  # the scene's own array (kept, so its id names it)
+    tracer: Any  # EmbreeTracer
+    neighbours: np.ndarray  # (M, K) int32
+
+
+_BUILT: OrderedDict[int, _Built] = OrderedDict()
+
+
+def _built(s: SceneArrays) -> _Built:
+    """Embree's BVH and the neighbour table of an accelerated scene, built once."""
+    entry = _BUILT.get(id(s.triangles))
+    if entry is not None and entry.triangles is s.triangles:
+        _BUILT.move_to_end(id(s.triangles))
+        return entry
+    from ._embree import EmbreeTracer
+
+    soup = np.asarray(s.triangles)
+    entry = _Built(s.triangles, EmbreeTracer(soup), vertex_neighbours(soup))
+    _BUILT[id(s.triangles)] = entry
+    while len(_BUILT) > _BUILT_SCENES:
+        _BUILT.popitem(last=False)
+    return entry
+
+
+def accelerated(s: SceneArrays) -> bool:
+    """Whether :func:`trace` takes the accelerated way for ``s`` (module docstring)."""
+    return int(s.triangles.shape[0]) > DIRECT_TRIANGLES
+
+
+def _rays_per_batch(primitives: int) -> int:
+    rays = BATCH_WORK // max(primitives, 1)
+    return int(min(BATCH, max(MIN_BATCH, 1 << max(rays.bit_length() - 1, 0))))
+
+
+def batch_size(s: SceneArrays) -> int:
+    """Rays in one batch of ``s`` (:data:`BATCH_WORK`)."""
+    spheres = int(s.sphere_radius.shape[0])
+    if accelerated(s):
+        return _rays_per_batch(MAX_NEIGHBOURS + 1 + spheres)
+    return _rays_per_batch(int(s.triangles.shape[0]) + spheres)
+
+
+def _accelerated_closest(
+    s: SceneArrays, o: Array, d: Array, valid: int, t_min: float
+) -> tuple[Array, Array]:
+    """Distance and primitive of each ray's closest hit, the accelerated way, for a
+    padded batch whose first ``valid`` rays are real."""
+    built = _built(s)
+    size = o.shape[0]
+    embree = built.tracer.closest(np.asarray(o[:valid]), np.asarray(d[:valid]), t_min)
+    candidates = np.full((size, built.neighbours.shape[1]), -1, np.int32)
+    hit = np.flatnonzero(embree.hit)
+    candidates[hit] = built.neighbours[embree.primitive[hit]]
+    t, primitive, found = _candidates_closest(s, o, d, jnp.asarray(candidates), t_min)
+    lost = np.flatnonzero(~np.asarray(found)[:valid])
+    if len(lost):  # float64 hit none of Embree's candidates: every primitive, directly
+        t, primitive = np.array(t), np.array(primitive)
+        direct = _rays_per_batch(int(s.triangles.shape[0] + s.sphere_radius.shape[0]))
+        for start in range(0, len(lost), direct):
+            rays = lost[start : start + direct]
+            pad = direct - len(rays)
+            lo = jnp.pad(o[rays], ((0, pad), (0, 0)))
+            ld = jnp.pad(d[rays], ((0, pad), (0, 0)))
+            lt, lp = _closest_jit(s, lo, ld, t_min)
+            t[rays], primitive[rays] = np.asarray(lt)[: len(rays)], np.asarray(lp)[: len(rays)]
+        t, primitive = jnp.asarray(t), jnp.asarray(primitive)
+    return t, primitive
+
+
 def _rays(origins: ArrayLike, directions: ArrayLike) -> tuple[Array, Array]:
     o = jnp.asarray(origins, jnp.float64).reshape(-1, 3)
     d = jnp.asarray(directions, jnp.float64).reshape(-1, 3)
@@ -193,18 +401,36 @@ def _rays(origins: ArrayLike, directions: ArrayLike) -> tuple[Array, Array]:
     return o, d
 
 
-def _batches(o: Array, d: Array) -> list[tuple[Array, Array, int]]:
-    """``(origins, directions, valid)`` in batches of :data:`BATCH`, the last padded
-    with null rays (zero direction: they hit nothing)."""
+def _batches(o: Array, d: Array, size: int) -> list[tuple[Array, Array, int]]:
+    """``(origins, directions, valid)`` in batches of ``size``, the last padded with
+    null rays (zero direction: they hit nothing)."""
     out = []
-    for start in range(0, max(o.shape[0], 1), BATCH):
-        part_o, part_d = o[start : start + BATCH], d[start : start + BATCH]
+    for start in range(0, max(o.shape[0], 1), size):
+        part_o, part_d = o[start : start + size], d[start : start + size]
         valid = part_o.shape[0]
-        pad = BATCH - valid
+        pad = size - valid
         out.append(
             (jnp.pad(part_o, ((0, pad), (0, 0))), jnp.pad(part_d, ((0, pad), (0, 0))), valid)
         )
     return out
+
+
+def _traced(
+    arrays: SceneArrays,
+    o: Array,
+    d: Array,
+    t_min: float,
+    batch: Callable[[Array, Array, int], Any],
+) -> list[Any]:
+    """``batch(origins, directions, valid)`` of every batch of the rays, with the
+    fraction done reported after each."""
+    parts = []
+    total = int(o.shape[0])
+    size = batch_size(arrays)
+    for index, (bo, bd, valid) in enumerate(_batches(o, d, size)):
+        parts.append(batch(bo, bd, valid))
+        fraction(min(total, (index + 1) * size), total)
+    return parts
 
 
 def trace(
@@ -214,14 +440,22 @@ def trace(
     t_min: float = 0.0,
 ) -> SceneHit:
     """Closest hits of rays ``origins + t·directions`` (``(N, 3)`` each, or one of them
-    ``(3,)``) at ``t ≥ t_min``, in float64, as NumPy arrays."""
+    ``(3,)``) at ``t ≥ t_min``, in float64, as NumPy arrays (the direct or the
+    accelerated way: module docstring)."""
     with float64():
         arrays = scene if isinstance(scene, SceneArrays) else scene_arrays(scene)
         o, d = _rays(origins, directions)
-        parts = [
-            [np.asarray(x)[:valid] for x in trace_rays(arrays, bo, bd, float(t_min))]
-            for bo, bd, valid in _batches(o, d)
-        ]
+        fast = accelerated(arrays)
+
+        def batch(bo: Array, bd: Array, valid: int) -> list[np.ndarray]:
+            if fast:
+                t, primitive = _accelerated_closest(arrays, bo, bd, valid, float(t_min))
+                hit = _record_jit(arrays, bo, bd, t, primitive, float(t_min))
+            else:
+                hit = trace_rays(arrays, bo, bd, float(t_min))
+            return [np.asarray(x)[:valid] for x in hit]
+
+        parts = _traced(arrays, o, d, float(t_min), batch)
         return SceneHit(*(np.concatenate(column) for column in zip(*parts, strict=True)))
 
 
@@ -259,9 +493,17 @@ def occluded(
         arrays = scene if isinstance(scene, SceneArrays) else scene_arrays(scene)
         o, d = _rays(origins, directions)
         limit = np.broadcast_to(np.asarray(t_max, np.float64), o.shape[:1])
-        parts = []
-        for index, (bo, bd, valid) in enumerate(_batches(o, d)):
-            part = limit[index * BATCH : index * BATCH + valid]
-            padded = jnp.pad(jnp.asarray(part), (0, BATCH - valid))
-            parts.append(np.asarray(_occluded(arrays, bo, bd, padded, float(t_min)))[:valid])
-        return np.concatenate(parts)
+        size = batch_size(arrays)
+        fast = accelerated(arrays)
+        starts = iter(range(0, max(o.shape[0], 1), size))
+
+        def batch(bo: Array, bd: Array, valid: int) -> np.ndarray:
+            start = next(starts)
+            part = limit[start : start + valid]
+            if fast:
+                t, _ = _accelerated_closest(arrays, bo, bd, valid, float(t_min))
+                return np.asarray(t)[:valid] < part
+            padded = jnp.pad(jnp.asarray(part), (0, size - valid))
+            return np.asarray(_occluded(arrays, bo, bd, padded, float(t_min)))[:valid]
+
+        return np.concatenate(_traced(arrays, o, d, float(t_min), batch))

@@ -9,10 +9,32 @@ import sys
 from collections.abc import Callable, Iterator
 from typing import IO
 
-__all__ = ["Say", "progress"]
+__all__ = ["Say", "fraction", "fractions", "progress"]
 
 #: Takes one progress message (the current step).
 Say = Callable[[str], None]
+
+#: Takes the fraction done (0 to 1) of the current step.
+Fraction = Callable[[float], None]
+_FRACTION: list[Fraction] = []
+
+
+def fraction(done: int, total: int) -> None:
+    """Report that ``done`` of ``total`` units of the current step are done. Long loops
+    (the tracer's batches) call it between units: the terminal shows the percentage, and
+    a SIGTERM recorded while a C call held the thread is raised here (shadefit/cli.py)."""
+    for hook in _FRACTION:
+        hook(done / total if total > 0 else 1.0)
+
+
+@contextlib.contextmanager
+def fractions(hook: Fraction) -> Iterator[None]:
+    """Send every :func:`fraction` report to ``hook`` while the block runs."""
+    _FRACTION.append(hook)
+    try:
+        yield
+    finally:
+        _FRACTION.remove(hook)
 
 
 def _silent(message: str) -> None:
@@ -39,4 +61,14 @@ def progress(command: str, quiet: bool, stream: IO[str] | None = None) -> Iterat
         transient=True,
     ) as bar:
         task = bar.add_task("starting", total=None)
-        yield lambda message: bar.update(task, description=message)
+        current = ["starting"]
+
+        def say(message: str) -> None:
+            current[0] = message
+            bar.update(task, description=message)
+
+        def done(share: float) -> None:
+            bar.update(task, description=f"{current[0]} ({100 * share:.0f} %)")
+
+        with fractions(done):
+            yield say

@@ -774,9 +774,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     previous = signal.signal(signal.SIGTERM, _terminated)
     try:
         _check_outputs(args)
-        from ._progress import progress
+        from ._progress import fractions, progress
 
-        with progress(args.command, getattr(args, "quiet", False)) as say:
+        with (
+            progress(args.command, getattr(args, "quiet", False)) as say,
+            fractions(lambda share: _raise_pending()),
+        ):
 
             def checked_say(message: str) -> None:
                 _raise_pending()
@@ -824,7 +827,8 @@ class Terminated(BaseException):
 #: SIGTERMs received. The handler runs in whatever frame Python is in; inside a
 #: garbage-collection callback or a ``__del__`` an exception is printed and dropped, so
 #: there it only records the signal, and the next progress step (the run reports one
-#: before each phase and before committing its outputs) raises.
+#: before each phase and before committing its outputs) or fraction (the tracer reports
+#: one after each batch: shadefit._progress.fraction) raises.
 _PENDING: list[int] = []
 
 
