@@ -44,7 +44,7 @@ from shadefit.fits import (
 from shadefit.fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 
 from ._clustering_scene import ClusteringSetup, Receiver
-from ._effect import CheckRow, Figure, RunContext, Section, table_section
+from ._effect import STUDIES_LEFT_OUT, CheckRow, Figure, RunContext, Section, table_section
 from ._images import crop_box, panels_png
 from ._knob_figures import knob_pareto_png, knob_study_png
 from ._shader_targets import target_paragraph, target_results, target_rows
@@ -230,6 +230,7 @@ def _measure_receiver(
     knobs: Sequence[str],
     settings: ColourSettings,
     progress: Any,
+    studies: bool = True,
 ) -> ReceiverResult:
     image, eye = camera
     pixel, stride, x, normal, view = _camera_points(image, eye, shape_id)
@@ -279,6 +280,7 @@ def _measure_receiver(
     variant, side = parse_knob(emitted)
     if not spec.lobe.glossy:
         baseline = errors(clustering.sh_irradiance(texels, normal), reference, False)
+    if not spec.lobe.glossy and studies:
         progress(f"clustering: {spec.shape}: tracing the irradiance with visibility")
         step = max(1, -(-len(x) // VISIBILITY_POINTS))
         traced = clustering.traced_irradiance(
@@ -289,12 +291,13 @@ def _measure_receiver(
             "reference_error": errors(reference[::step], traced, False)["irradiance_error"],
             "chosen_error": errors(estimates[emitted][::step], traced, False)["irradiance_error"],
         }
-    else:
+    elif spec.lobe.glossy:
         baseline = errors(
             _shade(spec, knob("classical", side), clusters[side], x, normal, view, table),
             reference,
             True,
         )
+    if spec.lobe.glossy and studies:
         progress(f"clustering: {spec.shape}: the lobe study")
         step = max(1, -(-len(x) // LOBE_STUDY_POINTS))
         few = (x[::step], normal[::step], view[::step])
@@ -485,7 +488,7 @@ class ClusteringMeasured:
     camera: geometry.Images
     receivers: list[ReceiverResult]
     offsets: dict[str, dict[str, list[float]]]  # point → knob → error per offset
-    box: dict[str, Any]
+    box: dict[str, Any] | None  # None: --no-studies left the studies out
     effect: str = "clustering"
     figures: list[Figure] = field(default_factory=list)
     files: list[tuple[str, bytes]] = field(default_factory=list)
@@ -775,6 +778,8 @@ class ClusteringMeasured:
                     f"Irradiance error against offset from {point}",
                 )
             )
+        if self.box is None:
+            return [Figure(name, wait(), caption, alt) for name, wait, caption, alt in pending]
         box = self.box["irradiance_error"]
         pending.append(
             (
@@ -920,7 +925,6 @@ class ClusteringMeasured:
                         f"mirror {r.gpu['mirror_difference']:.1e}",
                     ]
                 )
-        box = self.box["irradiance_error"]
         paragraphs = [
             "Each receiver's camera pixels (on a regular stride) are shaded from the clusters of "
             "the cube map traced at its reference point (the scene without the metals and the "
@@ -939,16 +943,23 @@ class ClusteringMeasured:
             "GPU-rendered cube map; reduction: its largest difference from the JAX reduction of "
             "the same texels, mirror: the emitted sum against the JAX sum on the same clusters "
             "(both relative to the largest value).",
-            "The prototype's box ([−1, 1]³, six constant walls, against Lambert's closed form; "
-            f"{BOX_POINTS} random points and normals at each offset): at s = "
-            + ", ".join(
-                f"{s:g}: classical {box['classical:8'][i]:.1%}, point {box['point:8'][i]:.1%}, "
-                f"disc {box['disc:8'][i]:.1%}, oriented {box['oriented:8'][i]:.2%}"
-                for i, s in enumerate(STUDY_OFFSETS)
-                if s > 0
-            )
-            + " (8×8 clusters a face).",
         ]
+        if self.box is None:
+            paragraphs.append(f"Left out (--no-studies): {STUDIES_LEFT_OUT['clustering']}.")
+        else:
+            box = self.box["irradiance_error"]
+            paragraphs.append(
+                "The prototype's box ([−1, 1]³, six constant walls, against Lambert's closed "
+                f"form; {BOX_POINTS} random points and normals at each offset): at s = "
+                + ", ".join(
+                    f"{s:g}: classical {box['classical:8'][i]:.1%}, point "
+                    f"{box['point:8'][i]:.1%}, disc {box['disc:8'][i]:.1%}, oriented "
+                    f"{box['oriented:8'][i]:.2%}"
+                    for i, s in enumerate(STUDY_OFFSETS)
+                    if s > 0
+                )
+                + " (8×8 clusters a face)."
+            )
         for r in self.receivers:
             metric = r.spec.metric
             extra = ""
@@ -1038,8 +1049,11 @@ def measure_clustering(setup: ClusteringSetup, context: RunContext) -> Clusterin
                 setup.knobs,
                 context.settings,
                 context.progress,
+                context.studies,
             )
         )
+    if not context.studies:
+        return ClusteringMeasured(setup, compiled, environment, image, results, {}, None)
     room = (
         np.asarray(setup.scene.room_min, np.float64),
         np.asarray(setup.scene.room_max, np.float64),

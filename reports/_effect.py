@@ -28,6 +28,7 @@ if TYPE_CHECKING:
     from ._schema import Node
 
 __all__ = [
+    "STUDIES_LEFT_OUT",
     "CheckRow",
     "Effect",
     "EffectSetup",
@@ -39,6 +40,12 @@ __all__ = [
 ]
 
 Progress = Callable[[str], None]
+
+#: What ``--no-studies`` leaves out, per effect (the report and results.json say so).
+STUDIES_LEFT_OUT = {
+    "reflect": "the resolution, reflector-size and offset studies",
+    "clustering": "the lobe, visibility, offset and prototype-box studies",
+}
 
 
 @dataclass(frozen=True)
@@ -55,6 +62,9 @@ class RunContext:
     #: The run's shader file in each further target (hlsl, msl, wgsl): every effect's
     #: part, as written beside the GLSL file; effects check their functions in them.
     target_files: Mapping[str, str] = field(default_factory=dict)
+    #: False: the effects measure what the choices and the checks need and leave their
+    #: studies out (``shadefit run --no-studies``; :data:`STUDIES_LEFT_OUT`).
+    studies: bool = True
 
 
 @dataclass(frozen=True)

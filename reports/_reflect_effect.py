@@ -39,7 +39,7 @@ from shadefit.fits import (
 )
 from shadefit.fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 
-from ._effect import CheckRow, Figure, RunContext, Section, table_section
+from ._effect import STUDIES_LEFT_OUT, CheckRow, Figure, RunContext, Section, table_section
 from ._images import crop_box, panels_png
 from ._reflect_figures import iterations_png, pareto_angle_png, resolution_png, study_png
 from ._reflect_scene import Reflector, ReflectSetup
@@ -134,6 +134,7 @@ def _measure_reflector(
     knobs: Sequence[str],
     settings: ColourSettings,
     progress: Any,
+    studies: bool = True,
 ) -> ReflectorResult:
     environment = compiled.without_reflectors()
     reference = scene.point(spec.point)
@@ -178,7 +179,11 @@ def _measure_reflector(
     choice = choose(candidates, spec.budget)
     emitted = choice.emitted.knob
     followed = list(dict.fromkeys([k for k in STUDY_KNOBS if k in knobs] + [emitted]))
-    progress(f"reflect: {spec.shape}: resolution and exact-distance studies")
+    progress(
+        f"reflect: {spec.shape}: resolution and exact-distance studies"
+        if studies
+        else f"reflect: {spec.shape}: exact distances"
+    )
     exact_metrics = {
         k: reflect.measure(reflect.Method.parse(k), exact, samples, origin, room) for k in followed
     }
@@ -193,7 +198,7 @@ def _measure_reflector(
     }
     resolution: dict[str, list[tuple[int, float]]] = {k: [] for k in followed}
     dominated: int | None = None
-    for size in STUDY_RESOLUTIONS:
+    for size in STUDY_RESOLUTIONS if studies else ():
         environment_map = chosen_map if size == reference.cube_size else cube(size)
         for k in followed:
             p99 = (
@@ -206,11 +211,16 @@ def _measure_reflector(
             resolution[k].append((size, p99))
             if k == emitted and p99 > TEXEL_DOMINANCE * max(exact_p99[k], 1e-12):
                 dominated = size
-    sizes = _study(environment, origin, room, chosen_map, exact, followed, STUDY_RADII, None)
-    toward = (room[0] + room[1]) / 2 - origin
-    norm = float(np.linalg.norm(toward))
-    axis = toward / norm if norm > 1e-9 else np.array([1.0, 0.0, 0.0])
-    offsets = _study(environment, origin, room, chosen_map, exact, followed, STUDY_OFFSETS, axis)
+    sizes: dict[str, list[float]] = {}
+    offsets: dict[str, list[float]] = {}
+    if studies:
+        sizes = _study(environment, origin, room, chosen_map, exact, followed, STUDY_RADII, None)
+        toward = (room[0] + room[1]) / 2 - origin
+        norm = float(np.linalg.norm(toward))
+        axis = toward / norm if norm > 1e-9 else np.array([1.0, 0.0, 0.0])
+        offsets = _study(
+            environment, origin, room, chosen_map, exact, followed, STUDY_OFFSETS, axis
+        )
     with float64():
         fresnel = rgb_reflectance(load_metal(spec.metal).constants, samples.cos_theta, settings)
     return ReflectorResult(
@@ -565,50 +575,56 @@ class ReflectMeasured:
                     f"p99 angle against reads for {shape}",
                 ),
                 (
-                    f"reflect_{key}_resolution.png",
-                    context.plot(
-                        resolution_png, f"{shape}: error against resolution", r.resolution, r.exact
-                    ),
-                    f"{shape}: p99 lookup angle against the cube map's face resolution; dashed: "
-                    "the same knob with exact distances (no texels).",
-                    f"p99 angle against resolution for {shape}",
-                ),
-                (
                     f"reflect_{key}_pareto.png",
                     context.plot(pareto_angle_png, shape, points, emitted, budget),
                     f"{shape}: every candidate's cost (reads) and p99 angle; the choice ringed.",
                     f"Cost against error for {shape}",
                 ),
-                (
-                    f"reflect_{key}_size.png",
-                    context.plot(
-                        study_png,
-                        f"spheres around point {r.spec.point} (room's longest side "
-                        f"{room_side:g} m)",
-                        "sphere radius (m)",
-                        list(STUDY_RADII),
-                        r.sizes,
-                    ),
-                    "Reflector size: p99 angle for spheres of radius "
-                    f"{', '.join(map(str, STUDY_RADII))} m around point {r.spec.point}, random "
-                    "outward reflections; solid: the "
-                    f"{r.cube_size}² cube map, dashed: exact distances.",
-                    f"p99 angle against reflector size at {r.spec.point}",
-                ),
-                (
-                    f"reflect_{key}_offset.png",
-                    context.plot(
-                        study_png,
-                        f"a {STUDY_RADIUS} m sphere moved away from point {r.spec.point}",
-                        "distance of its centre from the reference point (m)",
-                        list(STUDY_OFFSETS),
-                        r.offsets,
-                    ),
-                    f"Distance from the reference point: p99 angle for a {STUDY_RADIUS} m "
-                    "sphere whose centre moves towards the room's centre.",
-                    f"p99 angle against offset from {r.spec.point}",
-                ),
             ]
+            if r.resolution:  # the studies (left out by --no-studies)
+                pending += [
+                    (
+                        f"reflect_{key}_resolution.png",
+                        context.plot(
+                            resolution_png,
+                            f"{shape}: error against resolution",
+                            r.resolution,
+                            r.exact,
+                        ),
+                        f"{shape}: p99 lookup angle against the cube map's face "
+                        "resolution; dashed: the same knob with exact distances (no texels).",
+                        f"p99 angle against resolution for {shape}",
+                    ),
+                    (
+                        f"reflect_{key}_size.png",
+                        context.plot(
+                            study_png,
+                            f"spheres around point {r.spec.point} (room's longest side "
+                            f"{room_side:g} m)",
+                            "sphere radius (m)",
+                            list(STUDY_RADII),
+                            r.sizes,
+                        ),
+                        "Reflector size: p99 angle for spheres of radius "
+                        f"{', '.join(map(str, STUDY_RADII))} m around point {r.spec.point}, "
+                        "random outward reflections; solid: the "
+                        f"{r.cube_size}² cube map, dashed: exact distances.",
+                        f"p99 angle against reflector size at {r.spec.point}",
+                    ),
+                    (
+                        f"reflect_{key}_offset.png",
+                        context.plot(
+                            study_png,
+                            f"a {STUDY_RADIUS} m sphere moved away from point {r.spec.point}",
+                            "distance of its centre from the reference point (m)",
+                            list(STUDY_OFFSETS),
+                            r.offsets,
+                        ),
+                        f"Distance from the reference point: p99 angle for a {STUDY_RADIUS} m "
+                        "sphere whose centre moves towards the room's centre.",
+                        f"p99 angle against offset from {r.spec.point}",
+                    ),
+                ]
         for name, wait, caption, alt in pending:
             figures.append(Figure(name, wait(), caption, alt))
         return figures
@@ -654,8 +670,13 @@ class ReflectMeasured:
                 "radiance_rmse_parts": r.radiance_parts,
                 "resolution_p99_angle": {k: dict(v) for k, v in r.resolution.items()},
                 "texel_dominated_at_or_below": r.texel_dominated_below,
-                "size_study": {"radii_m": list(STUDY_RADII), "p99_angle": r.sizes},
-                "offset_study": {"offsets_m": list(STUDY_OFFSETS), "p99_angle": r.offsets},
+                # None where --no-studies left them out
+                "size_study": {"radii_m": list(STUDY_RADII), "p99_angle": r.sizes}
+                if r.sizes
+                else None,
+                "offset_study": {"offsets_m": list(STUDY_OFFSETS), "p99_angle": r.offsets}
+                if r.offsets
+                else None,
                 "gpu": {
                     k: v
                     for k, v in r.gpu.items()
@@ -751,6 +772,8 @@ class ReflectMeasured:
             "pixel. The chosen knob is the cheapest that meets the budget; the GPU row is the "
             "emitted function run on a GPU-rendered cube map.",
         ]
+        if not any(r.resolution for r in self.reflectors):
+            paragraphs.append(f"Left out (--no-studies): {STUDIES_LEFT_OUT['reflect']}.")
         for r in self.reflectors:
             hidden = r.measured[r.choice.emitted.knob].hidden
             dominated = (
@@ -759,6 +782,8 @@ class ReflectMeasured:
                 f"{r.exact[r.choice.emitted.knob]:.3g}°)"
                 if r.texel_dominated_below
                 else "the search, not texel sampling, dominates at every resolution studied"
+                if r.resolution
+                else "the resolution study was left out (--no-studies)"
             )
             gpu = (
                 f" On the GPU: p99 {r.gpu['metrics']['p99_angle']:.3g}°, radiance RMSE "
@@ -805,6 +830,7 @@ def measure_reflect(setup: ReflectSetup, context: RunContext) -> ReflectMeasured
             setup.knobs,
             context.settings,
             context.progress,
+            context.studies,
         )
         for spec in setup.reflectors
     ]

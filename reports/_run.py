@@ -18,7 +18,7 @@ from typing import Any
 from shadefit import glrun
 from shadefit.fits import target_language
 
-from ._effect import RunContext, shader_file
+from ._effect import STUDIES_LEFT_OUT, RunContext, shader_file
 from ._folders import Staging, check_output_folder
 from ._html import report_html
 from ._plotting import plotter
@@ -31,7 +31,7 @@ __all__ = ["SHADER_FILE", "run_scene"]
 SHADER_FILE = "fresnel.glsl"
 
 
-def _summary(result: RunResult, command: str) -> str:
+def _summary(result: RunResult, command: str, left_out: dict[str, str]) -> str:
     lines = [
         f"# shadefit run: {result.scene.name}",
         "",
@@ -39,6 +39,13 @@ def _summary(result: RunResult, command: str) -> str:
         f"Command: `{command}`",
         "",
     ]
+    if left_out:
+        lines += [
+            "Left out (--no-studies): "
+            + "; ".join(f"{effect}: {what}" for effect, what in left_out.items())
+            + ".",
+            "",
+        ]
     for outcome in result.outcomes:
         lines += outcome.measured.summary_rows()
     lines += [
@@ -60,6 +67,7 @@ def run_scene(
     *,
     workers: int = 0,
     replace: bool = False,
+    studies: bool = True,
 ) -> RunResult:
     """Measure, choose, emit, check on the GPU and write the outputs of ``scene`` into
     ``folder``, which must be new, empty or an earlier run's (``replace`` replaces any
@@ -67,7 +75,9 @@ def run_scene(
     work. ``folder=None`` writes nothing: the result's ``results`` is what results.json
     would hold. The figures are drawn by ``workers`` processes
     (:func:`reports.figure_workers` for every core; 0 draws them here, see
-    :mod:`reports._plotting`)."""
+    :mod:`reports._plotting`). ``studies=False`` leaves out what the choices and the
+    checks do not need (:data:`reports._effect.STUDIES_LEFT_OUT`), saying so in the
+    report, summary.md and results.json."""
     staging = None if folder is None else Staging.open(check_output_folder(folder, replace))
     try:
         gl = glrun.gl_context()  # fail early, before any fitting
@@ -87,6 +97,7 @@ def run_scene(
                 scene.glsl,
                 progress or (lambda _: None),
                 plot,
+                studies=studies,
             )
             return _run(scene, staging, context, gl.info.describe())
     except BaseException:
@@ -117,6 +128,13 @@ def _run(scene: Scene, staging: Staging | None, context: RunContext, device: str
         rows = tuple(m.gpu_checks(glsl, context))
         outcomes.append(EffectOutcome(m, rows, m.section(glsl, rows, context)))
     result = RunResult(scene, tuple(outcomes), device, folder)
+    left_out = (
+        {}
+        if context.studies
+        else {
+            m.effect: STUDIES_LEFT_OUT[m.effect] for m in measured if m.effect in STUDIES_LEFT_OUT
+        }
+    )
     document: dict[str, Any] = {
         "schema": "shadefit.run/2",
         "shadefit_version": version,
@@ -130,6 +148,7 @@ def _run(scene: Scene, staging: Staging | None, context: RunContext, device: str
         "passed": result.passed,
         "verdict": result.verdict,
         "effects": {o.measured.effect: o.section.results for o in outcomes},
+        "studies_left_out": left_out,
         "gate": [row.as_dict() for row in result.rows],
         "figures": sorted(f"figures/{f.name}" for o in outcomes for f in o.section.figures),
         "files": sorted([*others, *(name for o in outcomes for name, _ in o.section.files)]),
@@ -143,7 +162,7 @@ def _run(scene: Scene, staging: Staging | None, context: RunContext, device: str
             **({SHADER_FILE: glsl} if glsl else {}),
             **others,
             "results.json": json.dumps(document, indent=1, allow_nan=False) + "\n",
-            "summary.md": _summary(result, command),
+            "summary.md": _summary(result, command, left_out),
             "report.html": report_html(result, command, version),
             **{f"figures/{f.name}": f.png for o in outcomes for f in o.section.figures},
             **{name: data for o in outcomes for name, data in o.section.files},

@@ -248,6 +248,7 @@ def run_scene(
     out: str | Path | None = None,
     replace: bool = False,
     progress: Callable[[str], None] | None = None,
+    studies: bool = True,
 ) -> dict[str, Any]:
     """Run a scene as ``shadefit run`` does and return what results.json holds: every
     effect's choices and errors (``effects``), the GPU check rows (``gate``), ``passed``
@@ -256,7 +257,9 @@ def run_scene(
 
     Nothing is written unless ``out`` names a folder, which is then checked and written as
     ``shadefit run --out`` does (new, empty or an earlier run's; ``replace=True``
-    replaces any folder). ``progress`` receives each step's description. A scene that
+    replaces any folder). ``progress`` receives each step's description;
+    ``studies=False`` leaves out what the choices and checks do not need, as
+    ``shadefit run --no-studies``. A scene that
     breaches a budget returns with ``passed`` false; a bad scene raises
     :class:`shadefit.fresnel.DataError` naming the field; no GL raises
     :class:`shadefit.glrun.GLUnavailableError`.
@@ -271,5 +274,6 @@ def run_scene(
         progress,
         workers=reports.figure_workers(),
         replace=replace,
+        studies=studies,
     )
     return result.results

@@ -418,6 +418,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
             args.say,
             workers=reports.figure_workers(),
             replace=args.replace,
+            studies=not args.no_studies,
         )
     except glrun.GLUnavailableError as error:
         raise UsageError(f"cannot run the GPU checks: {error}") from None
@@ -696,6 +697,14 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="compute everything again, reading and writing nothing of the cache's run "
         "results (fits, traces, references, studies, GPU passes, figures)",
+    )
+    run.add_argument(
+        "--no-studies",
+        action="store_true",
+        help="measure only what the choices and the GPU checks need, for a CI gate: leave "
+        "out reflect's resolution, reflector-size and offset studies and clustering's lobe, "
+        "visibility, offset and prototype-box studies (the report and results.json's "
+        "studies_left_out say so)",
     )
     run.add_argument(
         "--replace",

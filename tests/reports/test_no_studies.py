@@ -1,0 +1,72 @@
+"""``shadefit run --no-studies`` (issue 27): the studies are neither computed (the memo's
+counts of their kinds stay zero, with an empty cache) nor reported, the choices and the
+GPU checks are the full run's, and the report, summary.md and results.json say what
+was left out."""
+
+from __future__ import annotations
+
+import copy
+import json
+from collections import Counter
+from pathlib import Path
+
+import pytest
+
+import shadefit
+from shadefit.data import memo
+from shadefit.reports._effect import STUDIES_LEFT_OUT
+from tests.reports.test_memo_rule import SCENE
+
+#: The memo kinds only the studies compute.
+STUDY_KINDS = (
+    "reports.reflect_visible",
+    "reports.clustering_offsets",
+    "reports.clustering_box_study",
+    "clustering.traced_irradiance",
+)
+
+
+def _choices(results: dict[str, object]) -> dict[str, object]:
+    effects = results["effects"]
+    assert isinstance(effects, dict)
+    return {
+        "reflect": {k: v["emitted"] for k, v in effects["reflect"]["reflectors"].items()},
+        "clustering": {k: v["emitted"] for k, v in effects["clustering"]["receivers"].items()},
+        "fresnel": {k: v["emitted"] for k, v in effects["fresnel"]["materials"].items()},
+    }
+
+
+@pytest.mark.slow
+@pytest.mark.gl
+def test_no_studies_leaves_them_out_and_says_so(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("SHADEFIT_CACHE_DIR", str(tmp_path / "cache"))
+    before = Counter(memo.STATS)
+    out = tmp_path / "gate"
+    lean = shadefit.run_scene(copy.deepcopy(SCENE), out=out, studies=False)
+    counts = Counter(memo.STATS)
+    counts.subtract(before)
+    for kind in STUDY_KINDS:
+        assert counts[kind, "miss"] == 0 and counts[kind, "hit"] == 0, kind
+    assert lean["studies_left_out"] == {k: STUDIES_LEFT_OUT[k] for k in ("reflect", "clustering")}
+    reflector = lean["effects"]["reflect"]["reflectors"]["ball"]
+    assert reflector["size_study"] is None and reflector["offset_study"] is None
+    assert reflector["resolution_p99_angle"] == {}
+    assert lean["effects"]["clustering"]["box_study"] is None
+    figures = sorted(p.name for p in (out / "figures").iterdir())
+    assert not [f for f in figures if f.endswith(("_size.png", "_offset.png", "_resolution.png"))]
+    assert "clustering_box.png" not in figures
+    assert "Left out (--no-studies)" in (out / "summary.md").read_text(encoding="utf-8")
+    assert (out / "report.html").read_text(encoding="utf-8").count("Left out (--no-studies)") == 2
+    assert json.loads((out / "results.json").read_text())["studies_left_out"]
+
+    full = shadefit.run_scene(copy.deepcopy(SCENE))
+    counts = Counter(memo.STATS)
+    counts.subtract(before)
+    for kind in STUDY_KINDS:
+        assert counts[kind, "miss"] > 0, kind  # the full run computes them
+    assert full["studies_left_out"] == {}
+    assert full["effects"]["clustering"]["box_study"] is not None
+    assert _choices(full) == _choices(lean)
+    assert full["gate"] == lean["gate"]  # the same checks
