@@ -196,7 +196,7 @@ def _measure_reflector(
         "texels": float(np.sqrt(np.mean((radiance[emitted] - truth_there) ** 2))),
         "search": float(np.sqrt(np.mean((truth_there - samples.hit_radiance) ** 2))),
     }
-    resolution: dict[str, list[tuple[int, float]]] = {k: [] for k in followed}
+    resolution: dict[str, list[tuple[int, float]]] = {k: [] for k in followed if studies}
     dominated: int | None = None
     for size in STUDY_RESOLUTIONS if studies else ():
         environment_map = chosen_map if size == reference.cube_size else cube(size)

@@ -32,7 +32,7 @@ def _choices(results: dict[str, object]) -> dict[str, object]:
     return {
         "reflect": {k: v["emitted"] for k, v in effects["reflect"]["reflectors"].items()},
         "clustering": {k: v["emitted"] for k, v in effects["clustering"]["receivers"].items()},
-        "fresnel": {k: v["emitted"] for k, v in effects["fresnel"]["materials"].items()},
+        "fresnel": {m["material"]: m["emitted"] for m in effects["fresnel"]["materials"]},
     }
 
 
