@@ -55,14 +55,21 @@ def _scene(tmp_path: Path, subdivisions: tuple[int, ...], resolution: str = "[64
             [surfaces.walls]
             kind = "diffuse"
             albedo = [0.7, 0.7, 0.7]
-            radiance = {{ pattern = "checker", colours = [[0.2, 0.3, 0.4], [0.6, 0.5, 0.3]], size = 0.5 }}
+            [surfaces.walls.radiance]
+            pattern = "checker"
+            colours = [[0.2, 0.3, 0.4], [0.6, 0.5, 0.3]]
+            size = 0.5
             [surfaces.lamp]
             kind = "emitter"
             radiance = {{ pattern = "constant", colour = [2, 2, 2] }}
             [surfaces.clay]
             kind = "diffuse"
             albedo = [0.5, 0.4, 0.3]
-            radiance = {{ pattern = "grid", colours = [[0.4, 0.3, 0.2], [0.9, 0.9, 0.9]], spacing = 0.1, width = 0.01 }}
+            [surfaces.clay.radiance]
+            pattern = "grid"
+            colours = [[0.4, 0.3, 0.2], [0.9, 0.9, 0.9]]
+            spacing = 0.1
+            width = 0.01
             [camera]
             position = [0, 1.2, 1.9]
             look_at = [0, 0.8, 0]

@@ -154,9 +154,7 @@ def test_a_run_chooses_emits_gates_and_writes_recomputable_images(tmp_path: Path
     gpu = images["image_gpu"][valid]
     full = images[f"full_{chosen.split(':')[0]}"][valid]
     squared = max(float(((gpu - reference) ** 2).mean()) - noise, 0.0)
-    assert np.sqrt(squared) / reference.mean() == pytest.approx(
-        gpu_rows["relative_rmse"], rel=1e-9
-    )
+    assert np.sqrt(squared) / reference.mean() == pytest.approx(gpu_rows["relative_rmse"], rel=1e-9)
     added = np.sqrt(((gpu - full) ** 2).mean()) / full.mean()
     assert added == pytest.approx(gpu_rows["added_rmse"], rel=1e-9, abs=1e-15)
     pairs = candidates[chosen]["pairs"]
