@@ -45,6 +45,7 @@ Progress = Callable[[str], None]
 STUDIES_LEFT_OUT = {
     "reflect": "the resolution, reflector-size and offset studies",
     "clustering": "the lobe, visibility, offset and prototype-box studies",
+    "vpl": "the chosen setting's serial and parallel wall times at every τ > 0",
 }
 
 

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shadefit import vpl
+from shadefit.data.memo import memoised
 from shadefit.fits import (
     Budget,
     Candidate,
@@ -35,7 +36,7 @@ from shadefit.fits import (
     vpl_part,
 )
 
-from ._effect import CheckRow, Figure, RunContext, Section, table_section
+from ._effect import STUDIES_LEFT_OUT, CheckRow, Figure, RunContext, Section, table_section
 from ._images import _encode_srgb, _heat, _png, side_by_side
 from ._knob_figures import knob_pareto_png, knob_study_png
 from ._shader_targets import target_paragraph, target_results
@@ -516,6 +517,8 @@ class VplMeasured:
             )
             + ".",
         ]
+        if not context.studies:
+            paragraphs.append(f"Left out (--no-studies): {STUDIES_LEFT_OUT['vpl']}.")
         if self.setup.targets:
             paragraphs.append(
                 target_paragraph(results["targets"], "contribution and marking functions")
@@ -548,6 +551,10 @@ def _budget_dict(budget: Budget) -> dict[str, float]:
     }
 
 
+#: The subpackages whose code computes this effect's references and renders (memo keys).
+_CODE = ("reports", "vpl", "geometry", "glrun")
+
+
 def measure_vpl(setup: VplSetup, context: RunContext) -> VplMeasured:
     """Shoot the light paths, render every candidate and the references, choose."""
     progress = context.progress
@@ -555,11 +562,81 @@ def measure_vpl(setup: VplSetup, context: RunContext) -> VplMeasured:
     assert camera is not None
     scene = vpl.VplScene.from_compiled(setup.scene.compile(), setup.scene.lights)
     gbuffer = vpl.camera_gbuffer(scene, camera, setup.resolution)
-    valid = gbuffer.valid
     progress(f"vpl: {max(setup.counts)} light paths, the path-traced reference")
     shot = vpl.shoot(scene, min(vpl.MAX_PATHS, max(setup.counts)), setup.seed)
     shot = shot.dropped(setup.drop)
     sets = {n: shot.first(n) for n in setup.counts}
+    # The reference, full visibility and every candidate's image are deterministic (the
+    # seeds, the batch order, the device's passes): kept by shadefit.data.memo under the
+    # scene's geometry and lights, the sweep and the device. A candidate's wall, GPU and
+    # CPU seconds are those of the run that rendered it; the serial/parallel timings
+    # below are measured in every run (a study: --no-studies leaves them out).
+    from shadefit import glrun
+
+    key = (
+        glrun.gl_context().info,
+        setup.scene,
+        setup.counts,
+        setup.taus,
+        setup.modes,
+        setup.epsilon,
+        setup.resolution,
+        setup.samples,
+        setup.seed,
+        setup.drop,
+    )
+    reference, full, images, measured = memoised(
+        "reports.vpl_candidates",
+        key,
+        lambda: _candidates(setup, scene, gbuffer, sets, progress),
+        code=_CODE,
+    )
+    candidates = [
+        Candidate(k, m, m["cost"], (float(parse_knob(k)[0]),)) for k, m in measured.items()
+    ]
+    choice = choose(candidates, setup.budget)
+    emitted = choice.emitted.knob
+    n, _, chosen_mode = parse_knob(emitted)
+    timings: dict[str, dict[str, float]] = {}
+    if context.studies:
+        progress("vpl: the chosen setting's serial and parallel paths at every τ > 0")
+    for tau in (t for t in setup.taus if t > 0 and context.studies):
+        settings = _settings(tau, setup.epsilon, chosen_mode or setup.modes[0])
+        runs = {
+            name: vpl.render(
+                scene,
+                gbuffer,
+                sets[n],
+                settings,
+                seed=setup.seed,
+                parallel=flag,
+                pairs=full[n].pairs,
+            )
+            for name, flag in (("serial", False), ("parallel", True))
+        }
+        timings[f"{tau:g}"] = {
+            "serial_s": runs["serial"].wall_seconds,
+            "parallel_s": runs["parallel"].wall_seconds,
+            "gpu_s": runs["parallel"].gpu_seconds,
+            "cpu_s": runs["parallel"].cpu_seconds,
+        }
+    return VplMeasured(
+        setup, scene, gbuffer, reference, sets, full, images, measured, choice, timings
+    )
+
+
+def _candidates(
+    setup: VplSetup,
+    scene: vpl.VplScene,
+    gbuffer: vpl.GBuffer,
+    sets: dict[int, vpl.Vpls],
+    progress: Any,
+) -> tuple[
+    vpl.Reference, dict[int, vpl.VplImage], dict[str, vpl.VplImage], dict[str, dict[str, float]]
+]:
+    """The path-traced reference, full visibility at each count and every candidate's
+    image and metrics."""
+    valid = gbuffer.valid
     reference = vpl.path_traced(scene, gbuffer, setup.samples, setup.seed + 1)
     progress(f"vpl: full visibility at {len(setup.counts)} VPL counts")
     largest = sets[max(setup.counts)]
@@ -586,34 +663,4 @@ def measure_vpl(setup: VplSetup, context: RunContext) -> VplMeasured:
                 )
                 images[k] = image
                 measured[k] = _metrics(image, full[n], reference, valid, len(sets[n]))
-    candidates = [
-        Candidate(k, m, m["cost"], (float(parse_knob(k)[0]),)) for k, m in measured.items()
-    ]
-    choice = choose(candidates, setup.budget)
-    emitted = choice.emitted.knob
-    n, _, chosen_mode = parse_knob(emitted)
-    progress("vpl: the chosen setting's serial and parallel paths at every τ > 0")
-    timings = {}
-    for tau in (t for t in setup.taus if t > 0):
-        settings = _settings(tau, setup.epsilon, chosen_mode or setup.modes[0])
-        runs = {
-            name: vpl.render(
-                scene,
-                gbuffer,
-                sets[n],
-                settings,
-                seed=setup.seed,
-                parallel=flag,
-                pairs=full[n].pairs,
-            )
-            for name, flag in (("serial", False), ("parallel", True))
-        }
-        timings[f"{tau:g}"] = {
-            "serial_s": runs["serial"].wall_seconds,
-            "parallel_s": runs["parallel"].wall_seconds,
-            "gpu_s": runs["parallel"].gpu_seconds,
-            "cpu_s": runs["parallel"].cpu_seconds,
-        }
-    return VplMeasured(
-        setup, scene, gbuffer, reference, sets, full, images, measured, choice, timings
-    )
+    return reference, full, images, measured

@@ -702,9 +702,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--no-studies",
         action="store_true",
         help="measure only what the choices and the GPU checks need, for a CI gate: leave "
-        "out reflect's resolution, reflector-size and offset studies and clustering's lobe, "
-        "visibility, offset and prototype-box studies (the report and results.json's "
-        "studies_left_out say so)",
+        "out reflect's resolution, reflector-size and offset studies, clustering's lobe, "
+        "visibility, offset and prototype-box studies and vpl's serial and parallel timings "
+        "(the report and results.json's studies_left_out say so)",
     )
     run.add_argument(
         "--replace",

@@ -70,3 +70,29 @@ def test_no_studies_leaves_them_out_and_says_so(
     assert full["effects"]["clustering"]["box_study"] is not None
     assert _choices(full) == _choices(lean)
     assert full["gate"] == lean["gate"]  # the same checks
+
+
+@pytest.mark.gl
+def test_a_vpl_scene_is_rendered_once_and_its_timings_are_a_study(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The reference, full visibility and every candidate's image come from the memo on
+    a second run (the same metrics, the same choice); the serial/parallel timings are
+    measured in each run unless --no-studies leaves them out."""
+    from tests.reports.test_vpl_effect import SMALL
+
+    monkeypatch.setenv("SHADEFIT_CACHE_DIR", str(tmp_path / "cache"))
+    scene = tmp_path / "scene.toml"
+    scene.write_text(SMALL, encoding="utf-8")
+    runs = []
+    for studies in (True, True, False):
+        before = Counter(memo.STATS)
+        results = shadefit.run_scene(scene, studies=studies)
+        counts = Counter(memo.STATS)
+        counts.subtract(before)
+        runs.append((results["effects"]["vpl"], counts["reports.vpl_candidates", "miss"]))
+    (first, computed), (second, again), (lean, _) = runs
+    assert computed == 1 and again == 0
+    assert first["candidates"] == second["candidates"] == lean["candidates"]
+    assert first["chosen"] == second["chosen"] == lean["chosen"]
+    assert first["timings"] and second["timings"] and lean["timings"] == {}
