@@ -71,7 +71,8 @@ def child(out: str) -> dict[str, float]:
         "writing": "write",
     }
     for (name, t0), (_, t1) in itertools.pairwise(marks[1:]):
-        phases[names.get(name, name)] = t1 - t0
+        key = names.get(name, name.rstrip(":"))  # an effect's steps: "reflect: ..."
+        phases[key] = phases.get(key, 0.0) + t1 - t0  # every step of a phase, summed
     phases["total"] = marks[-1][1] - start
     return phases
 
