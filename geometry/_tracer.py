@@ -153,6 +153,18 @@ def _closest(s: SceneArrays, o: Array, d: Array, t_min: float) -> tuple[Array, A
         closer = crosses & (u >= 0) & (v >= 0) & (u + v <= 1) & (t < best)
         return (jnp.where(closer, t, best), jnp.where(closer, i, index)), None
 
+    carry = (jnp.full(n, jnp.inf, o.dtype), jnp.full(n, -1, jnp.int32))
+    carry, _ = jax.lax.scan(triangle, carry, (s.triangles, jnp.arange(count, dtype=jnp.int32)))
+    return _closer_spheres(s, o, d, t_min, carry)
+
+
+def _closer_spheres(
+    s: SceneArrays, o: Array, d: Array, t_min: float, carry: tuple[Array, Array]
+) -> tuple[Array, Array]:
+    """``carry`` (distance, primitive) with every sphere closer than it taken instead
+    (primitive M + the sphere's index)."""
+    count = s.triangles.shape[0]
+
     def sphere(
         carry: tuple[Array, Array], item: tuple[Array, Array, Array]
     ) -> tuple[tuple[Array, Array], None]:
@@ -162,8 +174,6 @@ def _closest(s: SceneArrays, o: Array, d: Array, t_min: float) -> tuple[Array, A
         closer = hit.hit & (hit.t < best)
         return (jnp.where(closer, hit.t, best), jnp.where(closer, count + i, index)), None
 
-    carry = (jnp.full(n, jnp.inf, o.dtype), jnp.full(n, -1, jnp.int32))
-    carry, _ = jax.lax.scan(triangle, carry, (s.triangles, jnp.arange(count, dtype=jnp.int32)))
     spheres = s.sphere_radius.shape[0]
     if spheres:
         carry, _ = jax.lax.scan(
@@ -256,23 +266,8 @@ def _candidates_closest(
     carry = (jnp.full(n, jnp.inf, o.dtype), jnp.full(n, -1, jnp.int32))
     carry, _ = jax.lax.scan(column, carry, candidates.T)
     found = carry[1] >= 0
-    count = s.triangles.shape[0]
-
-    def sphere(
-        carry: tuple[Array, Array], item: tuple[Array, Array, Array]
-    ) -> tuple[tuple[Array, Array], None]:
-        best, chosen = carry
-        centre, radius, i = item
-        hit = intersect_sphere(o, d, centre, radius, t_min)
-        closer = hit.hit & (hit.t < best)
-        return (jnp.where(closer, hit.t, best), jnp.where(closer, count + i, chosen)), None
-
-    spheres = s.sphere_radius.shape[0]
-    if spheres:
-        carry, _ = jax.lax.scan(
-            sphere, carry, (s.sphere_centre, s.sphere_radius, jnp.arange(spheres, dtype=jnp.int32))
-        )
-    return carry[0], carry[1], found
+    t, primitive = _closer_spheres(s, o, d, t_min, carry)
+    return t, primitive, found
 
 
 def _mix(z: np.ndarray) -> np.ndarray:
