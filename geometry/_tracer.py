@@ -415,15 +415,15 @@ def _traced(
     o: Array,
     d: Array,
     t_min: float,
-    batch: Callable[[Array, Array, int], Any],
+    batch: Callable[[Array, Array, int, int], Any],
 ) -> list[Any]:
-    """``batch(origins, directions, valid)`` of every batch of the rays, with the
-    fraction done reported after each."""
+    """``batch(origins, directions, valid, start)`` of every batch of the rays (``start``
+    the index of its first ray), with the fraction done reported after each."""
     parts = []
     total = int(o.shape[0])
     size = batch_size(arrays)
     for index, (bo, bd, valid) in enumerate(_batches(o, d, size)):
-        parts.append(batch(bo, bd, valid))
+        parts.append(batch(bo, bd, valid, index * size))
         fraction(min(total, (index + 1) * size), total)
     return parts
 
@@ -442,7 +442,7 @@ def trace(
         o, d = _rays(origins, directions)
         fast = accelerated(arrays)
 
-        def batch(bo: Array, bd: Array, valid: int) -> list[np.ndarray]:
+        def batch(bo: Array, bd: Array, valid: int, start: int) -> list[np.ndarray]:
             if fast:
                 t, primitive = _accelerated_closest(arrays, bo, bd, valid, float(t_min))
                 hit = _record_jit(arrays, bo, bd, t, primitive, float(t_min))
@@ -490,10 +490,8 @@ def occluded(
         limit = np.broadcast_to(np.asarray(t_max, np.float64), o.shape[:1])
         size = batch_size(arrays)
         fast = accelerated(arrays)
-        starts = iter(range(0, max(o.shape[0], 1), size))
 
-        def batch(bo: Array, bd: Array, valid: int) -> np.ndarray:
-            start = next(starts)
+        def batch(bo: Array, bd: Array, valid: int, start: int) -> np.ndarray:
             part = limit[start : start + valid]
             if fast:
                 t, _ = _accelerated_closest(arrays, bo, bd, valid, float(t_min))
