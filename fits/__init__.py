@@ -61,6 +61,7 @@ if TYPE_CHECKING:
     from ._shader_file import assemble_glsl as assemble_glsl
     from ._shader_file import assemble_shader as assemble_shader
     from ._target_checks import CPU_TOLERANCE as CPU_TOLERANCE
+    from ._target_checks import DEVICE_TOLERANCE as DEVICE_TOLERANCE
     from ._target_checks import TARGET_ANGLE as TARGET_ANGLE
     from ._target_checks import TARGET_SHARE as TARGET_SHARE
     from ._target_checks import TARGET_TOLERANCE as TARGET_TOLERANCE

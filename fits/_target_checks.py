@@ -28,6 +28,7 @@ from ._vpl_emit import EmittedVpl, vpl_part
 __all__ = [
     "CHECKED",
     "CPU_TOLERANCE",
+    "DEVICE_TOLERANCE",
     "SAMPLES",
     "TARGET_ANGLE",
     "TARGET_SHARE",
@@ -50,6 +51,12 @@ TARGET_TOLERANCE = 1e-6
 #: are float32 approximations (GLSL 4.60 §8.1: pow is exp2(y log2 x)) where the CPU's are
 #: correctly rounded; measured 9.3e-6 after a Phong pow(x, 40), 1.2e-7 without one.
 CPU_TOLERANCE = 1e-4
+#: WGSL run by a WebGPU implementation (wgpu on Vulkan) against the GLSL on the GL
+#: device, for the texture-reading functions, relative to the largest value: two driver
+#: stacks whose pow and exp2 differ in their float32 rounding (Vulkan, as GLSL, allows
+#: pow the error of exp2(y log2 x)); measured on Mesa 22.3 (lavapipe against llvmpipe)
+#: 2.1e-5 after a Phong pow(x, 64), 2.5e-6 for GGX, ≤ 2.4e-7 elsewhere.
+DEVICE_TOLERANCE = 1e-4
 #: A lookup's direction against the GLSL's: degrees, and the share of samples allowed
 #: beyond it (the reflect effect's own GPU-against-JAX limits; a secant step between
 #: nearly equal residuals amplifies one ulp: measured 8.4e-4 degrees at most).
@@ -62,7 +69,7 @@ CHECKED = {
     "glsl": "compiled and run on the GL device as emitted",
     "hlsl": "compiled by glslang's HLSL front end (glslangValidator -D) to SPIR-V, turned "
     "back into GLSL 330 by spirv-cross, run on the GL device",
-    "wgsl": "parsed and validated by naga, translated by naga to GLSL 330, run on the GL device",
+    "wgsl": "run as a compute shader by {runner}, over the same samples",
     "msl": "compiled as C++17 by g++ against glrun/msl/metal_stdlib (a float32 CPU stand-in "
     "for the Metal functions it calls) and run on the CPU; no Metal compiler runs on "
     "Linux, so Metal's own front end, address spaces and Apple's library are not checked",
@@ -85,6 +92,8 @@ class TargetAgreement:
     share: float | None = None
     #: What the gate row's measure (:attr:`measured`) must not exceed.
     limit: float = TARGET_TOLERANCE
+    #: What ran it (:func:`glrun.target_runner`: the WebGPU adapter for WGSL).
+    runner: str = ""
 
     @property
     def checked(self) -> str:
@@ -97,8 +106,17 @@ class TargetAgreement:
 
 
 def checked(target: str) -> str:
-    """What is checked of ``target``'s functions, in the words of the report."""
-    return CHECKED[target_language(target)[0].name]
+    """What is checked of ``target``'s functions, in the words of the report (WGSL's
+    names the WebGPU adapter, or says that naga's translation ran it instead)."""
+    language = target_language(target)[0].name
+    if language == "wgsl":
+        if not isinstance(glrun.webgpu_adapter(), glrun.WebGPUAdapter):
+            return (
+                "parsed and validated by naga, translated by naga to GLSL 330, run on the "
+                f"GL device: {glrun.wgsl_runner()}"
+            )
+        return CHECKED["wgsl"].format(runner=glrun.wgsl_runner())
+    return CHECKED[language]
 
 
 def _cosines() -> np.ndarray:
@@ -149,6 +167,7 @@ def check_targets(
                         function,
                         float(np.max(np.abs(values.astype(np.float64) - glsl))),
                         float(np.max(np.abs(values - reference))),
+                        runner=glrun.target_runner(target_language(target)[0].name),
                     )
                 )
     return out
@@ -232,6 +251,7 @@ def check_vpl_targets(item: EmittedVpl, targets: Sequence[str]) -> list[TargetAg
                     name,
                     float(np.max(np.abs(values.astype(np.float64) - glsl))) / scale,
                     float(np.max(np.abs(values - reference))) / scale,
+                    runner=glrun.target_runner(target_language(target)[0].name),
                 )
             )
     return out
@@ -298,6 +318,7 @@ def check_sample_function(
                 else float(np.max(np.abs(values[:, : reference.shape[1]] - reference))) / scale,
                 share=share,
                 limit=TARGET_SHARE if direction else sample_tolerance(target),
+                runner=glrun.target_runner(language.name),
             )
         )
     return out
@@ -307,8 +328,14 @@ def sample_tolerance(target: str) -> float:
     """The agreement a texture-reading function's value reaches in ``target``: the
     cross-compiled languages run on the GL device as the GLSL does
     (:data:`TARGET_TOLERANCE`); Metal runs on the CPU, whose ``powf`` and ``atan2f`` are
-    correctly rounded where the GPU's are not (:data:`CPU_TOLERANCE`)."""
-    return CPU_TOLERANCE if target_language(target)[0].name == "msl" else TARGET_TOLERANCE
+    correctly rounded where the GPU's are not (:data:`CPU_TOLERANCE`); WGSL on a WebGPU
+    adapter runs on another driver stack (:data:`DEVICE_TOLERANCE`)."""
+    language = target_language(target)[0].name
+    if language == "msl":
+        return CPU_TOLERANCE
+    if language == "wgsl" and isinstance(glrun.webgpu_adapter(), glrun.WebGPUAdapter):
+        return DEVICE_TOLERANCE
+    return TARGET_TOLERANCE
 
 
 def glsl_call(call: SampleCall) -> str:

@@ -39,10 +39,14 @@ if TYPE_CHECKING:
     from ._targets import LANGUAGES as LANGUAGES
     from ._targets import TARGET_TOOLS as TARGET_TOOLS
     from ._targets import run_samples as run_samples
+    from ._targets import target_runner as target_runner
     from ._targets import target_tools as target_tools
+    from ._targets import wgsl_runner as wgsl_runner
     from ._transform import SilentFailureError as SilentFailureError
     from ._transform import Timing as Timing
     from ._transform import evaluate as evaluate
     from ._transform import time_evaluation as time_evaluation
+    from ._webgpu import WebGPUAdapter as WebGPUAdapter
+    from ._webgpu import webgpu_adapter as webgpu_adapter
 
 __getattr__, __dir__, __all__ = attach(__name__, __file__)

@@ -4,8 +4,10 @@ maps bound (:func:`run_samples`, the twin of :func:`glrun.render_samples`):
 
 - HLSL: glslang's HLSL front end (``glslangValidator -D``) to SPIR-V, spirv-cross back to
   GLSL 330, run on the GL device;
-- WGSL: parsed and validated by naga, translated by naga to GLSL 330, run on the GL
-  device;
+- WGSL: run as a compute shader by wgpu-native, a WebGPU implementation (through
+  wgpu-py; :mod:`._webgpu`: on Mesa's lavapipe where there is no GPU); where wgpu finds
+  no adapter, parsed and validated by naga, translated by naga to GLSL 330 and run on
+  the GL device (:func:`wgsl_runner` says which ran);
 - Metal: no Metal compiler runs on Linux. Metal is C++14-based, so the source is
   compiled as C++17 by g++ against ``glrun/msl/metal_stdlib`` (a CPU stand-in for the
   part of the Metal library the shaders call, float32 throughout, floating constants
@@ -29,15 +31,21 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from shadefit.data.memo import memoised
+
+from ._context import gl_context
 from ._errors import ShaderCompileError, ToolMissingError
 from ._memo import code_text, on_device, with_tools, with_tools_key
 from ._samples import INPUTS, render_sample_shader, render_samples, sample_count
+from ._webgpu import WebGPUAdapter, run_wgsl_compute, webgpu_adapter
 
 __all__ = [
     "LANGUAGES",
     "TARGET_TOOLS",
     "run_samples",
+    "target_runner",
     "target_tools",
+    "wgsl_runner",
 ]
 
 #: Shading languages a function can be run in.
@@ -54,14 +62,45 @@ TOOL_TIMEOUT_S = 120
 
 def target_tools(language: str) -> list[str]:
     """The paths of ``language``'s tools; :class:`ToolMissingError` names a missing one
-    and its package."""
+    and its package. WGSL needs none where wgpu has an adapter (:func:`wgsl_runner`)."""
+    if language == "wgsl" and isinstance(webgpu_adapter(), WebGPUAdapter):
+        return []
     paths = []
     for command, package in TARGET_TOOLS[language]:
         path = shutil.which(command)
         if path is None:
-            raise ToolMissingError(f"{command} not found (install {package})")
+            also = (
+                f"; and no WebGPU adapter runs WGSL: {webgpu_adapter()}"
+                if language == "wgsl"
+                else ""
+            )
+            raise ToolMissingError(f"{command} not found (install {package}){also}")
         paths.append(path)
     return paths
+
+
+def wgsl_runner() -> str:
+    """Which implementation runs WGSL here, in the words of the report and the gate rows:
+    the WebGPU adapter (``wgpu 0.32.0 (wgpu-native), llvmpipe (...), Vulkan``), or the
+    naga fallback and why wgpu is not used."""
+    adapter = webgpu_adapter()
+    if isinstance(adapter, WebGPUAdapter):
+        return adapter.describe()
+    return f"naga to GLSL 330 on the GL device (no WebGPU adapter: {adapter})"
+
+
+def target_runner(language: str) -> str:
+    """What runs ``language``'s functions here (a row's ``ran_on``): the GL device for
+    GLSL and cross-compiled HLSL, the WebGPU adapter (or naga's fallback) for WGSL, the
+    CPU for Metal."""
+    if language == "wgsl":
+        return wgsl_runner()
+    if language == "msl":
+        return "g++ (Metal as C++17) on the CPU"
+    device = gl_context().info.describe()
+    if language == "hlsl":
+        return f"glslangValidator -D and spirv-cross to GLSL 330 on {device}"
+    return device
 
 
 def _run(command: list[str], what: str, source: str) -> str:
@@ -349,8 +388,9 @@ def run_samples(
     language of the three-vector inputs ``a`` … ``d``, of the 2-D ``textures`` and of
     the ``cubes``, with ``<cube>_sampler`` beside each cube outside GLSL) for every
     sample of ``inputs`` (``(N, 3)`` arrays), after ``library``; ``(N, 4)`` float32.
-    HLSL and WGSL are cross-compiled to GLSL and run on the GL device with the same
-    textures, Metal runs on the CPU against the stand-in library."""
+    WGSL runs as a compute shader on the WebGPU adapter (or, without one, as HLSL does);
+    HLSL is cross-compiled to GLSL and run on the GL device with the same textures;
+    Metal runs on the CPU against the stand-in library."""
     if language not in LANGUAGES:
         raise ValueError(f"language is one of {', '.join(LANGUAGES)}; got {language!r}")
     textures, cubes = dict(textures or {}), dict(cubes or {})
@@ -361,6 +401,16 @@ def run_samples(
     tools = target_tools(language)
     arrays = [np.asarray(v, np.float32) for v in inputs]
     key = (language, code_text(library), call, arrays, _float32(textures), _float32(cubes))
+    adapter = webgpu_adapter() if language == "wgsl" else None
+    if isinstance(adapter, WebGPUAdapter):  # a WebGPU implementation runs it
+        return memoised(
+            "glrun.run_samples_webgpu",
+            (adapter, key),
+            lambda: run_wgsl_compute(
+                library, call, arrays, _float32(textures), _float32(cubes), name
+            ),
+            code=("glrun",),
+        )
     if language == "msl":  # compiled and run on the CPU
         return with_tools(
             "run_samples_msl",

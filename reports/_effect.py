@@ -80,6 +80,9 @@ class CheckRow:
     check: str
     measured: float
     limit: float
+    #: What ran the function, where a row names it (a further target's: the WebGPU
+    #: adapter that ran the WGSL, :func:`glrun.target_runner`).
+    ran_on: str = ""
 
     @property
     def passed(self) -> bool:
@@ -95,6 +98,7 @@ class CheckRow:
             "measured": self.measured if math.isfinite(self.measured) else str(self.measured),
             "limit": self.limit,
             "passed": self.passed,
+            **({"ran_on": self.ran_on} if self.ran_on else {}),
         }
 
 

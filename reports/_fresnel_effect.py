@@ -220,6 +220,7 @@ class FresnelMeasured:
                         f"target_{a.target}",
                         a.glsl_difference,
                         TARGET_TOLERANCE,
+                        a.runner,
                     )
                 )
         return rows

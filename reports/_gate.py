@@ -43,8 +43,10 @@ class GateResult:
         return [row for row in self.rows if not row.passed]
 
     def table(self) -> str:
+        ran = {(r.check, r.ran_on) for r in self.rows if r.ran_on}
         lines = [
             f"shadefit gate: {self.spec.source} on {self.device}",
+            *(f"{check} rows ran on {where}" for check, where in sorted(ran)),
             f"{'item':12} {'candidate':12} {'check':11} {'measured':>11} {'limit':>10}  result",
         ]
         for row in self.rows:

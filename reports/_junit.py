@@ -42,6 +42,9 @@ def junit_xml(
             name=row.check,
             time="0",
         )
+        if row.ran_on:  # JUnit's per-case properties (read by GitLab and Jenkins)
+            case_properties = ET.SubElement(case, "properties")
+            ET.SubElement(case_properties, "property", name="ran_on", value=row.ran_on)
         if not row.passed:
             failure = ET.SubElement(
                 case,

@@ -19,7 +19,16 @@ def target_rows(effect: str, agreements: Sequence[TargetAgreement]) -> list[Chec
     """One gate row per function and target: its measure against its limit (the
     agreement's ``metal`` is the effect's item: a metal, a shape, the camera)."""
     return [
-        CheckRow(effect, a.metal, a.model, a.function, f"target_{a.target}", a.measured, a.limit)
+        CheckRow(
+            effect,
+            a.metal,
+            a.model,
+            a.function,
+            f"target_{a.target}",
+            a.measured,
+            a.limit,
+            a.runner,
+        )
         for a in agreements
     ]
 
@@ -40,6 +49,7 @@ def target_results(
         mine = [a for a in agreements if a.target == t]
         out[t] = {
             "checked": checked(t),
+            "ran_on": sorted({a.runner for a in mine if a.runner}),
             "functions": len(mine),
             "worst_glsl_difference": _worst([a.glsl_difference for a in mine]),
             "worst_reference_difference": _worst([a.reference_difference for a in mine]),

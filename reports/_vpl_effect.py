@@ -225,6 +225,7 @@ class VplMeasured:
                     f"target_{a.target}",
                     a.measured,
                     a.limit,
+                    a.runner,
                 )
                 for a in self.agreements
             ]

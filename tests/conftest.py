@@ -83,6 +83,48 @@ def require_tool(command: str, package: str, required_by: str = "SHADEFIT_REQUIR
     pytest.skip(reason)
 
 
+def require_webgpu() -> object:
+    """The WebGPU adapter that runs WGSL (:func:`glrun.webgpu_adapter`). Skips (with wgpu's
+    reason) without one, unless SHADEFIT_REQUIRE_GL=1: ./dev installs Debian's
+    mesa-vulkan-drivers (lavapipe), so CI must run WGSL on a real WebGPU implementation."""
+    import os
+
+    from shadefit import glrun
+
+    adapter = glrun.webgpu_adapter()
+    if isinstance(adapter, glrun.WebGPUAdapter):
+        return adapter
+    if os.environ.get("SHADEFIT_REQUIRE_GL") == "1":
+        pytest.fail(f"no WebGPU adapter ({adapter}), and SHADEFIT_REQUIRE_GL=1")
+    pytest.skip(f"no WebGPU adapter: {adapter}")
+
+
+def require_target(language: str) -> None:
+    """Skip (with the reason) where ``language``'s tools are missing; CI requires glslang,
+    spirv-cross, g++ and a WebGPU adapter (SHADEFIT_REQUIRE_GL=1). WGSL needs a WebGPU
+    adapter, or naga for the fallback (required where SHADEFIT_REQUIRE_NAGA=1)."""
+    from shadefit import glrun
+
+    if language == "wgsl":
+        if isinstance(glrun.webgpu_adapter(), glrun.WebGPUAdapter):
+            return
+        require_webgpu()  # fails under SHADEFIT_REQUIRE_GL=1, else skips
+    for command, package in glrun.TARGET_TOOLS[language]:
+        required = "SHADEFIT_REQUIRE_NAGA" if command == "naga" else "SHADEFIT_REQUIRE_GL"
+        require_tool(command, package, required)
+
+
+@pytest.fixture
+def no_webgpu(monkeypatch: pytest.MonkeyPatch) -> str:
+    """This test's process has no WebGPU adapter (as a machine without lavapipe): WGSL
+    falls back to naga. Returns the reason wgpu gives."""
+    from shadefit.glrun import _webgpu
+
+    reason = "no adapter in this test"
+    monkeypatch.setattr(_webgpu, "_open", lambda: _webgpu._NoAdapter(reason))
+    return reason
+
+
 @pytest.fixture
 def glslang() -> None:
     """Tests that run glslangValidator."""

@@ -1,8 +1,9 @@
 """Shader targets beyond GLSL: HLSL, Metal and WGSL emitted natively, every function
 checked by numbers against the GLSL on the GPU (HLSL through glslang's HLSL front end
-and spirv-cross, WGSL through naga, Metal compiled as C++ against a float32 stand-in of
-its library and run on the CPU) and against the float64 model; static costs of HLSL and
-GLSL compared; names from user files sanitised in every language."""
+and spirv-cross, WGSL on wgpu, a WebGPU implementation, or through naga without one,
+Metal compiled as C++ against a float32 stand-in of its library and run on the CPU) and
+against the float64 model; static costs of HLSL and GLSL compared; names from user files
+sanitised in every language."""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ from shadefit import fits, fresnel, glrun
 from shadefit.data import options
 from shadefit.fresnel import ColourSettings
 
-from ..conftest import require_tool
+from ..conftest import require_target, require_tool
 
 MODELS = ["lazanyi", "lazanyi_int", "f82", "schlick", "exact_rgb", "gulbrandsen"]
 
@@ -26,10 +27,7 @@ MODELS = ["lazanyi", "lazanyi_int", "f82", "schlick", "exact_rgb", "gulbrandsen"
 def _tools(target: str) -> None:
     """Skip (with the reason) where a target's tools are missing; CI requires glslang,
     spirv-cross and g++ (SHADEFIT_REQUIRE_GL=1), and naga where SHADEFIT_REQUIRE_NAGA=1."""
-    language = fits.target_language(target)[0].name
-    for command, package in glrun.TARGET_TOOLS[language]:
-        required = "SHADEFIT_REQUIRE_NAGA" if command == "naga" else "SHADEFIT_REQUIRE_GL"
-        require_tool(command, package, required)
+    require_target(fits.target_language(target)[0].name)
 
 
 @pytest.fixture(scope="module")
@@ -146,10 +144,13 @@ def test_bad_targets_are_named() -> None:
     assert tuple(fits.SHADER_TARGETS) == options.SHADER_TARGETS
 
 
-def test_a_missing_tool_is_named(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_missing_tool_is_named(monkeypatch: pytest.MonkeyPatch, no_webgpu: str) -> None:
     monkeypatch.setattr(shutil, "which", lambda _: None)
-    with pytest.raises(glrun.ToolMissingError, match="naga not found"):
+    with pytest.raises(glrun.ToolMissingError, match="naga not found") as raised:
         glrun.target_tools("wgsl")
+    assert f"no WebGPU adapter runs WGSL: {no_webgpu}" in str(raised.value)
+    with pytest.raises(glrun.ToolMissingError, match="glslangValidator not found"):
+        glrun.target_tools("hlsl")
     assert os.environ is not None
     assert np.isfinite(fits.TARGET_TOLERANCE)
 

@@ -18,7 +18,7 @@ from shadefit import clustering, fits, fresnel, geometry, glrun, reflect
 from shadefit.fresnel import ColourSettings
 
 from ..clustering import WALLS
-from ..conftest import require_tool
+from ..conftest import require_target, require_tool
 
 TARGETS = ["hlsl", "msl", "wgsl"]
 # The room of the GLSL twins' own test against the JAX mirror (tests/reflect).
@@ -33,10 +33,7 @@ REDUCTION = 1e-3
 
 
 def _tools(target: str) -> None:
-    language = fits.target_language(target)[0].name
-    for command, package in glrun.TARGET_TOOLS[language]:
-        required = "SHADEFIT_REQUIRE_NAGA" if command == "naga" else "SHADEFIT_REQUIRE_GL"
-        require_tool(command, package, required)
+    require_target(fits.target_language(target)[0].name)
 
 
 def _files(parts: list, targets: list[str]) -> dict[str, str]:

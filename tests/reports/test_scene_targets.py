@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from shadefit import glrun
 from shadefit.cli import main
 from shadefit.fresnel import DataError
 from shadefit.reports import _scene as scene_module
@@ -90,7 +91,15 @@ def test_a_run_writes_and_checks_every_target(tmp_path: Path) -> None:
     targets = results["effects"]["fresnel"]["targets"]
     assert set(targets) == {"hlsl", "msl", "wgsl"}
     assert all(t["worst_glsl_difference"] <= 1e-6 for t in targets.values())
-    assert "naga" in targets["wgsl"]["checked"] and "not checked" in targets["msl"]["checked"]
+    assert "not checked" in targets["msl"]["checked"]
+    adapter = glrun.webgpu_adapter()
+    wgsl_rows = [r for r in rows if r["check"] == "target_wgsl"]
+    if isinstance(adapter, glrun.WebGPUAdapter):  # a WebGPU implementation ran the WGSL
+        assert "compute shader by wgpu" in targets["wgsl"]["checked"]
+        assert targets["wgsl"]["ran_on"] == [adapter.describe()]
+        assert {r["ran_on"] for r in wgsl_rows} == {adapter.describe()}
+    else:
+        assert "naga" in targets["wgsl"]["checked"]
     page = (out / "report.html").read_text(encoding="utf-8")
     assert "Fresnel in other shading languages" in page and "fresnel.metal" in page
 
@@ -236,7 +245,10 @@ def test_a_run_checks_the_texture_effects_in_every_target(tmp_path: Path) -> Non
 
 
 def test_a_missing_tool_stops_the_run_before_any_work(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    no_webgpu: str,
 ) -> None:
     import shutil
 
