@@ -11,6 +11,7 @@ if TYPE_CHECKING:
     from ._budgets import GateSpec as GateSpec
     from ._budgets import load_budgets as load_budgets
     from ._effect import CheckRow as CheckRow
+    from ._effect import ChoiceRow as ChoiceRow
     from ._effect import Effect as Effect
     from ._effect import EffectSetup as EffectSetup
     from ._effect import Figure as Figure

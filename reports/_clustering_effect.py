@@ -44,7 +44,15 @@ from shadefit.fits import (
 from shadefit.fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 
 from ._clustering_scene import ClusteringSetup, Receiver
-from ._effect import STUDIES_LEFT_OUT, CheckRow, Figure, RunContext, Section, table_section
+from ._effect import (
+    STUDIES_LEFT_OUT,
+    CheckRow,
+    ChoiceRow,
+    Figure,
+    RunContext,
+    Section,
+    table_section,
+)
 from ._images import crop_box, panels_png
 from ._knob_figures import knob_pareto_png, knob_study_png
 from ._shader_targets import target_paragraph, target_results, target_rows
@@ -825,6 +833,24 @@ class ClusteringMeasured:
             )
         return lines
 
+    def choice_rows(self) -> list[ChoiceRow]:
+        out = []
+        for r in self.receivers:
+            metric = r.spec.metric
+            gpu = r.gpu.get("metrics", {}).get(metric, float("nan"))
+            out.append(
+                ChoiceRow(
+                    self.effect,
+                    f"{r.spec.shape} ({r.spec.lobe.name})",
+                    f"{metric} {r.spec.budget[metric]:g}",
+                    r.emitted,
+                    r.choice.chosen is not None,
+                    f"{reads(r.emitted)} texel reads",
+                    f"{metric} {gpu:.3g} (GPU)",
+                )
+            )
+        return out
+
     def results(self) -> dict[str, Any]:
         receivers = {}
         for r in self.receivers:
@@ -1012,6 +1038,10 @@ class ClusteringMeasured:
             self.figures,
             results,
             self.files,
+            folds=[
+                (r.spec.shape, f"clustering_{glsl_identifier(r.spec.shape)}_")
+                for r in self.receivers
+            ],
         )
 
 

@@ -30,6 +30,7 @@ if TYPE_CHECKING:
 __all__ = [
     "STUDIES_LEFT_OUT",
     "CheckRow",
+    "ChoiceRow",
     "Effect",
     "EffectSetup",
     "Figure",
@@ -103,6 +104,22 @@ class CheckRow:
 
 
 @dataclass(frozen=True)
+class ChoiceRow:
+    """What was chosen for one item of an effect (a material, a reflector, a receiver,
+    the camera): a row of the report's first table, which answers what a user opens it
+    for. ``error`` is the chosen candidate's, measured where the effect gates it (on
+    the GPU for theses II–IV, the fit's own for thesis I, which the GPU reproduces)."""
+
+    effect: str
+    item: str
+    budget: str
+    chosen: str  # the emitted candidate; ``met`` says whether it meets the budget
+    met: bool
+    cost: str
+    error: str
+
+
+@dataclass(frozen=True)
 class Figure:
     """A PNG figure: its file name under figures/, its bytes, caption and alt text."""
 
@@ -144,9 +161,24 @@ def table_section(
     figures: Sequence[Figure],
     results: dict[str, Any],
     files: Sequence[tuple[str, bytes]] = (),
+    folds: Sequence[tuple[str, str]] = (),
 ) -> Section:
     """A section of the shared table template (``table.html.j2``): a title, paragraphs,
-    one table and the figures below it."""
+    one table and the figures below it. ``folds`` (label, file-name prefix) put each
+    item's figures (a reflector's, a receiver's) in a fold of their own (``<details>``),
+    closed when the page opens; the other figures stay open below the table."""
+    owner: dict[str, int] = {}  # each figure to its longest matching prefix's fold
+    for f in figures:
+        matches = [
+            (len(prefix), i) for i, (_, prefix) in enumerate(folds) if f.name.startswith(prefix)
+        ]
+        if matches:
+            owner[f.name] = max(matches)[1]
+    folded = [
+        (label, [f for f in figures if owner.get(f.name) == i])
+        for i, (label, _) in enumerate(folds)
+    ]
+    inside = set(owner)
     return Section(
         "table.html.j2",
         {
@@ -154,7 +186,8 @@ def table_section(
             "paragraphs": list(paragraphs),
             "head": list(head),
             "rows": [list(r) for r in rows],
-            "figures": list(figures),
+            "figures": [f for f in figures if f.name not in inside],
+            "folds": [(label, group) for label, group in folded if group],
         },
         tuple(figures),
         results,
@@ -190,6 +223,11 @@ class Measured(Protocol):
 
     def summary_rows(self) -> list[str]:
         """Its lines of summary.md (Markdown)."""
+        ...
+
+    def choice_rows(self) -> list[ChoiceRow]:
+        """What it chose for each of its items, for the report's first table (none for
+        an effect that chooses nothing, as the geometry's checks)."""
         ...
 
     def results(self) -> dict[str, Any]:

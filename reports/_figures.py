@@ -55,12 +55,33 @@ def _ticker() -> Any:
     return matplotlib.ticker
 
 
-def _png(fig: Any) -> bytes:
+#: Colours of a plot's palette PNG (the report embeds every figure; issue 28: ≤ 3 MB).
+PALETTE = 256
+
+
+def _png(fig: Any, palette: bool = True) -> bytes:
+    """The figure as PNG bytes (``Software: shadefit`` in its metadata). A plot is stored
+    with a palette of :data:`PALETTE` colours (median cut, no dithering: a third of the
+    bytes; lines, text and fills keep their colours); ``palette=False`` keeps every
+    colour, for figures whose colours are what is compared (swatches, F0 patches)."""
     plt = _pyplot()
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=DPI, metadata={"Software": "shadefit"})
     plt.close(fig)
-    return buffer.getvalue()
+    if not palette:
+        return buffer.getvalue()
+    from PIL import Image, PngImagePlugin
+
+    buffer.seek(0)
+    with Image.open(buffer) as image:
+        reduced = image.convert("RGB").quantize(
+            PALETTE, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE
+        )
+    info = PngImagePlugin.PngInfo()
+    info.add_text("Software", "shadefit")
+    out = io.BytesIO()
+    reduced.save(out, format="PNG", optimize=True, pnginfo=info)
+    return out.getvalue()
 
 
 def _margins(
@@ -197,7 +218,7 @@ def f0_spread_png(
     )
     ax.grid(alpha=0.3, axis="x")
     ax.set_title(title, fontsize=9)
-    return _png(fig)
+    return _png(fig, palette=False)
 
 
 def swatches_png(title: str, swatch: Swatch, model: str, settings: ColourSettings) -> bytes:
@@ -218,7 +239,7 @@ def swatches_png(title: str, swatch: Swatch, model: str, settings: ColourSetting
     for ax in axes:
         ax.set_axis_off()
     fig.suptitle(title, fontsize=10)
-    return _png(fig)
+    return _png(fig, palette=False)
 
 
 def pareto_png(title: str, choices: Sequence[tuple[str, Choice]]) -> bytes:

@@ -43,7 +43,7 @@ from shadefit.fits import (
 )
 from shadefit.fresnel import load_metal
 
-from ._effect import CheckRow, Figure, RunContext, Section
+from ._effect import CheckRow, ChoiceRow, Figure, RunContext, Section
 from ._figures import (
     curves_png,
     errors_png,
@@ -241,6 +241,23 @@ class FresnelMeasured:
                 f"| {reason(choice)} |"
             )
         return lines
+
+    def choice_rows(self) -> list[ChoiceRow]:
+        out = []
+        for item, choice in zip(self.setup.items, self.choices, strict=True):
+            pick = choice.emitted
+            out.append(
+                ChoiceRow(
+                    self.effect,
+                    f"{item.name} ({item.label})",
+                    f"max abs {item.budget['max_abs']:g}, ΔE2000 {item.budget['delta_e']:g}",
+                    pick.knob,
+                    choice.chosen is not None,
+                    f"SPIR-V cost {pick.cost:g}",
+                    f"max abs {pick.metrics['max_abs']:.4g}, ΔE2000 {pick.metrics['delta_e']:.3g}",
+                )
+            )
+        return out
 
     def results(self) -> dict[str, Any]:
         common: dict[str, Any] = {

@@ -19,7 +19,7 @@ import numpy as np
 from shadefit import geometry
 from shadefit.fits import ShaderPart
 
-from ._effect import CheckRow, Figure, RunContext, Section, table_section
+from ._effect import CheckRow, ChoiceRow, Figure, RunContext, Section, table_section
 from ._images import comparison_png, cube_cross
 
 __all__ = ["GeometryMeasured", "GeometrySetup"]
@@ -156,6 +156,9 @@ class GeometryMeasured:
                 f"| {s['distance_error']:.2g} | {s['radiance_error']:.2g} |"
             )
         return lines
+
+    def choice_rows(self) -> list[ChoiceRow]:
+        return []  # it checks the views and chooses nothing
 
     def results(self) -> dict[str, Any]:
         c = self.compiled

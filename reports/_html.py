@@ -40,6 +40,10 @@ figure { margin: 1em 0; } figure img { max-width: 100%; height: auto; border: 1p
 figcaption { font-size: 0.88em; color: #555; }
 code { font-size: 0.92em; } .small { font-size: 0.85em; color: #555; }
 nav a { margin-right: 0.8em; }
+nav.contents { margin: 1.2em 0; padding: 0.5em 0.8em; background: #f6f6f6; border-radius: 6px; }
+details { margin: 0.8em 0; border: 1px solid #e2e2e2; border-radius: 6px; padding: 0 0.8em; }
+details > summary { cursor: pointer; padding: 0.4em 0; font-weight: 600; }
+details > summary h2, details > summary h3 { display: inline; border: none; margin: 0; }
 """
 
 
@@ -74,8 +78,13 @@ def render_section(template: str, values: dict[str, Any]) -> Markup:
 
 
 def report_html(result: RunResult, command: str, version: str) -> str:
-    """The whole page (see the module docstring)."""
+    """The whole page (see the module docstring): the verdict, the provenance and the
+    table of what was chosen first, then the contents, then each effect's section (the
+    geometry's checks last)."""
+    from ._run import EFFECT_TITLES
+
     scene = result.scene
+    outcomes = sorted(result.outcomes, key=lambda o: o.measured.effect == "geometry")
     return (
         _environment()
         .get_template("report.html.j2")
@@ -86,8 +95,14 @@ def report_html(result: RunResult, command: str, version: str) -> str:
             colour=", ".join(f"{k} {v}" for k, v in scene.settings.describe().items()),
             command=command,
             version=version,
+            choices=[row for o in outcomes for row in o.measured.choice_rows()],
             sections=[
-                render_section(o.section.template, o.section.values) for o in result.outcomes
+                {
+                    "effect": o.measured.effect,
+                    "title": EFFECT_TITLES.get(o.measured.effect, o.measured.effect),
+                    "html": render_section(o.section.template, o.section.values),
+                }
+                for o in outcomes
             ],
         )
     )

@@ -39,7 +39,15 @@ from shadefit.fits import (
 )
 from shadefit.fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 
-from ._effect import STUDIES_LEFT_OUT, CheckRow, Figure, RunContext, Section, table_section
+from ._effect import (
+    STUDIES_LEFT_OUT,
+    CheckRow,
+    ChoiceRow,
+    Figure,
+    RunContext,
+    Section,
+    table_section,
+)
 from ._images import crop_box, panels_png
 from ._reflect_figures import iterations_png, pareto_angle_png, resolution_png, study_png
 from ._reflect_scene import Reflector, ReflectSetup
@@ -650,6 +658,25 @@ class ReflectMeasured:
             )
         return lines
 
+    def choice_rows(self) -> list[ChoiceRow]:
+        out = []
+        for r in self.reflectors:
+            knob, gpu = r.choice.emitted.knob, r.gpu.get("metrics", {})
+            out.append(
+                ChoiceRow(
+                    self.effect,
+                    r.spec.shape,
+                    f"p99 {r.spec.budget['p99_angle']:g}°, "
+                    f"radiance RMSE {r.spec.budget['radiance_rmse']:g}",
+                    knob,
+                    r.choice.chosen is not None,
+                    f"{reflect.fetches(reflect.Method.parse(knob))} cube-map reads",
+                    f"p99 {gpu.get('p99_angle', float('nan')):.3g}°, radiance RMSE "
+                    f"{gpu.get('radiance_rmse', float('nan')):.3g} (GPU)",
+                )
+            )
+        return out
+
     def results_dict(self) -> dict[str, Any]:
         out = {}
         for r in self.reflectors:
@@ -812,6 +839,9 @@ class ReflectMeasured:
             self.figures,
             results,
             self.files,
+            folds=[
+                (r.spec.shape, f"reflect_{glsl_identifier(r.spec.shape)}_") for r in self.reflectors
+            ],
         )
 
 

@@ -25,10 +25,18 @@ from ._plotting import plotter
 from ._results import EffectOutcome, RunResult
 from ._scene import Scene
 
-__all__ = ["SHADER_FILE", "run_scene"]
+__all__ = ["EFFECT_TITLES", "SHADER_FILE", "run_scene"]
 
 #: The scene's one shader file (named for its first effect while Fresnel is the only one).
 SHADER_FILE = "fresnel.glsl"
+#: Each effect's heading in summary.md and in the report's contents.
+EFFECT_TITLES = {
+    "geometry": "Geometry: every view traced and rendered",
+    "fresnel": "Fresnel (thesis I)",
+    "reflect": "Reflections from distance impostors (thesis II)",
+    "clustering": "Glossy and diffuse reflections from clusters (thesis III)",
+    "vpl": "Virtual point lights (thesis IV)",
+}
 
 
 def _summary(result: RunResult, command: str, left_out: dict[str, str]) -> str:
@@ -47,9 +55,13 @@ def _summary(result: RunResult, command: str, left_out: dict[str, str]) -> str:
             "",
         ]
     for outcome in result.outcomes:
-        lines += outcome.measured.summary_rows()
+        rows = outcome.measured.summary_rows()
+        while rows and not rows[0].strip():
+            rows = rows[1:]
+        if rows:  # a heading per table, blank lines around it (Markdown joins tables)
+            lines += [f"## {EFFECT_TITLES.get(outcome.measured.effect, outcome.measured.effect)}"]
+            lines += ["", *rows, ""]
     lines += [
-        "",
         f"Result: {result.verdict} (see results.json).",
         "",
         "Figures and every candidate: report.html.",

@@ -36,7 +36,15 @@ from shadefit.fits import (
     vpl_part,
 )
 
-from ._effect import STUDIES_LEFT_OUT, CheckRow, Figure, RunContext, Section, table_section
+from ._effect import (
+    STUDIES_LEFT_OUT,
+    CheckRow,
+    ChoiceRow,
+    Figure,
+    RunContext,
+    Section,
+    table_section,
+)
 from ._images import _encode_srgb, _heat, _png, side_by_side
 from ._knob_figures import knob_pareto_png, knob_study_png
 from ._shader_targets import target_paragraph, target_results
@@ -425,6 +433,21 @@ class VplMeasured:
             f"| {self.emitted}{'' if self.choice.chosen else ' (none meets)'} "
             f"| {m['relative_rmse']:.3g} | {m['added_rmse']:.3g} | {m['rays_saved']:.1%} "
             f"| {gpu:.3g} |",
+        ]
+
+    def choice_rows(self) -> list[ChoiceRow]:
+        m = self.measured[self.emitted]
+        gpu = self.gpu.get("metrics", {}).get("relative_rmse", float("nan"))
+        return [
+            ChoiceRow(
+                self.effect,
+                "camera",
+                _describe(self.choice.budget),
+                self.emitted,
+                self.choice.chosen is not None,
+                f"{m['rays_saved']:.1%} of the shadow rays saved",
+                f"relative RMSE {gpu:.3g} (GPU), added RMSE {m['added_rmse']:.3g}",
+            )
         ]
 
     def results(self) -> dict[str, Any]:

@@ -14,7 +14,7 @@ import pytest
 
 from shadefit import glrun, reports
 from shadefit.fits import Budget, Candidate, Choice, ShaderPart, choose, glsl_float
-from shadefit.reports import CheckRow, Node, RunContext, Section
+from shadefit.reports import CheckRow, ChoiceRow, Node, RunContext, Section
 
 pytestmark = pytest.mark.gl
 
@@ -94,6 +94,10 @@ class ToyMeasured:
     def summary_rows(self) -> list[str]:
         return ["", f"toy: {self.choice.emitted.knob}"]
 
+    def choice_rows(self) -> list[ChoiceRow]:
+        pick = self.choice.emitted
+        return [ChoiceRow("toy", "toy", "error 0.1", pick.knob, True, f"{pick.cost:g}", "<error>")]
+
     def results(self) -> dict[str, Any]:
         return {"emitted": self.choice.emitted.knob, "gpu": self.values}
 
@@ -150,6 +154,9 @@ def test_a_second_effect_runs_beside_fresnel(toy: None, tmp_path: Path) -> None:
     page = (tmp_path / "out" / "report.html").read_text()
     assert "<h2>Toy &lt;effect&gt;</h2>" in page and "Fresnel: choices" in page
     assert "toy: rounded" in (tmp_path / "out" / "summary.md").read_text()
+    first = page.split('<nav class="contents">')[0]  # the first screen: the choices table
+    assert "<td>rounded</td>" in first and "&lt;error&gt;" in first
+    assert '<a href="#effect-toy">toy</a>' in page and '<section id="effect-toy">' in page
 
 
 def test_a_second_effect_in_a_gate_file(toy: None, tmp_path: Path) -> None:

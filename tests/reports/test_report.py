@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import base64
 import json
+import re
 import struct
 from collections.abc import Iterator
 from html.parser import HTMLParser
@@ -15,9 +16,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from shadefit import reports
 from shadefit.cli import EXIT_OK, main
 from shadefit.fresnel import ColourSettings, Metal, OpticalConstants, load_metal, metal_datasets
+from shadefit.reports import _fresnel_effect as fresnel_effect
 from tests.conftest import _require_gl
 
 SCENE = """name = "tiny"
@@ -59,7 +60,7 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
         return Metal(metal.key, metal.dataset, constants, metal.is_default)
 
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(reports._fresnel_effect, "load_metal", hostile)
+        patch.setattr(fresnel_effect, "load_metal", hostile)
         assert main(["run", str(scene), "--out", str(folder / "out"), "--quiet"]) == EXIT_OK
     yield folder / "out"
 
@@ -133,8 +134,43 @@ def test_the_page_is_self_contained_and_escapes_data_text(report: Path) -> None:
 
 
 @pytest.mark.gl
+def test_the_page_opens_with_the_verdict_and_what_was_chosen(report: Path) -> None:
+    """Issue 28's reading order: the verdict, one table of what was chosen (every item,
+    with the run's own choice), the contents, then the sections; every in-page link lands
+    on an element of the page; summary.md gives each table a heading and blank lines."""
+    page = (report / "report.html").read_text(encoding="utf-8")
+    document = json.loads((report / "results.json").read_text(encoding="utf-8"))
+    verdict, choices, contents = (
+        page.index('class="verdict'),
+        page.index('<h2 id="choices">'),
+        page.index('<nav class="contents">'),
+    )
+    assert verdict < choices < contents < page.index("<section ")
+    first = page[choices:contents]
+    for material in document["effects"]["fresnel"]["materials"]:
+        row = next(r for r in first.split("<tr>") if f"<td>{material['material']} (" in r)
+        assert f"<td>{material['emitted']}</td>" in row
+        assert ('<td class="pass">yes</td>' in row) == (material["chosen"] is not None)
+    ids = set(re.findall(r'id="([^"]+)"', page))
+    targets = re.findall(r'href="#([^"]+)"', page)
+    assert targets and set(targets) <= ids
+    summary = (report / "summary.md").read_text(encoding="utf-8").splitlines()
+    assert "## Fresnel (thesis I)" in summary
+    for i, line in enumerate(summary):
+        if line.startswith("|") and not summary[i - 1].startswith("|"):  # a table starts
+            assert summary[i - 1] == "" and summary[i - 2].startswith("## "), summary[i - 2 : i]
+
+
+@pytest.mark.gl
 def test_every_figure_loads_in_headless_chromium(report: Path, chromium: Any) -> None:
     chromium.get((report / "report.html").resolve().as_uri())
+    folds: dict[str, int] = chromium.execute_script(
+        "const all = Array.from(document.querySelectorAll('details'));"
+        " const closed = all.filter(d => !d.open).length;"
+        " all.forEach(d => { d.open = true; });"  # every fold unfolded, as a reader would
+        " return {all: all.length, closed: closed};"
+    )
+    assert folds["all"] == folds["closed"] == 2  # a fold per material, closed on opening
     state: dict[str, Any] = chromium.execute_script(
         "return {title: document.title, ready: document.readyState,"
         " injected: window.shadefit_injected === undefined ? null : 1,"
