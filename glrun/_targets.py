@@ -176,24 +176,107 @@ def _wgsl_to_glsl(source: str, root: Path, tools: list[str], name: str) -> str:
     return (root / "f.frag").read_text(encoding="utf-8")
 
 
+#: g++'s flags for the Metal as C++ (and for its precompiled prelude, which must match).
+_MSL_FLAGS = (
+    "-std=c++17",
+    "-O1",
+    "-ffp-contract=off",
+    "-fsingle-precision-constant",
+    "-fno-fast-math",
+    "-Wall",
+    "-Werror",
+    "-Wno-unused-function",
+)
+#: The prelude's header, which the generated sources include first (so that g++ can use
+#: its precompiled form: the C++ headers were most of each build's second).
+PRELUDE_HEADER = "shadefit_msl_prelude.h"
+
+
+def _msl_shim() -> Path:
+    return Path(str(resources.files(__package__).joinpath("msl")))
+
+
+_PRELUDES: dict[str, Path] = {}  # compiler → its prelude folder, in this process
+
+
+def _msl_prelude(compiler: str) -> Path:
+    """:func:`_build_prelude`'s folder for ``compiler``, once a process (again when its
+    header was removed meanwhile, e.g. by ``shadefit cache --clear``)."""
+    known = _PRELUDES.get(compiler)
+    if known is None or not (known / PRELUDE_HEADER).is_file():
+        known = _PRELUDES[compiler] = _build_prelude(compiler)
+    return known
+
+
+def _build_prelude(compiler: str) -> Path:
+    """A folder holding :data:`PRELUDE_HEADER` and, where it could be built, its
+    precompiled form (``.gch``), in the cache folder (``msl-pch``) under a key of the
+    compiler build, the flags, the prelude and the stand-in library: built once, then
+    every Metal build reads it. Where the cache folder cannot hold it, a folder of the
+    header alone (g++ then reads the headers as before); g++ ignores a precompiled header
+    that does not match, so a stale one costs time, never a result."""
+    import hashlib
+    import os
+
+    from shadefit.data.cache import cache_directory
+
+    shim = _msl_shim()
+    digest = hashlib.sha256()
+    for part in (*with_tools_key([compiler]), *_MSL_FLAGS, _MSL_PRELUDE):
+        digest.update(repr(part).encode())
+    for header in sorted(shim.rglob("*")):
+        if header.is_file():
+            digest.update(header.name.encode() + header.read_bytes())
+    folder = cache_directory("msl-pch") / digest.hexdigest()[:20]
+    if (folder / f"{PRELUDE_HEADER}.gch").is_file():
+        return folder
+    try:
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        building = Path(tempfile.mkdtemp(prefix=".building-", dir=folder.parent))
+        (building / PRELUDE_HEADER).write_text(_MSL_PRELUDE, encoding="utf-8")
+        _run(
+            [
+                compiler,
+                *_MSL_FLAGS,
+                "-I",
+                str(shim),
+                "-x",
+                "c++-header",
+                str(building / PRELUDE_HEADER),
+                "-o",
+                str(building / f"{PRELUDE_HEADER}.gch"),
+            ],
+            "g++ (the Metal prelude, precompiled)",
+            _MSL_PRELUDE,
+        )
+        try:
+            os.replace(building, folder)  # whole, or not at all
+        except OSError:  # another process put it there first
+            shutil.rmtree(building, ignore_errors=True)
+        if (folder / f"{PRELUDE_HEADER}.gch").is_file():
+            return folder
+    except (OSError, ShaderCompileError):
+        pass
+    import atexit
+
+    plain = Path(tempfile.mkdtemp(prefix="shadefit-msl-"))
+    atexit.register(shutil.rmtree, plain, True)
+    (plain / PRELUDE_HEADER).write_text(_MSL_PRELUDE, encoding="utf-8")
+    return plain
+
+
 def _run_msl(source: str, root: Path, tools: list[str], name: str) -> str:
     """Metal as C++17 against the CPU stand-in library, compiled and run in ``root``."""
     (root / "f.cpp").write_text(source, encoding="utf-8")
     (compiler,) = tools
-    shim = resources.files(__package__).joinpath("msl")
     _run(
         [
             compiler,
-            "-std=c++17",
-            "-O1",
-            "-ffp-contract=off",
-            "-fsingle-precision-constant",
-            "-fno-fast-math",
-            "-Wall",
-            "-Werror",
-            "-Wno-unused-function",
+            *_MSL_FLAGS,
             "-I",
-            str(shim),
+            str(_msl_prelude(compiler)),
+            "-I",
+            str(_msl_shim()),
             str(root / "f.cpp"),
             "-o",
             str(root / "f"),
@@ -288,7 +371,7 @@ def _msl_samples(
     cubes: Mapping[str, int],
 ) -> str:
     lines = [
-        _MSL_PRELUDE,
+        f'#include "{PRELUDE_HEADER}"',
         library,
         "static std::vector<float> sf_read(const std::string& path, size_t count) {",
         "    std::vector<float> v(count);",
