@@ -37,7 +37,7 @@ from ._context import gl_context
 from ._errors import ShaderCompileError, ToolMissingError
 from ._memo import code_text, on_device, with_tools, with_tools_key
 from ._samples import INPUTS, render_sample_shader, render_samples, sample_count
-from ._webgpu import WebGPUAdapter, run_wgsl_compute, webgpu_adapter
+from ._webgpu import WebGPUAdapter, rgba, run_wgsl_compute, webgpu_adapter
 
 __all__ = [
     "LANGUAGES",
@@ -431,17 +431,6 @@ def _msl_samples(
     return "\n".join(lines) + "\n"
 
 
-def _rgba(array: NDArray[np.floating]) -> NDArray[np.float32]:
-    """Texels as RGBA float32, as GL reads a texture of fewer channels (A = 1)."""
-    data = np.asarray(array, np.float32)
-    if data.ndim == 2 or (data.ndim == 3 and data.shape[-1] > 4):
-        data = data[..., None]
-    out = np.zeros((*data.shape[:-1], 4), np.float32)
-    out[..., 3] = 1.0
-    out[..., : data.shape[-1]] = data
-    return out
-
-
 def _renamed(glsl: str, names: Mapping[str, str], name: str) -> str:
     """The cross-compiled GLSL with its sampler uniforms renamed to the textures'."""
     for generated, key in names.items():
@@ -529,9 +518,9 @@ def _run_samples(
             for letter, values in zip(_INPUT_NAMES, inputs, strict=False):
                 np.asarray(values, np.float32).tofile(root / f"in_{letter}.bin")
             for key, image in textures.items():
-                _rgba(image).tofile(root / f"{key}.bin")
+                rgba(image).tofile(root / f"{key}.bin")
             for key, faces in cubes.items():
-                _rgba(faces).tofile(root / f"{key}.bin")
+                rgba(faces).tofile(root / f"{key}.bin")
             source = _msl_samples(
                 library,
                 call,

@@ -34,6 +34,7 @@ __all__ = [
     "WORKGROUP",
     "WebGPUAdapter",
     "compute_wrapper",
+    "rgba",
     "run_wgsl_compute",
     "webgpu_adapter",
 ]
@@ -146,10 +147,11 @@ def compute_wrapper(
     return "\n".join(lines) + "\n", bindings
 
 
-def _rgba(array: NDArray[np.floating]) -> NDArray[np.float32]:
-    """Texels as RGBA float32, as GL reads a texture of fewer channels (A = 1)."""
+def rgba(array: NDArray[np.floating]) -> NDArray[np.float32]:
+    """Texels as RGBA float32, as GL reads a texture of fewer channels (A = 1): ``(h, w)``
+    or ``(6, n, n)`` is one channel, ``(..., c)`` with ``c`` ≤ 4 has ``c``."""
     data = np.asarray(array, np.float32)
-    if data.ndim == 2:
+    if data.ndim == 2 or (data.ndim == 3 and data.shape[-1] > 4):
         data = data[..., None]
     out = np.zeros((*data.shape[:-1], 4), np.float32)
     out[..., 3] = 1.0
@@ -201,7 +203,7 @@ def run_wgsl_compute(
             layout = {"buffer": {"type": wgpu.BufferBindingType.storage}}
             resource = {"buffer": out_buffer, "offset": 0, "size": out_buffer.size}
         elif kind == "texture":
-            data = _rgba(textures[key])
+            data = rgba(textures[key])
             texture = _texture(wgpu, device, data[None], "2d")
             layout = {
                 "texture": {
@@ -211,7 +213,7 @@ def run_wgsl_compute(
             }
             resource = texture.create_view(dimension=wgpu.TextureViewDimension.d2)
         elif kind == "cube":
-            data = _rgba(cubes[key])
+            data = rgba(cubes[key])
             texture = _texture(wgpu, device, data, "cube")
             layout = {
                 "texture": {
