@@ -14,6 +14,9 @@ if TYPE_CHECKING:
     from ._environment import CubeMap as CubeMap
     from ._environment import Environment as Environment
     from ._environment import ExactEnvironment as ExactEnvironment
+    from ._environment import PaddedCube as PaddedCube
+    from ._environment import bucket as bucket
+    from ._environment import padded as padded
     from ._environment import cube_map as cube_map
     from ._environment import fetch as fetch
     from ._errors import FALLBACK_NAMES as FALLBACK_NAMES

@@ -23,10 +23,21 @@ from jax import Array
 
 from shadefit import geometry
 
-__all__ = ["CubeMap", "Environment", "ExactEnvironment", "cube_map", "fetch"]
+__all__ = [
+    "CubeMap",
+    "Environment",
+    "ExactEnvironment",
+    "PaddedCube",
+    "bucket",
+    "cube_map",
+    "fetch",
+    "padded",
+]
 
 #: Directions shorter than this (metres) have no texel: the lookup answers a miss.
 ZERO_DIRECTION = 1e-12
+#: The smallest side a cube map is padded to inside a compiled lookup (:func:`bucket`).
+SMALLEST_BUCKET = 16
 
 
 class CubeMap(NamedTuple):
@@ -48,7 +59,37 @@ class ExactEnvironment(NamedTuple):
     origin: Array  # (3,)
 
 
-Environment = CubeMap | ExactEnvironment
+class PaddedCube(NamedTuple):
+    """A :class:`CubeMap` of side ``side`` (a scalar array, traced inside ``jit``) stored
+    in arrays of the larger side :func:`bucket` gives (the rest never read): a compiled
+    lookup serves every map of a bucket, so reflectors whose ``cube_size`` differ share
+    XLA's compilations (issue 27)."""
+
+    rgba: Array | np.ndarray  # (6, b, b, 4)
+    shape: Array | np.ndarray  # (6, b, b)
+    side: Array | np.ndarray  # () int32: the map's own n ≤ b
+
+
+Environment = CubeMap | PaddedCube | ExactEnvironment
+
+
+def bucket(size: int) -> int:
+    """The side a map of side ``size`` is padded to: the next power of two, at least
+    :data:`SMALLEST_BUCKET` (a map is at most four times its own texels)."""
+    side = SMALLEST_BUCKET
+    while side < size:
+        side *= 2
+    return side
+
+
+def padded(cube: CubeMap) -> PaddedCube:
+    """``cube`` in the arrays of its :func:`bucket` (its texels at the same indices)."""
+    n, b = cube.size, bucket(cube.size)
+    rgba = np.zeros((6, b, b, 4), np.float64)
+    rgba[:, :n, :n] = np.asarray(cube.rgba)
+    shape = np.full((6, b, b), -1, np.int32)
+    shape[:, :n, :n] = np.asarray(cube.shape)
+    return PaddedCube(rgba, shape, np.asarray(n, np.int32))
 
 
 def cube_map(faces: Sequence[geometry.Images]) -> CubeMap:
@@ -62,7 +103,7 @@ def cube_map(faces: Sequence[geometry.Images]) -> CubeMap:
     return CubeMap(rgba.astype(np.float64), shape)
 
 
-def _texels(directions: Array, size: int) -> tuple[Array, Array, Array]:
+def _texels(directions: Array, size: int | Array) -> tuple[Array, Array, Array]:
     """Face, row and column of the texel GL's nearest filter reads in each direction
     (major axis: the largest magnitude, x before y before z on ties)."""
     a = jnp.abs(directions)
@@ -86,8 +127,11 @@ def fetch(environment: Environment, directions: Array) -> tuple[Array, Array, Ar
     point in each of ``directions`` ``(N, 3)`` (any length)."""
     length = jnp.linalg.norm(directions, axis=1)
     zero = length < ZERO_DIRECTION
-    if isinstance(environment, CubeMap):
-        face, row, column = _texels(directions, environment.size)
+    if isinstance(environment, CubeMap | PaddedCube):
+        side = (
+            environment.size if isinstance(environment, CubeMap) else jnp.asarray(environment.side)
+        )
+        face, row, column = _texels(directions, side)
         texel = environment.rgba[face, row, column]
         radiance, distance = texel[:, :3], texel[:, 3]
         shape = environment.shape[face, row, column]

@@ -36,7 +36,7 @@ from shadefit import geometry
 from shadefit.data.memo import memoised
 from shadefit.fresnel import float64
 
-from ._environment import Environment, fetch
+from ._environment import CubeMap, Environment, fetch, padded
 from ._methods import FALLBACKS, Lookup, Method, lookup
 
 __all__ = [
@@ -252,7 +252,9 @@ def _evaluate(
     x[:n], r[:n] = samples.x - origin, samples.r
     with float64():
         box = (jnp.asarray(room[0] - origin), jnp.asarray(room[1] - origin))
-        found, reads = _lookup(method, environment, jnp.asarray(x), jnp.asarray(r), box)
+        # A cube map in its bucket's arrays: one compilation for every map of the bucket.
+        compiled = padded(environment) if isinstance(environment, CubeMap) else environment
+        found, reads = _lookup(method, compiled, jnp.asarray(x), jnp.asarray(r), box)
         direction = np.asarray(found.direction)[:n]
         return Found(
             direction,

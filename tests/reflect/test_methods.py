@@ -289,3 +289,40 @@ def test_the_glsl_twins_agree_with_the_jax_mirror_on_the_gpu(
         angle = reflect.angles_between(gpu[:, :3], mirror.direction)
         assert np.mean(angle > 1e-3) <= 1e-3, knob
         np.testing.assert_array_equal(np.rint(gpu[:, 3]).astype(int), mirror.code)
+
+
+def test_maps_of_one_bucket_share_a_compilation_and_read_as_their_own(
+    empty_room: geometry.CompiledScene, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Issue 27: a lookup compiled for a 40² map serves a 60² one (both padded to the 64
+    bucket), and the padded map gives the same lookups, bit for bit, as the same compiled
+    steps on the unpadded map."""
+    from shadefit.reflect import _errors
+
+    monkeypatch.setenv("SHADEFIT_CACHE", "off")  # every lookup computed, none read back
+
+    assert [reflect.bucket(n) for n in (1, 16, 17, 100, 128, 129)] == [16, 16, 32, 128, 128, 256]
+    origin = np.array([0.2, 1.1, -0.3])
+    samples = reflect.sphere_samples(empty_room, origin, origin, 0.5, 300, 4, ROOM)
+    method = reflect.Method.parse("fixed_point:3")
+    cubes = {}
+    for size in (40, 60):
+        views = geometry.ViewSet(
+            "cube:o", tuple(geometry.cube_views(tuple(origin), size)), empty_room
+        )
+        cubes[size] = reflect.cube_map(geometry.traced_set(views))
+    before = _errors._lookup._cache_size()
+    found = {n: reflect.evaluate(method, c, samples, origin, ROOM) for n, c in cubes.items()}
+    assert _errors._lookup._cache_size() - before <= 1  # one compilation for the bucket
+    assert not np.array_equal(found[40].direction, found[60].direction)  # two maps read
+    pad = _errors.PAD
+    x = np.repeat((samples.x - origin)[:1], pad, axis=0)
+    r = np.repeat(samples.r[:1], pad, axis=0)
+    x[: len(samples)], r[: len(samples)] = samples.x - origin, samples.r
+    for size, cube in cubes.items():
+        with float64():
+            box = (jnp.asarray(ROOM[0] - origin), jnp.asarray(ROOM[1] - origin))
+            plain, _ = _errors._lookup(method, cube, jnp.asarray(x), jnp.asarray(r), box)
+        n = len(samples)
+        np.testing.assert_array_equal(found[size].direction, np.asarray(plain.direction)[:n])
+        np.testing.assert_array_equal(found[size].code, np.asarray(plain.code)[:n])
