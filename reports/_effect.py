@@ -28,6 +28,7 @@ if TYPE_CHECKING:
     from ._schema import Node
 
 __all__ = [
+    "EFFECT_TITLES",
     "STUDIES_LEFT_OUT",
     "CheckRow",
     "ChoiceRow",
@@ -42,6 +43,14 @@ __all__ = [
 
 Progress = Callable[[str], None]
 
+#: Each effect's heading in summary.md and in the report's contents.
+EFFECT_TITLES = {
+    "geometry": "Geometry: every view traced and rendered",
+    "fresnel": "Fresnel (thesis I)",
+    "reflect": "Reflections from distance impostors (thesis II)",
+    "clustering": "Glossy and diffuse reflections from clusters (thesis III)",
+    "vpl": "Virtual point lights (thesis IV)",
+}
 #: What ``--no-studies`` leaves out, per effect (the report and results.json say so).
 STUDIES_LEFT_OUT = {
     "reflect": "the resolution, reflector-size and offset studies",

@@ -20,6 +20,7 @@ from markupsafe import Markup
 
 from shadefit.fresnel import THREE_WAVELENGTHS_NM
 
+from ._effect import EFFECT_TITLES
 from ._results import RunResult
 
 __all__ = ["render_section", "report_html"]
@@ -81,8 +82,6 @@ def report_html(result: RunResult, command: str, version: str) -> str:
     """The whole page (see the module docstring): the verdict, the provenance and the
     table of what was chosen first, then the contents, then each effect's section (the
     geometry's checks last)."""
-    from ._run import EFFECT_TITLES
-
     scene = result.scene
     outcomes = sorted(result.outcomes, key=lambda o: o.measured.effect == "geometry")
     return (

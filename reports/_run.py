@@ -18,25 +18,17 @@ from typing import Any
 from shadefit import glrun
 from shadefit.fits import target_language
 
-from ._effect import STUDIES_LEFT_OUT, RunContext, shader_file
+from ._effect import EFFECT_TITLES, STUDIES_LEFT_OUT, RunContext, shader_file
 from ._folders import Staging, check_output_folder
 from ._html import report_html
 from ._plotting import plotter
 from ._results import EffectOutcome, RunResult
 from ._scene import Scene
 
-__all__ = ["EFFECT_TITLES", "SHADER_FILE", "run_scene"]
+__all__ = ["SHADER_FILE", "run_scene"]
 
 #: The scene's one shader file (named for its first effect while Fresnel is the only one).
 SHADER_FILE = "fresnel.glsl"
-#: Each effect's heading in summary.md and in the report's contents.
-EFFECT_TITLES = {
-    "geometry": "Geometry: every view traced and rendered",
-    "fresnel": "Fresnel (thesis I)",
-    "reflect": "Reflections from distance impostors (thesis II)",
-    "clustering": "Glossy and diffuse reflections from clusters (thesis III)",
-    "vpl": "Virtual point lights (thesis IV)",
-}
 
 
 def _summary(result: RunResult, command: str, left_out: dict[str, str]) -> str:
