@@ -16,9 +16,9 @@ if TYPE_CHECKING:
     from ._environment import ExactEnvironment as ExactEnvironment
     from ._environment import PaddedCube as PaddedCube
     from ._environment import bucket as bucket
-    from ._environment import padded as padded
     from ._environment import cube_map as cube_map
     from ._environment import fetch as fetch
+    from ._environment import padded as padded
     from ._errors import FALLBACK_NAMES as FALLBACK_NAMES
     from ._errors import RAY_OFFSET as RAY_OFFSET
     from ._errors import Found as Found
