@@ -22,15 +22,22 @@ BROWSER_TIMEOUT_S = 120
 #: The user's cache folder, as it was before the tests isolated theirs (read only: see
 #: :func:`seeded_cache`).
 USER_CACHE = cache_directory()
-#: A seed copied from the user's cache is this large at most.
-MAX_SEED_BYTES = 1 << 30
+#: A seed copied from the user's cache is this large at most: the memo's own default
+#: bound (``SHADEFIT_CACHE_MAX_MB`` 4096; 1.6 GB were copied in 4.5 s here). At 1 GiB a
+#: user's grown memo was not seeded, and the wheel's run computed the scene again (313 s).
+MAX_SEED_BYTES = 1 << 32
 
 
 def _copy_area(name: str, folder: Path) -> None:
-    """Copy the user's cache area ``name`` (``memo``, ``xla``) into ``folder`` when it is
-    at most :data:`MAX_SEED_BYTES` (the user's folder is only read)."""
-    source = USER_CACHE / name
-    files = [p for p in source.rglob("*") if p.is_file()] if source.is_dir() else []
+    """Copy the user's cache area ``name`` (``memo``, ``xla``, ``spirv``, or the files of
+    a pattern such as ``refidx-*.json``) into ``folder`` when it is at most
+    :data:`MAX_SEED_BYTES` (the user's folder is only read)."""
+    if "*" in name:
+        files, source = [p for p in USER_CACHE.glob(name) if p.is_file()], USER_CACHE
+        name = ""
+    else:
+        source = USER_CACHE / name
+        files = [p for p in source.rglob("*") if p.is_file()] if source.is_dir() else []
     if sum(p.stat().st_size for p in files) > MAX_SEED_BYTES:
         return
     for path in files:
@@ -45,8 +52,8 @@ def seeded_cache(folder: Path) -> Path:
     tests) reads its results instead of computing them again. Only the test that runs
     the installed wheel uses it: every other test computes what it checks."""
     folder.mkdir(parents=True)
-    _copy_area("memo", folder)
-    _copy_area("xla", folder)
+    for area in ("memo", "xla", "spirv", "refidx-*.json"):
+        _copy_area(area, folder)
     return folder
 
 
