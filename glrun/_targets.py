@@ -20,6 +20,9 @@ The same float32 inputs reach every language: sample ``i``'s from float textures
 
 from __future__ import annotations
 
+import atexit
+import hashlib
+import os
 import re
 import shutil
 import subprocess
@@ -31,6 +34,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from shadefit.data.cache import cache_directory
 from shadefit.data.memo import memoised
 
 from ._context import gl_context
@@ -215,11 +219,6 @@ def _build_prelude(compiler: str) -> Path:
     every Metal build reads it. Where the cache folder cannot hold it, a folder of the
     header alone (g++ then reads the headers as before); g++ ignores a precompiled header
     that does not match, so a stale one costs time, never a result."""
-    import hashlib
-    import os
-
-    from shadefit.data.cache import cache_directory
-
     shim = _msl_shim()
     digest = hashlib.sha256()
     for part in (*with_tools_key([compiler]), *_MSL_FLAGS, _MSL_PRELUDE):
@@ -257,8 +256,6 @@ def _build_prelude(compiler: str) -> Path:
             return folder
     except (OSError, ShaderCompileError):
         pass
-    import atexit
-
     plain = Path(tempfile.mkdtemp(prefix="shadefit-msl-"))
     atexit.register(shutil.rmtree, plain, True)
     (plain / PRELUDE_HEADER).write_text(_MSL_PRELUDE, encoding="utf-8")
@@ -472,15 +469,14 @@ def run_samples(
     n = sample_count(inputs)
     tools = target_tools(language)
     arrays = [np.asarray(v, np.float32) for v in inputs]
-    key = (language, code_text(library), call, arrays, _float32(textures), _float32(cubes))
+    textures32, cubes32 = _float32(textures), _float32(cubes)
+    key = (language, code_text(library), call, arrays, textures32, cubes32)
     adapter = webgpu_adapter() if language == "wgsl" else None
     if isinstance(adapter, WebGPUAdapter):  # a WebGPU implementation runs it
         return memoised(
             "glrun.run_samples_webgpu",
             (adapter, key),
-            lambda: run_wgsl_compute(
-                library, call, arrays, _float32(textures), _float32(cubes), name
-            ),
+            lambda: run_wgsl_compute(library, call, arrays, textures32, cubes32, name),
             code=("glrun",),
         )
     if language == "msl":  # compiled and run on the CPU

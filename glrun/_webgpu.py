@@ -18,8 +18,10 @@ layout that declares them unfilterable (rgba32float is not filterable in core We
 
 from __future__ import annotations
 
+import atexit
 import functools
 import os
+import shutil
 import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -29,6 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._errors import ShaderCompileError
+from ._samples import INPUTS
 
 __all__ = [
     "WORKGROUP",
@@ -43,7 +46,7 @@ __all__ = [
 WORKGROUP = 64
 #: Workgroups along one dimension at most (WebGPU's maxComputeWorkgroupsPerDimension).
 MAX_GROUPS = 65535
-_INPUT_NAMES = ("a", "b", "c", "d")
+_INPUT_NAMES = tuple(letter for _, letter in INPUTS)  # the GLSL runner's, a … d
 
 
 @dataclass(frozen=True)
@@ -75,7 +78,9 @@ def _open() -> tuple[Any, Any, WebGPUAdapter] | _NoAdapter:
     if not os.environ.get("XDG_RUNTIME_DIR"):
         # The Vulkan loader's window-system code complains on stderr without one; a
         # compute-only device needs none, so a private empty folder quiets it.
-        os.environ["XDG_RUNTIME_DIR"] = tempfile.mkdtemp(prefix="shadefit-xdg-")
+        quiet = tempfile.mkdtemp(prefix="shadefit-xdg-")
+        atexit.register(shutil.rmtree, quiet, True)
+        os.environ["XDG_RUNTIME_DIR"] = quiet
     try:
         # Vulkan alone: wgpu's GLES backend would make its own EGL context current on
         # this thread, under the GL device's (whose next program then fails to link).
@@ -85,15 +90,15 @@ def _open() -> tuple[Any, Any, WebGPUAdapter] | _NoAdapter:
 
         set_instance_extras(backends=["Vulkan"])
         adapter = wgpu.gpu.request_adapter_sync(power_preference="high-performance")
+        if adapter is None:
+            return _NoAdapter("wgpu found no adapter; on Debian install mesa-vulkan-drivers")
+        device = adapter.request_device_sync()
     except Exception as error:  # wgpu raises its own errors, and RuntimeError
         return _NoAdapter(
             f"wgpu found no adapter ({type(error).__name__}: {error}); on Debian install "
             "mesa-vulkan-drivers (lavapipe, Vulkan on the CPU)"
         )
-    if adapter is None:
-        return _NoAdapter("wgpu found no adapter; on Debian install mesa-vulkan-drivers")
     info = adapter.info
-    device = adapter.request_device_sync()
     described = WebGPUAdapter(
         str(info.get("device") or info.get("vendor") or "unknown"),
         str(info.get("backend_type", "unknown")),

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from shadefit import vpl
+from shadefit import glrun, vpl
 from shadefit.data.memo import memoised
 from shadefit.fits import (
     Budget,
@@ -595,8 +595,6 @@ def measure_vpl(setup: VplSetup, context: RunContext) -> VplMeasured:
     # scene's geometry and lights, the sweep and the device. A candidate's wall, GPU and
     # CPU seconds are those of the run that rendered it; the serial/parallel timings
     # below are measured in every run (a study: --no-studies leaves them out).
-    from shadefit import glrun
-
     key = (
         glrun.gl_context().info,
         setup.scene,

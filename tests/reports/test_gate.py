@@ -135,3 +135,23 @@ def test_no_gl_exits_2(
     code = main(["gate", "--budget", write(tmp_path, SMALL)])
     err = capsys.readouterr().err
     assert code == EXIT_BAD_INPUT and "cannot run the GPU checks" in err and "libegl1" in err
+
+
+def test_a_target_row_names_what_ran_it_in_json_and_junit() -> None:
+    """A ``target_<language>`` row's ``ran_on`` (docs/scenes.md "Reading the outputs"):
+    a key of its JSON row and a property of its JUnit test case; rows without one have
+    neither."""
+    from shadefit.reports._junit import junit_xml
+
+    where = "wgpu 0.32.0 (wgpu-native), llvmpipe, Vulkan"
+    target = reports.CheckRow(
+        "fresnel", "gold", "f82", "fresnel_au_f82", "target_wgsl", 0, 1e-6, where
+    )
+    own = reports.CheckRow("fresnel", "gold", "f82", "fresnel_au_f82", "parity", 0.0, 1e-5)
+    assert target.as_dict()["ran_on"] == where and "ran_on" not in own.as_dict()
+    suite = ET.fromstring(junit_xml("t", [target, own], ())).find("testsuite")
+    assert suite is not None
+    cases = {c.get("name"): c for c in suite.iter("testcase")}
+    found = cases["target_wgsl"].find("properties/property")
+    assert found is not None and (found.get("name"), found.get("value")) == ("ran_on", where)
+    assert cases["parity"].find("properties") is None
