@@ -42,6 +42,7 @@ nav:
       - GPU runner and gate: gate.md
       - CI use: ci.md
       - The report: report.md
+      - "The frame: three images": frame.md
   - Reference:
       - Performance: performance.md
       - Reliability: reliability.md

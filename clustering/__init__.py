@@ -50,10 +50,14 @@ if TYPE_CHECKING:
     from ._reference import texel_quads as texel_quads
     from ._reference import texel_reference as texel_reference
     from ._reference import traced_irradiance as traced_irradiance
+    from ._refined import FRAME_DIFFUSE_REFINEMENT as FRAME_DIFFUSE_REFINEMENT
+    from ._refined import FRAME_DIFFUSE_SIZE as FRAME_DIFFUSE_SIZE
     from ._refined import REFINEMENTS as REFINEMENTS
     from ._refined import ConvergedReference as ConvergedReference
+    from ._refined import FrameReference as FrameReference
     from ._refined import converged_reference as converged_reference
     from ._refined import edge_texels as edge_texels
+    from ._refined import frame_reference as frame_reference
     from ._refined import refined_reference as refined_reference
 
 __getattr__, __dir__, __all__ = attach(__name__, __file__)

@@ -38,16 +38,20 @@ from shadefit import geometry
 from shadefit.data.memo import memoised
 from shadefit.fresnel import float64
 
-from ._cube import CLUSTERING_CODE, CubeTexels
+from ._cube import CLUSTERING_CODE, CubeTexels, cube_texels
 from ._estimates import FresnelTable
 from ._knobs import MAX_REFERENCE_SIZE, Lobe
 from ._reference import PARALLEL, quad_sums, texel_quads, texel_reference
 
 __all__ = [
+    "FRAME_DIFFUSE_REFINEMENT",
+    "FRAME_DIFFUSE_SIZE",
     "REFINEMENTS",
     "ConvergedReference",
+    "FrameReference",
     "converged_reference",
     "edge_texels",
+    "frame_reference",
     "refined_reference",
 ]
 
@@ -214,3 +218,55 @@ def converged_reference(
         if change <= tolerance:
             break
     return ConvergedReference(previous, factor, change, tuple(steps))
+
+
+#: The frame's reference for a diffuse receiver (:func:`frame_reference`): the cube map
+#: it sums over, texels a side, and the refinement of its edge texels. The cosine lobe
+#: varies slowly across a texel of this map, so a coarse base with edge texels refined
+#: to the fine map's size is as exact as the fine sum (the convergence is measured
+#: against the effect's reference at the pixels the two share).
+FRAME_DIFFUSE_SIZE = 32
+FRAME_DIFFUSE_REFINEMENT = 4
+
+
+@dataclass(frozen=True)
+class FrameReference:
+    """The frame's reference at every pixel of a receiver, and how it was computed."""
+
+    value: F64
+    notes: dict[str, object]
+
+
+def frame_reference(
+    environment: geometry.CompiledScene,
+    origin: tuple[float, float, float],
+    cube_size: int,
+    lobe: Lobe,
+    x: ArrayLike,
+    normal: ArrayLike,
+    view: ArrayLike | None,
+    fresnel: FresnelTable | None,
+) -> FrameReference:
+    """``(N, 3)``: the receiver's lobe integrated against ``environment`` as seen from
+    ``origin`` at every frame pixel ``x`` (thesis III's integral, visibility from ``x``
+    ignored as the clustering ignores it), on a cube map traced for the reference alone
+    (not the run's map): for a diffuse lobe :data:`FRAME_DIFFUSE_SIZE` texels a side with
+    the edge texels refined by :data:`FRAME_DIFFUSE_REFINEMENT`; for a glossy lobe the
+    map's own ``cube_size`` (the lobe needs the fine texels everywhere)."""
+    size = min(FRAME_DIFFUSE_SIZE, cube_size) if not lobe.glossy else cube_size
+    views = geometry.ViewSet("cube", tuple(geometry.cube_views(origin, size)), environment)
+    texels = cube_texels(geometry.traced_set(views), origin)
+    if lobe.glossy:
+        value = texel_reference(texels, lobe, x, normal, view, fresnel)
+        notes: dict[str, object] = {
+            "reference": "per-texel sum (exact solid angles from each pixel) over a traced "
+            f"cube map of 6 x {size}^2",
+        }
+    else:
+        factor = FRAME_DIFFUSE_REFINEMENT
+        value = refined_reference(environment, texels, factor, lobe, x, normal, view, fresnel)
+        notes = {
+            "reference": f"per-texel sum over a traced cube map of 6 x {size}^2, its edge "
+            f"texels refined into {factor}x{factor} sub-texels",
+        }
+    return FrameReference(value, {**notes, "cube_size": size})

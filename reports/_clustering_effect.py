@@ -18,7 +18,7 @@ from __future__ import annotations
 import io
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import partial
 from typing import Any
 
@@ -53,6 +53,7 @@ from ._effect import (
     Section,
     table_section,
 )
+from ._frame import FramePart, Shading, default_shader
 from ._images import crop_box, panels_png
 from ._knob_figures import knob_pareto_png, knob_study_png
 from ._shader_targets import target_paragraph, target_results, target_rows
@@ -66,6 +67,10 @@ _CODE = ("reports", "clustering", "geometry", "fresnel")
 VARIANT_READS = {"classical": 2, "point": 2, "disc": 2, "oriented": 3}
 #: Shaded points of one receiver at most (its camera pixels on a regular stride).
 MAX_RECEIVER_SAMPLES = 192
+#: The frame's reference (:func:`clustering.frame_reference`, another map and refinement)
+#: and the effect's converged one agree to this relative mean difference at the pixels
+#: they share, or the run stops: a larger one means one of them has not converged.
+FRAME_AGREEMENT = 0.02
 #: The offset study: shaded points at ``o + s·h·u`` (``h`` the distance from ``o`` to
 #: the nearest wall, ``u`` uniform), with uniform normals, at these ``s``.
 STUDY_OFFSETS = (0.0, 0.3, 0.6, 0.85)
@@ -185,17 +190,20 @@ def _fresnel_table(metal: str, settings: ColourSettings) -> clustering.FresnelTa
 
 
 def _camera_points(
-    image: geometry.Images, eye: NDArray[np.float64], shape_id: int
+    image: geometry.Images,
+    eye: NDArray[np.float64],
+    shape_id: int,
+    most: int | None = MAX_RECEIVER_SAMPLES,
 ) -> tuple[NDArray[np.int64], int, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """The receiver's camera pixels on the finest regular stride (from the one its pixel
-    count asks for) that keeps at most :data:`MAX_RECEIVER_SAMPLES`: pixel indices,
+    count asks for) that keeps at most ``most`` (None: every pixel): pixel indices,
     stride, points, normals, views."""
     mask = image.shape == shape_id
     count = int(mask.sum())
     stride = 1
-    while count and -(-count // (stride * stride)) > MAX_RECEIVER_SAMPLES:
+    while most and count and -(-count // (stride * stride)) > most:
         stride += 1
-    while np.count_nonzero(mask[::stride, ::stride]) > MAX_RECEIVER_SAMPLES:
+    while most and np.count_nonzero(mask[::stride, ::stride]) > most:
         stride += 1  # the grid's rounding kept a few more
     chosen = np.zeros_like(mask)
     chosen[::stride, ::stride] = mask[::stride, ::stride]
@@ -531,6 +539,79 @@ class ClusteringMeasured:
     def shader(self, context: RunContext) -> ShaderPart:
         return clustering_part([self._emitted(r) for r in self.receivers], context.glsl)
 
+    def frame_parts(self, glsl: str, context: RunContext) -> list[FramePart]:
+        """Every receiver's pixels in the frame (:mod:`._frame`): its lobe integrated
+        against the environment at every camera pixel (:func:`clustering.frame_reference`),
+        the emitted ``clustering_<shape>`` with the GPU's cluster texture, and the engine
+        default (classical clusters of the same count, a glossy lobe × Schlick)."""
+        schlick: dict[str, NDArray[np.float64]] = {}
+        defaults = []
+        for r in self.receivers:
+            item = self._emitted(r)
+            fresnel = None
+            if r.spec.lobe.glossy:
+                fresnel = f"sf_default_fresnel_{item.identifier}"
+                with float64():
+                    schlick[fresnel] = np.asarray(
+                        rgb_reflectance(
+                            load_metal(r.spec.metal).constants, np.ones(1), context.settings
+                        )
+                    )[0]
+            defaults.append(replace(item, variant="classical", fresnel=fresnel))
+        default_glsl = default_shader([clustering_part(defaults, context.glsl)], schlick, context)
+        assert self.setup.scene.camera is not None  # the receivers' points are its pixels
+        eye = geometry.camera_view(self.setup.scene.camera).eye
+        parts = []
+        for r in self.receivers:
+            spec = r.spec
+            shape = self.compiled.shape_names.index(spec.shape)
+            pixel, _, x, normal, view = _camera_points(self.camera, eye, shape, None)
+            context.progress(f"the frame: {spec.shape}'s reference at {len(pixel)} pixels")
+            table = _fresnel_table(spec.metal, context.settings) if spec.lobe.glossy else None
+            point = self.setup.scene.point(spec.point)
+            exact = clustering.frame_reference(
+                self.environment, point.position, point.cube_size, spec.lobe, x, normal, view, table
+            )
+            value = exact.value
+            if not spec.lobe.glossy:  # a diffuse receiver's radiance: albedo/π × irradiance
+                value = value * np.asarray(spec.albedo) / math.pi
+            # The frame's reference against the effect's at the pixels they share.
+            shared = value[np.searchsorted(pixel, r.pixel)]
+            truth = (
+                r.reference if spec.lobe.glossy else r.reference * np.asarray(spec.albedo) / math.pi
+            )
+            agreement = float(
+                np.mean(np.abs(shared - truth)) / max(float(np.mean(np.abs(truth))), 1e-30)
+            )
+            if not agreement <= FRAME_AGREEMENT:
+                raise RuntimeError(
+                    f"{spec.shape}: the frame's reference differs from the effect's by "
+                    f"{agreement:.3g} (relative mean) at the {len(r.pixel)} pixels they share, "
+                    f"more than {FRAME_AGREEMENT}: one of them has not converged"
+                )
+            name = f"clustering_{glsl_identifier(spec.shape)}"
+            textures = {"sf_clusters": r.gpu["texture"]}
+            call = f"vec4({name}(sf_clusters, a, b, c), 1.0)"
+            parts.append(
+                FramePart(
+                    self.effect,
+                    spec.shape,
+                    pixel,
+                    value,
+                    Shading(glsl, call, textures=textures),
+                    Shading(default_glsl, call, textures=textures),
+                    notes={
+                        **exact.notes,
+                        "against_effect": {
+                            "pixels": len(r.pixel),
+                            "relative_mean_difference": agreement,
+                            "tolerance": FRAME_AGREEMENT,
+                        },
+                    },
+                )
+            )
+        return parts
+
     def gpu_checks(self, glsl: str, context: RunContext) -> list[CheckRow]:
         context.progress("clustering: reducing the GPU's cube maps and shading on the GPU")
         rows: list[CheckRow] = []
@@ -596,6 +677,7 @@ class ClusteringMeasured:
                 radiance = full_gpu
             r.gpu = {
                 "function": name,
+                "texture": texture,
                 "metrics": measured,
                 "reduction_difference": reduction,
                 "mirror_difference": mirror,

@@ -45,6 +45,7 @@ Progress = Callable[[str], None]
 
 #: Each effect's heading in summary.md and in the report's contents.
 EFFECT_TITLES = {
+    "image": "The frame: the camera view drawn three ways",
     "geometry": "Geometry: every view traced and rendered",
     "fresnel": "Fresnel (thesis I)",
     "reflect": "Reflections from distance impostors (thesis II)",

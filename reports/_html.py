@@ -84,6 +84,8 @@ def report_html(result: RunResult, command: str, version: str) -> str:
     geometry's checks last)."""
     scene = result.scene
     outcomes = sorted(result.outcomes, key=lambda o: o.measured.effect == "geometry")
+    frames = [o for o in outcomes if o.measured.effect == "image"]
+    outcomes = [o for o in outcomes if o.measured.effect != "image"]
     return (
         _environment()
         .get_template("report.html.j2")
@@ -95,6 +97,9 @@ def report_html(result: RunResult, command: str, version: str) -> str:
             command=command,
             version=version,
             choices=[row for o in outcomes for row in o.measured.choice_rows()],
+            frame=render_section(frames[0].section.template, frames[0].section.values)
+            if frames
+            else None,
             sections=[
                 {
                     "effect": o.measured.effect,

@@ -11,6 +11,7 @@ import io
 import os
 import tempfile
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -126,7 +127,7 @@ def panels_png(
     return _png(side_by_side([*(_encode_srgb(r) for r in radiance), heat]))
 
 
-def exr_bytes(channels: Mapping[str, NDArray[np.float64]], comments: Mapping[str, str]) -> bytes:
+def exr_bytes(channels: Mapping[str, NDArray[Any]], comments: Mapping[str, str]) -> bytes:
     """An OpenEXR file (ZIP-compressed, float32, or uint32 for integer arrays) of the
     named channels ``(h, w)`` (row 0 at the bottom, written top-down)."""
     import OpenEXR

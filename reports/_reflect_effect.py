@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import io
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import partial
 from typing import Any
 
@@ -48,6 +48,7 @@ from ._effect import (
     Section,
     table_section,
 )
+from ._frame import FramePart, Shading, default_shader
 from ._images import crop_box, panels_png
 from ._reflect_figures import iterations_png, pareto_angle_png, resolution_png, study_png
 from ._reflect_scene import Reflector, ReflectSetup
@@ -343,7 +344,7 @@ class ReflectMeasured:
     def emitted(self, r: ReflectorResult) -> reflect.Method:
         return reflect.Method.parse(r.choice.emitted.knob)
 
-    def shader(self, context: RunContext) -> ShaderPart:
+    def _items(self) -> list[EmittedReflector]:
         scene = self.setup.scene
         items = []
         for r in self.reflectors:
@@ -362,7 +363,75 @@ class ReflectMeasured:
                     f"(traced cube map, {len(r.samples)} camera rays)",
                 )
             )
-        return reflect_part(items, context.glsl)
+        return items
+
+    def shader(self, context: RunContext) -> ShaderPart:
+        return reflect_part(self._items(), context.glsl)
+
+    def frame_parts(self, glsl: str, context: RunContext) -> list[FramePart]:
+        """Every reflector's pixels in the frame (:mod:`._frame`): the exact reflection
+        (every camera pixel's reflected ray traced, times the exact Fresnel there), the
+        emitted ``reflect_<shape>`` with the GPU's cube map, and the engine default
+        (classical lookup of that map × Schlick with the metal's F0)."""
+        environment = self.compiled.without_reflectors()
+        schlick: dict[str, NDArray[np.float64]] = {}
+        defaults = []
+        for r, item in zip(self.reflectors, self._items(), strict=True):
+            name = f"sf_default_fresnel_{item.identifier}"
+            with float64():
+                schlick[name] = np.asarray(
+                    rgb_reflectance(
+                        load_metal(r.spec.metal).constants, np.ones(1), context.settings
+                    )
+                )[0]
+            defaults.append(replace(item, method=reflect.Method("classical"), fresnel=name))
+        default_glsl = default_shader([reflect_part(defaults, context.glsl)], schlick, context)
+        parts = []
+        for r in self.reflectors:
+            spec = r.spec
+            shape = self.compiled.shape_names.index(spec.shape)
+            s = reflect.camera_samples(environment, r.origin, self.camera, self.setup.eye, shape)
+            with float64():
+                fresnel = np.asarray(
+                    rgb_reflectance(load_metal(spec.metal).constants, s.cos_theta, context.settings)
+                )
+            name = f"reflect_{glsl_identifier(spec.shape)}"
+            cubes = {"sf_environment": np.asarray(r.gpu["cube"].rgba, np.float32)}
+            view = s.x - self.setup.eye
+            view /= np.linalg.norm(view, axis=1, keepdims=True)
+            looked_up = Shading(
+                glsl, f"vec4({name}_radiance(sf_environment, a, b), 1.0)", cubes=cubes
+            )
+            emitted_fresnel = Shading(
+                glsl, f"vec4(a * {spec.fresnel}(clamp(-dot(c, b), 0.0, 1.0)), 1.0)"
+            )
+            call = f"vec4({name}(sf_environment, a, b, c), 1.0)"
+            parts.append(
+                FramePart(
+                    self.effect,
+                    spec.shape,
+                    s.pixel,
+                    s.hit_radiance * fresnel,
+                    Shading(glsl, call, cubes=cubes),
+                    Shading(default_glsl, call, cubes=cubes),
+                    {
+                        "lookup": looked_up.run([s.x, s.r], f"{name}_frame_lookup") * fresnel,
+                        "fresnel": emitted_fresnel.run(
+                            [s.hit_radiance, s.normal, view], f"{name}_frame_fresnel"
+                        ),
+                    },
+                    {
+                        "reference": "every pixel's reflected ray traced in float64 through the "
+                        "environment (the scene without its reflectors), its hit's radiance "
+                        "times the exact spectral Fresnel at the pixel's incidence",
+                        "default_f0": [
+                            float(v)
+                            for v in schlick[f"sf_default_fresnel_{glsl_identifier(spec.shape)}"]
+                        ],
+                    },
+                )
+            )
+        return parts
 
     def gpu_checks(self, glsl: str, context: RunContext) -> list[CheckRow]:
         context.progress("reflect: running the emitted reflections on the GPU")
@@ -404,6 +473,7 @@ class ReflectMeasured:
             colour_rmse = float(np.sqrt(np.mean((colour[:, :3] - truth) ** 2)))
             r.gpu = {
                 "function": name,
+                "cube": gpu_map,
                 "metrics": metrics.as_dict(),
                 "mirror_disagreement": disagree,
                 "colour_rmse": colour_rmse,

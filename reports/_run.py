@@ -20,6 +20,7 @@ from shadefit.fits import target_language
 
 from ._effect import EFFECT_TITLES, STUDIES_LEFT_OUT, RunContext, shader_file
 from ._folders import Staging, check_output_folder
+from ._frame import measure_frame
 from ._html import report_html
 from ._plotting import plotter
 from ._results import EffectOutcome, RunResult
@@ -46,7 +47,9 @@ def _summary(result: RunResult, command: str, left_out: dict[str, str]) -> str:
             + ".",
             "",
         ]
-    for outcome in result.outcomes:
+    # The frame first (what the emitted file draws against the truth), then each effect.
+    ordered = sorted(result.outcomes, key=lambda o: o.measured.effect != "image")
+    for outcome in ordered:
         rows = outcome.measured.summary_rows()
         while rows and not rows[0].strip():
             rows = rows[1:]
@@ -131,6 +134,13 @@ def _run(scene: Scene, staging: Staging | None, context: RunContext, device: str
     for m in measured:
         rows = tuple(m.gpu_checks(glsl, context))
         outcomes.append(EffectOutcome(m, rows, m.section(glsl, rows, context)))
+    # The frame: the camera view drawn by the emitted file, against the exact image and
+    # the engine's default (after the effects' checks, whose GPU textures it draws with).
+    if scene.geometry is not None:
+        frame = measure_frame(scene.geometry, measured, glsl, scene.image_budget, context)
+        if frame is not None:
+            rows = tuple(frame.gpu_checks(glsl, context))
+            outcomes.append(EffectOutcome(frame, rows, frame.section(glsl, rows, context)))
     result = RunResult(scene, tuple(outcomes), device, folder)
     left_out = (
         {}

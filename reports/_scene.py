@@ -18,6 +18,7 @@ from shadefit.data.options import (
     OBSERVER_NAMES,
     SHADER_TARGETS,
 )
+from shadefit.fits import Budget
 from shadefit.fresnel import ColourSettings, unknown_name
 from shadefit.geometry import SceneGeometry
 
@@ -45,7 +46,9 @@ PLANNED_EFFECTS: tuple[str, ...] = ()
 #: The effects whose functions are written in every shader target (the others: GLSL).
 TARGET_EFFECTS = ("fresnel", "reflect", "clustering", "vpl")
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]*$")
-_HEADER = ("name", "glsl", "effects", "colour")
+_HEADER = ("name", "glsl", "effects", "colour", "image")
+#: What an ``[image]`` budget may bound (the frame's metrics, :mod:`._frame`).
+IMAGE_METRICS = ("flip_mean",)
 
 
 @dataclass(frozen=True)
@@ -59,6 +62,8 @@ class Scene:
     geometry: SceneGeometry | None = None
     #: Shader targets written beside the GLSL file (hlsl, msl, wgsl).
     targets: tuple[str, ...] = ()
+    #: ``[image] budget``: the bounds on the frame's metrics (:mod:`._frame`), or None.
+    image_budget: Budget | None = None
 
 
 def colour_settings(node: Node) -> ColourSettings:
@@ -160,6 +165,7 @@ def load_scene(path: str | Path | Mapping[str, Any] | None = None) -> Scene:
         else ()
     )
     scene_geometry = read_geometry(root, materials)
+    image_budget = _image_budget(root, scene_geometry)
     setups = tuple(EFFECTS[e].read_scene(root, scene_geometry) for e in effects)
     if targets:  # each effect checks its functions in them
         setups = tuple(
@@ -177,4 +183,21 @@ def load_scene(path: str | Path | Mapping[str, Any] | None = None) -> Scene:
         setups=setups,
         geometry=scene_geometry,
         targets=targets,
+        image_budget=image_budget,
+    )
+
+
+def _image_budget(root: Node, scene: SceneGeometry | None) -> Budget | None:
+    """The ``[image]`` table's budget: the frame is drawn for a scene with a ``[room]``
+    and a ``[camera]`` whose effects draw shapes in it."""
+    if not root.has("image"):
+        return None
+    node = root.get("image")
+    node.table(("budget",))
+    if scene is None or scene.camera is None:
+        raise node.error(
+            "[image] bounds the camera view's frame: the scene needs a [room] and a [camera]"
+        )
+    return node.require("budget", f"a table bounding {', '.join(IMAGE_METRICS)}").budget(
+        IMAGE_METRICS
     )
