@@ -566,7 +566,7 @@ class ClusteringMeasured:
             spec = r.spec
             shape = self.compiled.shape_names.index(spec.shape)
             pixel, _, x, normal, view = _camera_points(self.camera, eye, shape, None)
-            context.progress(f"the frame: {spec.shape}'s reference at {len(pixel)} pixels")
+            context.progress(f"frame: {spec.shape}'s reference at {len(pixel)} pixels")
             table = _fresnel_table(spec.metal, context.settings) if spec.lobe.glossy else None
             point = self.setup.scene.point(spec.point)
             exact = clustering.frame_reference(

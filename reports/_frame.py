@@ -26,7 +26,6 @@ radiance exceeds 1 (:data:`HDR_ABOVE`).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
@@ -45,10 +44,12 @@ __all__ = [
     "DEFAULT_DESCRIPTION",
     "EXPOSURE",
     "FLIP_PPD",
+    "FrameImages",
     "FrameMeasured",
     "FramePart",
     "FrameSource",
     "Shading",
+    "WholeFrameSource",
     "default_shader",
     "flip",
     "measure_frame",
@@ -63,6 +64,9 @@ EXPOSURE = 1.0
 FLIP_PPD = 67.0
 #: HDR-FLIP is reported too where the reference's largest radiance exceeds this.
 HDR_ABOVE = 1.0
+#: The first screen's figure shows each image at least this many pixels high (a smaller
+#: frame is enlarged by whole pixels).
+PANEL_HEIGHT = 200
 #: What the engine-default image draws, as results.json and the report name it.
 DEFAULT_DESCRIPTION = (
     "classical (infinitely distant) cube-map lookup of the same GPU cube map times "
@@ -119,6 +123,28 @@ class FramePart:
     notes: Mapping[str, Any] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class FrameImages:
+    """A frame an effect makes whole (thesis IV's camera image: the radiance its VPLs
+    reflect at every pixel of the camera's G-buffer): the three images ``(h, w, 3)``,
+    row 0 at the bottom, the masks of its regions (``effect:<name>``, ``shape:<name>``),
+    the tone map's exposure and how each image was made."""
+
+    images: Mapping[str, F64]
+    regions: Mapping[str, NDArray[np.bool_]]
+    exposure: float
+    made: Mapping[str, str]
+
+
+@runtime_checkable
+class WholeFrameSource(Protocol):
+    """An effect that draws the whole frame itself."""
+
+    def frame_images(self, glsl: str, context: RunContext) -> FrameImages:
+        """Its three images (after its GPU checks)."""
+        ...
+
+
 @runtime_checkable
 class FrameSource(Protocol):
     """An effect that draws shapes in the frame."""
@@ -162,17 +188,17 @@ def default_shader(
     )
 
 
-def tone_map(radiance: F64) -> F64:
-    """Linear RGB to the display values FLIP's LDR mode reads: × :data:`EXPOSURE`,
-    clipped to [0, 1], then the sRGB transfer function (IEC 61966-2-1)."""
-    x = np.clip(np.nan_to_num(radiance * EXPOSURE, nan=0.0, posinf=1.0), 0.0, 1.0)
+def tone_map(radiance: F64, exposure: float = EXPOSURE) -> F64:
+    """Linear RGB to the display values FLIP's LDR mode reads: × ``exposure``, clipped
+    to [0, 1], then the sRGB transfer function (IEC 61966-2-1)."""
+    x = np.clip(np.nan_to_num(radiance * exposure, nan=0.0, posinf=1.0), 0.0, 1.0)
     return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
 
 
-def flip(reference: F64, test: F64, hdr: bool = False) -> F64:
+def flip(reference: F64, test: F64, hdr: bool = False, exposure: float = EXPOSURE) -> F64:
     """The FLIP error map ``(h, w)`` of ``test`` against ``reference`` (linear RGB,
-    ``(h, w, 3)``, row 0 at the bottom): LDR of their tone maps, or HDR-FLIP of the
-    linear values (its own exposures, ACES tone curve)."""
+    ``(h, w, 3)``, row 0 at the bottom): LDR of their tone maps at ``exposure``, or
+    HDR-FLIP of the linear values (its own exposures, ACES tone curve)."""
     import flip_evaluator
 
     if hdr:
@@ -180,7 +206,7 @@ def flip(reference: F64, test: F64, hdr: bool = False) -> F64:
         b = np.maximum(np.nan_to_num(test, nan=0.0, posinf=0.0), 0.0)
         mode = "HDR"
     else:
-        a, b, mode = tone_map(reference), tone_map(test), "LDR"
+        a, b, mode = tone_map(reference, exposure), tone_map(test, exposure), "LDR"
     error, _, _ = flip_evaluator.evaluate(
         np.ascontiguousarray(a[::-1], np.float32),
         np.ascontiguousarray(b[::-1], np.float32),
@@ -220,11 +246,13 @@ def _stats(
 class FrameMeasured:
     """The frame of one run (an :class:`~._effect.Measured` of effect ``image``)."""
 
-    camera: geometry.ViewSet
     shape_id: NDArray[np.int32]  # the reference's id buffer (−1: nothing)
-    images: dict[str, F64]  # reference, emitted, default: (h, w, 3)
+    images: Mapping[str, F64]  # reference, emitted, default: (h, w, 3)
+    regions: Mapping[str, NDArray[np.bool_]]  # effect:<name>, shape:<name>
     parts: list[FramePart]
     budget: Budget | None
+    made: Mapping[str, str]  # how each image was made
+    exposure: float = EXPOSURE
     effect: str = "image"
     maps: dict[str, F64] = field(default_factory=dict)
     numbers: dict[str, Any] = field(default_factory=dict)
@@ -238,19 +266,11 @@ class FrameMeasured:
 
     def _measure(self, context: RunContext) -> None:
         reference = self.images["reference"]
-        hdr = bool(np.nanmax(reference) > HDR_ABOVE)
-        shapes = list(self.camera.scene.shape_names)
-        masks: dict[str, NDArray[np.bool_]] = {"frame": np.ones(self.shape_id.shape, bool)}
-        by_effect: dict[str, list[int]] = {}
-        for part in self.parts:
-            by_effect.setdefault(part.effect, []).append(shapes.index(part.shape))
-        for effect, ids in by_effect.items():
-            masks[f"effect:{effect}"] = np.isin(self.shape_id, ids)
-        for part in self.parts:
-            masks[f"shape:{part.shape}"] = self.shape_id == shapes.index(part.shape)
+        hdr = bool(np.nanmax(reference) * self.exposure > HDR_ABOVE)
+        masks = {"frame": np.ones(self.shape_id.shape, bool), **self.regions}
         numbers: dict[str, Any] = {}
         for name in IMAGES[1:]:
-            error = flip(reference, self.images[name])
+            error = flip(reference, self.images[name], exposure=self.exposure)
             self.maps[name] = error
             regions = {
                 k: _stats(reference, self.images[name], error, m, context) for k, m in masks.items()
@@ -279,7 +299,7 @@ class FrameMeasured:
             for factor, values in part.split.items():
                 swapped = reference.reshape(-1, 3).copy()
                 swapped[part.pixels] = values
-                error = flip(reference, swapped.reshape(reference.shape))
+                error = flip(reference, swapped.reshape(reference.shape), exposure=self.exposure)
                 split[part.shape][f"{factor}_only"] = float(np.mean(error[mask]))
         self.numbers = {**numbers, "split": split, "hdr": hdr}
 
@@ -320,7 +340,7 @@ class FrameMeasured:
                     ),
                 )
             )
-            files.append((f"image_{name}.png", _png(_encode_srgb(image * EXPOSURE))))
+            files.append((f"image_{name}.png", _png(_encode_srgb(image * self.exposure))))
         for name in IMAGES[1:]:
             files.append((f"image_flip_{name}.png", _png(_magma(self.maps[name]))))
         return files
@@ -328,10 +348,15 @@ class FrameMeasured:
     def panels(self) -> bytes:
         """The first screen's figure: reference, emitted and default on top, the two FLIP
         maps below (under the emitted and the default)."""
-        top = side_by_side([_encode_srgb(self.images[n] * EXPOSURE) for n in IMAGES])
-        height, width = self.images["reference"].shape[:2]
+        scale = max(1, -(-PANEL_HEIGHT // self.shape_id.shape[0]))  # small frames enlarged
+
+        def up(a: NDArray[np.uint8]) -> NDArray[np.uint8]:
+            return np.repeat(np.repeat(a, scale, axis=0), scale, axis=1)
+
+        top = side_by_side([up(_encode_srgb(self.images[n] * self.exposure)) for n in IMAGES])
+        height, width = (scale * v for v in self.images["reference"].shape[:2])
         blank = np.full((height, width, 3), 255, np.uint8)
-        bottom = side_by_side([blank, *(_magma(self.maps[n]) for n in IMAGES[1:])])
+        bottom = side_by_side([blank, *(up(_magma(self.maps[n])) for n in IMAGES[1:])])
         gap = np.full((4, top.shape[1], 3), 255, np.uint8)
         return _png(np.concatenate([bottom, gap, top]))  # row 0 at the bottom
 
@@ -343,16 +368,16 @@ class FrameMeasured:
         )
 
     def results(self) -> dict[str, Any]:
-        width, height = self.camera.views[0].size
+        height, width = self.shape_id.shape
         return {
             "resolution": [width, height],
+            "images": dict(self.made),
             "tone_map": {
-                "exposure": EXPOSURE,
+                "exposure": self.exposure,
                 "clip": [0.0, 1.0],
                 "transfer": "sRGB (IEC 61966-2-1), applied to the working space's values",
             },
             "flip": {"implementation": _flip_version(), "mode": "LDR", "ppd": FLIP_PPD},
-            "default": DEFAULT_DESCRIPTION,
             "files": [name for name, _ in self._files_names()],
             **self.numbers,
             "parts": {
@@ -397,7 +422,7 @@ class FrameMeasured:
         )
         values = {
             "headline": self.headline(),
-            "default": DEFAULT_DESCRIPTION,
+            "made": dict(self.made),
             "panel": figure,
             "head": [
                 "pixels of",
@@ -412,7 +437,7 @@ class FrameMeasured:
             "rows": table,
             "split": split_rows,
             "ppd": FLIP_PPD,
-            "exposure": EXPOSURE,
+            "exposure": f"{self.exposure:.4g}",
             "budget": "" if self.budget is None else self.budget.describe(),
             "checks": [r for r in rows],
         }
@@ -466,6 +491,21 @@ def _view_directions(position: F64, eye: F64) -> F64:
     return view / np.where(length > 0, length, 1.0)
 
 
+#: How the reference and the emitted image of the reflect and clustering frame are made.
+REFERENCE_DESCRIPTION = (
+    "each pixel's first hit traced in float64: emitters by their closed-form pattern, a "
+    "reflector's pixel its reflected ray traced through the environment (the scene without "
+    "its reflectors) times the exact spectral Fresnel, a receiver's its lobe integrated "
+    "against the environment its reference point sees; any other surface as the geometry's "
+    "checks shade it (a metal neither effect draws is black)"
+)
+EMITTED_DESCRIPTION = (
+    "one raster pass of the camera (the G-buffer), then every reflector's and receiver's "
+    "pixels shaded by its function of the run's shader file with the run's GPU cube maps "
+    "and cluster textures"
+)
+
+
 def measure_frame(
     scene: geometry.SceneGeometry,
     measured: Sequence[Measured],
@@ -473,17 +513,34 @@ def measure_frame(
     budget: Budget | None,
     context: RunContext,
 ) -> FrameMeasured | None:
-    """The frame of a run whose effects drew their shapes (None: the scene has no
-    camera, or no effect draws in it)."""
-    sources = [m for m in measured if isinstance(m, FrameSource)]
-    if scene.camera is None or not sources or not glsl:
+    """The frame of a run whose effects draw in it (None: the scene has no camera, or no
+    effect draws in it). The reflect and clustering effects draw their shapes into the
+    traced and the rasterised camera view; the VPL effect makes its frame whole."""
+    if scene.camera is None or not glsl:
         return None
+    sources = [m for m in measured if isinstance(m, FrameSource)]
+    if not sources:
+        whole = [m for m in measured if isinstance(m, WholeFrameSource)]
+        if not whole:
+            return None
+        frame = whole[0].frame_images(glsl, context)
+        height, width = frame.images["reference"].shape[:2]
+        return FrameMeasured(
+            np.zeros((height, width), np.int32),
+            frame.images,
+            frame.regions,
+            [],
+            budget,
+            frame.made,
+            frame.exposure,
+        )
+    context.progress("frame: each effect's shapes, their references and GPU passes")
     compiled = scene.compile()
     camera = geometry.view_set(scene, compiled, "camera")
     parts = [p for m in sources for p in m.frame_parts(glsl, context)]
     if not parts:
         return None
-    context.progress(f"the frame: drawing the camera view three ways ({len(parts)} shapes)")
+    context.progress(f"frame: drawing the camera view three ways ({len(parts)} shapes)")
     traced = geometry.traced_set(camera)[0]
     raster = geometry.gpu_set(camera)[0]
     eye = camera.views[0].eye
@@ -507,7 +564,20 @@ def measure_frame(
         "emitted": emitted.reshape(height, width, 3),
         "default": default.reshape(height, width, 3),
     }
-    if not all(math.isfinite(float(np.sum(i))) for i in images.values()):
-        bad = [n for n, i in images.items() if not np.all(np.isfinite(i))]
+    bad = [n for n, i in images.items() if not np.all(np.isfinite(i))]
+    if bad:
         raise ValueError(f"the frame's {', '.join(bad)} image holds values that are not finite")
-    return FrameMeasured(camera, traced.shape, images, parts, budget)
+    regions: dict[str, NDArray[np.bool_]] = {}
+    by_effect: dict[str, list[int]] = {}
+    for part in parts:
+        by_effect.setdefault(part.effect, []).append(shapes.index(part.shape))
+    for effect, ids in by_effect.items():
+        regions[f"effect:{effect}"] = np.isin(traced.shape, ids)
+    for part in parts:
+        regions[f"shape:{part.shape}"] = traced.shape == shapes.index(part.shape)
+    made = {
+        "reference": REFERENCE_DESCRIPTION,
+        "emitted": EMITTED_DESCRIPTION,
+        "default": DEFAULT_DESCRIPTION,
+    }
+    return FrameMeasured(traced.shape, images, regions, parts, budget, made)

@@ -45,6 +45,7 @@ from ._effect import (
     Section,
     table_section,
 )
+from ._frame import FrameImages
 from ._images import _encode_srgb, _heat, _png, side_by_side
 from ._knob_figures import knob_pareto_png, knob_study_png
 from ._shader_targets import target_paragraph, target_results
@@ -164,6 +165,46 @@ class VplMeasured:
             mode,
             f"relative RMSE {m['relative_rmse']:.3g} against a path-traced reference, "
             f"{m['rays_saved']:.1%} of the shadow rays saved",
+        )
+
+    def frame_images(self, glsl: str, context: RunContext) -> FrameImages:
+        """The frame (:mod:`._frame`) of the camera's diffuse pixels: the path-traced
+        reference, the chosen setting's image as the GPU made it (its checks' render),
+        and the thesis's rule alone as the default: every VPL's contribution added
+        unoccluded (no shadow ray), the GPU's sum of the emitted functions."""
+        width, height = self.gbuffer.size
+        n, _, _ = self._parts()
+        vpls = self.sets[n]
+        functions = vpl.GpuFunctions(
+            glsl, "vpl_contribution(x, nx, a, y, ny, power)", "vpl_marked(c, total)", False
+        )
+        context.progress("frame: every VPL unoccluded on the GPU")
+        default = vpl.total_pass(functions, self.gbuffer, vpl.vpl_texture(vpls), self.setup.epsilon)
+        valid = self.gbuffer.valid
+        chosen = self.gpu["radiance"] if self.gpu else self.images[self.emitted].radiance
+        images = {
+            name: np.where(valid[:, None], np.asarray(value, np.float64), 0.0).reshape(
+                height, width, 3
+            )
+            for name, value in (
+                ("reference", self.reference.radiance),
+                ("emitted", chosen),
+                ("default", default),
+            )
+        }
+        mean = max(float(self.reference.radiance[valid].mean()), 1e-30)
+        return FrameImages(
+            images,
+            {"effect:vpl": valid.reshape(height, width)},
+            0.5 / mean,  # the reference's mean at a middle grey, as the effect's panels
+            {
+                "reference": "the radiance the scene's diffuse surfaces reflect at every "
+                "camera pixel, path-traced (thesis IV's reference)",
+                "emitted": f"the chosen setting {self.emitted} as the GPU rendered it with the "
+                "emitted vpl_contribution and vpl_marked (shadow rays by Embree)",
+                "default": f"the thesis's rule alone: all {len(vpls)} VPLs added unoccluded "
+                "(no shadow ray), the emitted vpl_contribution summed on the GPU",
+            },
         )
 
     def gpu_checks(self, glsl: str, context: RunContext) -> list[CheckRow]:

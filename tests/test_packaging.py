@@ -7,6 +7,7 @@ importlib.resources and runs the default scene from another folder."""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -203,3 +204,18 @@ def test_a_fresh_environment_runs_the_default_scene_beside_a_data_package(
     results = (elsewhere / "out" / "results.json").read_text(encoding="utf-8")
     assert '"name": "metals"' in results
     assert str(ROOT) not in results  # the installed copy ran, not the checkout
+    # Issue 28: on the default scene the emitted shaders' frame is nearer the exact one
+    # than the engine default's, over the frame and on every shape the effects draw.
+    frame = json.loads(results)["effects"]["image"]
+    emitted, default = frame["emitted"], frame["default"]
+    assert emitted["flip_mean"] < default["flip_mean"]
+    assert set(emitted["shapes"]) == {
+        "gold_ball",
+        "silver_ball",
+        "plaster_ball",
+        "tall_crate",
+        "copper_ball",
+        "aluminium_ball",
+    }
+    for shape, stats in emitted["shapes"].items():
+        assert stats["flip_mean"] < default["shapes"][shape]["flip_mean"], shape

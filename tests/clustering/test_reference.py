@@ -207,3 +207,49 @@ def test_the_refined_reference_meets_lamberts_closed_form() -> None:
         1e-3,
     )
     assert converged.factor in (4, 8) and converged.convergence <= 2e-3
+
+
+def _numpy_solid_angle(p: np.ndarray, quad: np.ndarray) -> np.ndarray:
+    """Van Oosterom and Strackee in numpy, for (N, 3) points and (K, 4, 3) quads."""
+
+    def triangle(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+        ra, rb, rc = (v[None] - p[:, None] for v in (a, b, c))
+        la, lb, lc = (np.linalg.norm(v, axis=-1) for v in (ra, rb, rc))
+        top = np.einsum("nkc,nkc->nk", ra, np.cross(rb, rc))
+        bottom = (
+            la * lb * lc
+            + np.einsum("nkc,nkc->nk", ra, rb) * lc
+            + np.einsum("nkc,nkc->nk", ra, rc) * lb
+            + np.einsum("nkc,nkc->nk", rb, rc) * la
+        )
+        return 2 * np.arctan2(top, bottom)
+
+    v0, v1, v2, v3 = (quad[:, i] for i in range(4))
+    return np.abs(triangle(v0, v1, v2) + triangle(v0, v2, v3))
+
+
+def test_the_quad_sum_is_numpys_own_diffuse_sum() -> None:
+    """quad_sums (JAX, batched) against a second implementation in numpy: the
+    irradiance Σ max(0, n·ω) Ω L over quads that some points see from behind."""
+    from shadefit.clustering._reference import quad_sums
+    from shadefit.fresnel import float64
+
+    rng = np.random.default_rng(SEED)
+    count = 2000
+    centre = rng.normal(size=(count, 3))
+    centre *= rng.uniform(1.0, 3.0, (count, 1)) / np.linalg.norm(centre, axis=1, keepdims=True)
+    u = np.cross(centre, [0.3, 0.2, 1.0])
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    w = np.cross(centre / np.linalg.norm(centre, axis=1, keepdims=True), u)
+    corners = ((-1, -1), (1, -1), (1, 1), (-1, 1))
+    quads = np.stack([centre + 0.04 * (a * u + b * w) for a, b in corners], 1)
+    radiance = rng.uniform(0.0, 1.0, (count, 3))
+    radiance[::5] = 0.0  # texels that see nothing
+    x, n = _points(40, 0.3, SEED + 1)
+    with float64():
+        value = quad_sums(quads, radiance, 64, DIFFUSE, x, n, None, None)
+    towards = quads.mean(axis=1)[None] - x[:, None]
+    towards /= np.linalg.norm(towards, axis=-1, keepdims=True)
+    cos = np.maximum(np.einsum("nc,nkc->nk", n, towards), 0.0)
+    direct = (cos * _numpy_solid_angle(x, quads)) @ radiance
+    np.testing.assert_allclose(value, direct, rtol=1e-10, atol=1e-13)

@@ -165,18 +165,50 @@ def _exr(path: Path) -> tuple[np.ndarray, np.ndarray]:
     return rgb, np.asarray(channels["id"].pixels)[::-1]
 
 
-@pytest.mark.gl
-def test_a_run_draws_the_frame_from_the_effects_own_samples(tmp_path: Path) -> None:
-    path = tmp_path / "scene.toml"
+@pytest.fixture(scope="module")
+def frame_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, int]:
+    """The small scene run once, with an [image] budget no image can meet."""
+    folder = tmp_path_factory.mktemp("frame")
+    path = folder / "scene.toml"
     path.write_text(SCENE + "[image]\nbudget = { flip_mean = 1e-9 }\n", encoding="utf-8")
-    out = tmp_path / "out"
-    junit = tmp_path / "junit.xml"
+    out, junit = folder / "out", folder / "junit.xml"
     code = main(["run", str(path), "--out", str(out), "--quiet", "--junit", str(junit)])
+    return path, out, code
+
+
+@pytest.mark.gl
+def test_the_image_budget_is_gated_like_every_budget(frame_run: tuple[Path, Path, int]) -> None:
+    path, out, code = frame_run
     assert code == 1  # the frame's budget is breached, and only it
     results = json.loads((out / "results.json").read_text(encoding="utf-8"))
     failed = [row for row in results["gate"] if not row["passed"]]
     assert [(r["effect"], r["check"]) for r in failed] == [("image", "flip_mean")]
-    assert "flip_mean" in junit.read_text(encoding="utf-8")
+    assert failed[0]["measured"] == results["effects"]["image"]["emitted"]["flip_mean"]
+    junit = (path.parent / "junit.xml").read_text(encoding="utf-8")
+    assert "flip_mean" in junit and "failure" in junit
+
+
+@pytest.mark.gl
+def test_the_report_and_summary_open_with_the_frame(frame_run: tuple[Path, Path, int]) -> None:
+    _, out, _ = frame_run
+    page = (out / "report.html").read_text(encoding="utf-8")
+    verdict, frame, choices = (
+        page.index('class="verdict'),
+        page.index('<section id="effect-image">'),
+        page.index('<h2 id="choices">'),
+    )
+    assert verdict < frame < choices < page.index('<nav class="contents">')
+    assert 'data-file="figures/image_frame.png"' in page[frame:choices]
+    assert (out / "figures" / "image_frame.png").is_file()
+    summary = (out / "summary.md").read_text(encoding="utf-8")
+    headings = [line for line in summary.splitlines() if line.startswith("## ")]
+    assert headings[0] == "## The frame: the camera view drawn three ways"
+
+
+@pytest.mark.gl
+def test_the_frame_is_drawn_from_the_effects_own_samples(frame_run: tuple[Path, Path, int]) -> None:
+    path, out, _ = frame_run
+    results = json.loads((out / "results.json").read_text(encoding="utf-8"))
     image = results["effects"]["image"]
     assert image["resolution"] == [64, 48]
     for name in ("emitted", "default"):

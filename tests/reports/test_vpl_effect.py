@@ -181,6 +181,23 @@ def test_a_run_chooses_emits_gates_and_writes_recomputable_images(tmp_path: Path
     for name in ("images", "tau", "rays", "counts", "pareto", "parallel"):
         assert (out / "figures" / f"vpl_{name}.png").is_file()
     assert "contribution-driven visibility" in (out / "report.html").read_text(encoding="utf-8")
+    # The frame: the path-traced reference, the GPU's chosen image, every VPL unoccluded.
+    import OpenEXR
+
+    width, height = results["effects"]["image"]["resolution"]
+
+    def exr(name: str) -> np.ndarray:
+        pixels = OpenEXR.File(str(out / f"image_{name}.exr")).channels()["RGB"].pixels
+        return np.asarray(pixels, np.float64)[::-1].reshape(-1, 3)  # row 0 at the bottom
+
+    np.testing.assert_allclose(exr("reference")[valid], reference, rtol=1e-6)
+    np.testing.assert_allclose(exr("emitted")[valid], images["image_gpu"][valid], rtol=1e-6)
+    assert width * height == len(valid) and not exr("default")[~valid].any()
+    full_n = images[f"full_{chosen.split(':')[0]}"][valid]
+    assert np.all(exr("default")[valid] >= full_n * (1 - 1e-4))  # no shadow: never darker
+    frame = results["effects"]["image"]
+    assert 0.0 < frame["emitted"]["flip_mean"] <= 1.0 and 0.0 < frame["default"]["flip_mean"]
+    assert frame["tone_map"]["exposure"] == pytest.approx(0.5 / reference.mean(), rel=1e-9)
 
 
 @pytest.mark.gl
