@@ -24,12 +24,23 @@ if TYPE_CHECKING:
     from ._conductor import conductor_reflectance_sp as conductor_reflectance_sp
     from ._conductor import dielectric_reflectance as dielectric_reflectance
     from ._conductor import normal_incidence_reflectance as normal_incidence_reflectance
+    from ._dielectric import DielectricFresnel as DielectricFresnel
+    from ._dielectric import brewster_cosine as brewster_cosine
+    from ._dielectric import critical_cosine as critical_cosine
+    from ._dielectric import dielectric_fresnel as dielectric_fresnel
+    from ._dielectric import refraction_cosine as refraction_cosine
     from ._errors import DataError as DataError
     from ._errors import RangeError as RangeError
     from ._errors import UnknownNameError as UnknownNameError
     from ._errors import UserError as UserError
     from ._errors import close_matches as close_matches
     from ._errors import unknown_name as unknown_name
+    from ._glasses import FRAUNHOFER_NM as FRAUNHOFER_NM
+    from ._glasses import Glass as Glass
+    from ._glasses import GlassEntry as GlassEntry
+    from ._glasses import abbe_number as abbe_number
+    from ._glasses import glass_registry as glass_registry
+    from ._glasses import load_glass as load_glass
     from ._glsl import glsl_source as glsl_source
     from ._glsl import shader_source as shader_source
     from ._models import F82_COS as F82_COS
