@@ -59,7 +59,10 @@ COS_VIEW_FLOOR = 1e-4
 
 
 def _dot(a: Array, b: Array) -> Array:
-    return jnp.sum(a * b, axis=-1)
+    """``a · b`` over the last axis (length 3), written out: XLA fuses the three products
+    with their producers, where a reduction would materialise ``a * b`` (the texel
+    references' pairs: several times slower, measured)."""
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
 
 
 def lobe_weights(
@@ -110,7 +113,7 @@ def kind_weights(
         return lobe_value * cos_light * solid_angle, jnp.broadcast_to(cos_view, solid_angle.shape)
     alpha2 = jnp.maximum(parameter**2 + GGX_SPREAD * spread, ALPHA_FLOOR**2)
     half = omega + v
-    half = half / jnp.maximum(jnp.linalg.norm(half, axis=-1, keepdims=True), 1e-30)
+    half = half / jnp.maximum(jnp.sqrt(_dot(half, half)), 1e-30)[..., None]
     cos_half = jnp.clip(_dot(n, half), 0.0, 1.0)
     d = alpha2 / (math.pi * (cos_half**2 * (alpha2 - 1.0) + 1.0) ** 2)
 

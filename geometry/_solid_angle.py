@@ -21,25 +21,54 @@ from jax.typing import ArrayLike
 __all__ = ["quad_solid_angle", "triangle_solid_angle"]
 
 
+def _components(point: ArrayLike, *vertices: ArrayLike) -> list[tuple[Array, Array, Array]]:
+    """Each vertex relative to ``point`` as its three components, each broadcast alone:
+    XLA fuses the arithmetic of separate components into one loop, where reductions over
+    a length-3 axis would materialise every intermediate (8 times slower, measured)."""
+    p = jnp.asarray(point)
+    out = []
+    for v in vertices:
+        v = jnp.asarray(v)
+        out.append((v[..., 0] - p[..., 0], v[..., 1] - p[..., 1], v[..., 2] - p[..., 2]))
+    return out
+
+
+def _dot(u: tuple[Array, Array, Array], v: tuple[Array, Array, Array]) -> Array:
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+
+
+def _length(u: tuple[Array, Array, Array]) -> Array:
+    return jnp.sqrt(_dot(u, u))
+
+
+def _triangle(
+    a: tuple[Array, Array, Array],
+    b: tuple[Array, Array, Array],
+    c: tuple[Array, Array, Array],
+    la: Array,
+    lb: Array,
+    lc: Array,
+) -> Array:
+    cross = (b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0])
+    numerator = _dot(a, cross)
+    denominator = la * lb * lc + _dot(a, b) * lc + _dot(a, c) * lb + _dot(b, c) * la
+    return 2 * jnp.arctan2(numerator, denominator)
+
+
 def triangle_solid_angle(point: ArrayLike, a: ArrayLike, b: ArrayLike, c: ArrayLike) -> Array:
     """Signed solid angle (steradians) of triangle ``a b c`` seen from ``point``; all
     ``(..., 3)``, broadcast. 0 for a degenerate triangle or a point in its plane."""
-    p = jnp.asarray(point)
-    ra, rb, rc = (jnp.asarray(v) - p for v in (a, b, c))
-    la, lb, lc = (jnp.linalg.norm(v, axis=-1) for v in (ra, rb, rc))
-    numerator = jnp.sum(ra * jnp.cross(rb, rc), axis=-1)
-    denominator = (
-        la * lb * lc
-        + jnp.sum(ra * rb, axis=-1) * lc
-        + jnp.sum(ra * rc, axis=-1) * lb
-        + jnp.sum(rb * rc, axis=-1) * la
-    )
-    return 2 * jnp.arctan2(numerator, denominator)
+    ra, rb, rc = _components(point, a, b, c)
+    return _triangle(ra, rb, rc, _length(ra), _length(rb), _length(rc))
 
 
 def quad_solid_angle(
     point: ArrayLike, v0: ArrayLike, v1: ArrayLike, v2: ArrayLike, v3: ArrayLike
 ) -> Array:
     """Signed solid angle of the planar convex quad ``v0 v1 v2 v3`` (in order) seen from
-    ``point``: its two triangles ``v0 v1 v2`` and ``v0 v2 v3``."""
-    return triangle_solid_angle(point, v0, v1, v2) + triangle_solid_angle(point, v0, v2, v3)
+    ``point``: its two triangles ``v0 v1 v2`` and ``v0 v2 v3`` (sharing two lengths)."""
+    r = _components(point, v0, v1, v2, v3)
+    lengths = [_length(v) for v in r]
+    return _triangle(r[0], r[1], r[2], lengths[0], lengths[1], lengths[2]) + _triangle(
+        r[0], r[2], r[3], lengths[0], lengths[2], lengths[3]
+    )
