@@ -39,6 +39,11 @@ if TYPE_CHECKING:
     from ._rays import intersect_quad as intersect_quad
     from ._rays import intersect_sphere as intersect_sphere
     from ._rays import intersect_triangle as intersect_triangle
+    from ._refraction import GlassBox as GlassBox
+    from ._refraction import GlassPath as GlassPath
+    from ._refraction import GlassSphere as GlassSphere
+    from ._refraction import refract as refract
+    from ._refraction import trace_glass as trace_glass
     from ._render import Images as Images
     from ._render import ViewSet as ViewSet
     from ._render import gpu_images as gpu_images
