@@ -221,6 +221,7 @@ DEPENDENCIES = (
     "moderngl",
     "embreex",
     "trimesh",
+    "flip-evaluator",
 )
 
 

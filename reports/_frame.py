@@ -34,6 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from shadefit import geometry, glrun
+from shadefit.data.memo import memoised
 from shadefit.fits import Budget, ShaderPart, assemble_shader, glsl_float, glsl_identifier
 from shadefit.fresnel import delta_e_2000
 
@@ -198,7 +199,19 @@ def tone_map(radiance: F64, exposure: float = EXPOSURE) -> F64:
 def flip(reference: F64, test: F64, hdr: bool = False, exposure: float = EXPOSURE) -> F64:
     """The FLIP error map ``(h, w)`` of ``test`` against ``reference`` (linear RGB,
     ``(h, w, 3)``, row 0 at the bottom): LDR of their tone maps at ``exposure``, or
-    HDR-FLIP of the linear values (its own exposures, ACES tone curve)."""
+    HDR-FLIP of the linear values (its own exposures, ACES tone curve); kept by
+    :mod:`shadefit.data.memo` under the two images (six maps: 2 s of a warm run)."""
+    a = np.asarray(reference, np.float64)
+    b = np.asarray(test, np.float64)
+    return memoised(
+        "reports.flip",
+        (a, b, bool(hdr), float(exposure), FLIP_PPD),
+        lambda: _flip(a, b, hdr, exposure),
+        code=("reports",),
+    )
+
+
+def _flip(reference: F64, test: F64, hdr: bool, exposure: float) -> F64:
     import flip_evaluator
 
     if hdr:
