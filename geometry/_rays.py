@@ -49,7 +49,9 @@ class Hit(NamedTuple):
 
 
 def _dot(a: Array, b: Array) -> Array:
-    return jnp.sum(a * b, axis=-1)
+    """``a · b`` over the last axis (length 3), written out so that XLA fuses it with
+    its producers (a reduction would materialise ``a * b``; see _solid_angle.py)."""
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
 
 
 def _finish(t: Array, hit: Array, normal: Array, uv: Array) -> Hit:
