@@ -256,3 +256,21 @@ def test_reflectance_is_reciprocal(n: float) -> None:
     # square root of c_t: the rounding of c_t (1e-16) is amplified there.
     for a, b in ((outside.rs, inside.rs), (outside.rp, inside.rp)):
         assert np.abs(np.asarray(a) - np.asarray(b)).max() <= 1e-11
+
+
+def test_thesis_one_fits_a_glass_as_it_fits_a_metal() -> None:
+    """A glass's constants (k = 0) go through thesis I's fits unchanged: Schlick's error
+    is the dielectric's own (the module's table: 0.035 for BK7 at n_d; here on the RGB
+    projection), and the metals' correction term takes part of it away."""
+    from shadefit import fits
+    from shadefit.fresnel import Metal
+
+    glass = load_glass("BK7")
+    fitted = {
+        r.model: r.errors.worst
+        for r in fits.fit_models(
+            Metal(glass.key, "registry", glass.constants, True), ["schlick", "lazanyi"]
+        )
+    }
+    assert 0.03 < fitted["schlick"] < 0.04
+    assert fitted["lazanyi"] < 0.8 * fitted["schlick"]
