@@ -53,7 +53,7 @@ from ._effect import (
     Section,
     table_section,
 )
-from ._frame import FramePart, Shading, default_shader
+from ._frame import FramePart, Shading, default_shader, metal_f0
 from ._images import crop_box, panels_png
 from ._knob_figures import knob_pareto_png, knob_study_png
 from ._shader_targets import target_paragraph, target_results, target_rows
@@ -551,12 +551,7 @@ class ClusteringMeasured:
             fresnel = None
             if r.spec.lobe.glossy:
                 fresnel = f"sf_default_fresnel_{item.identifier}"
-                with float64():
-                    schlick[fresnel] = np.asarray(
-                        rgb_reflectance(
-                            load_metal(r.spec.metal).constants, np.ones(1), context.settings
-                        )
-                    )[0]
+                schlick[fresnel] = metal_f0(r.spec.metal, context.settings)
             defaults.append(replace(item, variant="classical", fresnel=fresnel))
         default_glsl = default_shader([clustering_part(defaults, context.glsl)], schlick, context)
         assert self.setup.scene.camera is not None  # the receivers' points are its pixels

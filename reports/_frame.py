@@ -36,7 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 from shadefit import geometry, glrun
 from shadefit.data.memo import memoised
 from shadefit.fits import Budget, ShaderPart, assemble_shader, glsl_float, glsl_identifier
-from shadefit.fresnel import delta_e_2000
+from shadefit.fresnel import ColourSettings, delta_e_2000, load_metal, rgb_reflectance
 
 from ._effect import CheckRow, ChoiceRow, Figure, Measured, RunContext, Section
 from ._images import _encode_srgb, _png, exr_bytes, side_by_side
@@ -54,6 +54,7 @@ __all__ = [
     "default_shader",
     "flip",
     "measure_frame",
+    "metal_f0",
     "tone_map",
 ]
 
@@ -153,6 +154,12 @@ class FrameSource(Protocol):
     def frame_parts(self, glsl: str, context: RunContext) -> list[FramePart]:
         """Its shapes (after its GPU checks, whose GPU textures it reuses)."""
         ...
+
+
+def metal_f0(metal: str, settings: ColourSettings) -> F64:
+    """``(3,)``: the exact normal-incidence RGB reflectance of ``metal``, the F0 an
+    engine's Schlick default takes (:func:`default_shader`)."""
+    return np.asarray(rgb_reflectance(load_metal(metal).constants, np.ones(1), settings))[0]
 
 
 def default_shader(

@@ -48,7 +48,7 @@ from ._effect import (
     Section,
     table_section,
 )
-from ._frame import FramePart, Shading, default_shader
+from ._frame import FramePart, Shading, default_shader, metal_f0
 from ._images import crop_box, panels_png
 from ._reflect_figures import iterations_png, pareto_angle_png, resolution_png, study_png
 from ._reflect_scene import Reflector, ReflectSetup
@@ -378,12 +378,7 @@ class ReflectMeasured:
         defaults = []
         for r, item in zip(self.reflectors, self._items(), strict=True):
             name = f"sf_default_fresnel_{item.identifier}"
-            with float64():
-                schlick[name] = np.asarray(
-                    rgb_reflectance(
-                        load_metal(r.spec.metal).constants, np.ones(1), context.settings
-                    )
-                )[0]
+            schlick[name] = metal_f0(r.spec.metal, context.settings)
             defaults.append(replace(item, method=reflect.Method("classical"), fresnel=name))
         default_glsl = default_shader([reflect_part(defaults, context.glsl)], schlick, context)
         parts = []
