@@ -56,6 +56,8 @@ if TYPE_CHECKING:
     from ._openpbr import openpbr_reflectance as openpbr_reflectance
     from ._reflect_emit import EmittedReflector as EmittedReflector
     from ._reflect_emit import reflect_part as reflect_part
+    from ._refract_emit import EmittedGlass as EmittedGlass
+    from ._refract_emit import refract_part as refract_part
     from ._shader_file import GLSL_TARGETS as GLSL_TARGETS
     from ._shader_file import ShaderPart as ShaderPart
     from ._shader_file import assemble_glsl as assemble_glsl

@@ -42,6 +42,8 @@ if TYPE_CHECKING:
     from ._refraction import GlassBox as GlassBox
     from ._refraction import GlassPath as GlassPath
     from ._refraction import GlassSphere as GlassSphere
+    from ._refraction import glass_centre as glass_centre
+    from ._refraction import glass_hit as glass_hit
     from ._refraction import refract as refract
     from ._refraction import trace_glass as trace_glass
     from ._render import Images as Images

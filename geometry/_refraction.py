@@ -37,7 +37,15 @@ from shadefit.fresnel import dielectric_fresnel
 
 from ._rays import Hit, intersect_box, intersect_sphere
 
-__all__ = ["GlassBox", "GlassPath", "GlassSphere", "refract", "trace_glass"]
+__all__ = [
+    "GlassBox",
+    "GlassPath",
+    "GlassSphere",
+    "glass_centre",
+    "glass_hit",
+    "refract",
+    "trace_glass",
+]
 
 #: A ray leaving a surface starts this far (metres, along its direction) beyond it.
 SURFACE_OFFSET = 1e-9
@@ -98,6 +106,21 @@ def refract(direction: ArrayLike, normal: ArrayLike, eta: ArrayLike) -> tuple[Ar
     t = t / jnp.sqrt(_dot(t, t))[..., None]
     mirror = d + 2.0 * c[..., None] * m
     return jnp.where(total[..., None], mirror, t), total
+
+
+def glass_centre(glass: GlassSphere | GlassBox) -> tuple[float, float, float]:
+    """The point a glass's own distance map is rendered from: a sphere's centre, a
+    box's midpoint (every direction from it meets the surface once: both are convex)."""
+    if isinstance(glass, GlassSphere):
+        return glass.centre
+    low, high = glass.low, glass.high
+    return ((low[0] + high[0]) / 2, (low[1] + high[1]) / 2, (low[2] + high[2]) / 2)
+
+
+def glass_hit(glass: GlassSphere | GlassBox, origin: ArrayLike, direction: ArrayLike) -> Hit:
+    """The nearest hit of the rays with the glass's surface, from outside or inside; the
+    normal faces out of the glass."""
+    return _intersect(glass, jnp.asarray(origin), jnp.asarray(direction))
 
 
 def _intersect(glass: GlassSphere | GlassBox, origin: Array, direction: Array) -> Hit:

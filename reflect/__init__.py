@@ -1,8 +1,9 @@
 """Thesis II: ideal reflections from a distance-storing localized cube map (DESIGN.md
-"II."). The lookups (classical, box proxy, fixed-point, secant, robust) in JAX
-(:func:`lookup`) and GLSL (``reflect/glsl``), the environments they read
-(:class:`CubeMap`, :class:`ExactEnvironment`), and their errors against the exact ray
-trace (:mod:`reflect._errors`). Above ``geometry``; below ``fits`` and ``reports``.
+"II."), and refraction through glass by the same search (issue 29: :mod:`._refract`).
+The lookups (classical, box proxy, fixed-point, secant, robust) in JAX (:func:`lookup`)
+and GLSL (``reflect/glsl``), the environments they read (:class:`CubeMap`,
+:class:`ExactEnvironment`), and their errors against the exact ray trace
+(:mod:`reflect._errors`). Above ``geometry``; below ``fits`` and ``reports``.
 """
 
 from typing import TYPE_CHECKING
@@ -47,5 +48,20 @@ if TYPE_CHECKING:
     from ._methods import Lookup as Lookup
     from ._methods import box_exit as box_exit
     from ._methods import lookup as lookup
+    from ._refract import INSIDE_OFFSET as INSIDE_OFFSET
+    from ._refract import MAX_SEGMENTS as MAX_SEGMENTS
+    from ._refract import REFRACT_CODES as REFRACT_CODES
+    from ._refract import REFRACT_GRAMMAR as REFRACT_GRAMMAR
+    from ._refract import RefractLookup as RefractLookup
+    from ._refract import RefractMethod as RefractMethod
+    from ._refract import glass_map as glass_map
+    from ._refract import refract_lookup as refract_lookup
+    from ._refract import schlick_dielectric as schlick_dielectric
+    from ._refract_errors import GlassReference as GlassReference
+    from ._refract_errors import GlassSamples as GlassSamples
+    from ._refract_errors import RefractMetrics as RefractMetrics
+    from ._refract_errors import glass_reference as glass_reference
+    from ._refract_errors import glass_samples as glass_samples
+    from ._refract_errors import refract_measure as refract_measure
 
 __getattr__, __dir__, __all__ = attach(__name__, __file__)
