@@ -159,7 +159,7 @@ def _body(item: EmittedGlass, language: Language) -> list[str]:
             "        }",
             "        " + local("vec4", "texel", language.sample_cube("glass_map", "found.xyz")),
             "        " + local("vec4", "turn", "sf_refract_leave(ray, normalize(texel.xyz), eta)"),
-            "        start = normalize(found.xyz) * texel.w;",
+            "        start = found.xyz;",
             "        ray = turn.xyz;",
             "        if (turn.w >= 0.0) {  // out by Snell's law (else totally reflected)",
             "            weight = weight * (1.0 - sf_refract_schlick(eta, turn.w));",

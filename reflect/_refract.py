@@ -21,9 +21,8 @@ where positive) and the way to the glass's bounding box; at least
 :data:`INSIDE_OFFSET` along. At ``x`` itself the residual is already zero, a root the
 fixed point and the secant can settle on; half way it is positive on a convex glass, and
 on a sphere the thesis's start ``d₀`` from there is the exact exit. This start is ours,
-not the paper's. The exit is the map's own surface point in the found direction from
-``c`` (the texel's distance along it, so that a search that overshoots does not start
-the next piece outside the glass), its normal the texel's. There the ray leaves by
+not the paper's. The exit is the search's point, its normal the map's texel in that
+direction from ``c``. There the ray leaves by
 Snell's law, or, past the critical angle, is totally reflected and searched again: at
 most :data:`MAX_SEGMENTS` straight pieces inside, after which the ray is ``trapped``
 (weight 0, as the exact trace's trapped rays). A search that falls back (its code not
@@ -242,14 +241,12 @@ def refract_lookup(
         gone = inside & (hit.code != 0)  # undeflected, from where it is
         failed = failed | gone
         inside = inside & ~gone
-        surface, stored, _ = fetch(glass, hit.direction)
+        surface = fetch(glass, hit.direction)[0]
         surface = surface / jnp.linalg.norm(surface, axis=1, keepdims=True)
-        on_map = hit.direction / jnp.linalg.norm(hit.direction, axis=1, keepdims=True)
-        on_map = on_map * stored[:, None]
         out, cos_out, total = _leave(ray, surface, eta)
         leaves = inside & ~total
         weight = jnp.where(leaves, weight * (1.0 - schlick_dielectric(eta, cos_out)), weight)
-        start = jnp.where(inside[:, None], on_map, start)
+        start = jnp.where(inside[:, None], hit.direction, start)
         ray = jnp.where(inside[:, None], out, ray)
         inside = inside & total
     trapped = inside
