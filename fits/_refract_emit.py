@@ -153,7 +153,7 @@ def _body(item: EmittedGlass, language: Language) -> list[str]:
             ),
             "        "
             + local("vec4", "found", f"{name}_exit({glass_map}, start + ray * ahead, ray)"),
-            "        if (found.w != 0.0) {  // the search fell back: undeflected from here",
+            "        if (found.w == 1.0 || found.w == 3.0) {  // no point found: undeflected",
             "            inside = false;",
             "            break;",
             "        }",

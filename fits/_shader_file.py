@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from shadefit.fresnel import ColourSettings, unknown_name
-from shadefit.glrun import es_header
+from shadefit.glrun import es_header, merge_libraries
 
 from ._glsl_text import comment
 
@@ -125,6 +125,7 @@ def assemble_shader(
     out = _header(parts, version, command, settings, TARGET_NAMES[language.name])
     if with_version and language.prologue:
         out += ["", *language.prologue]
-    for part in parts:
-        out += ["", part.library.rstrip("\n"), *([part.body.rstrip("\n")] if part.body else [])]
+    libraries = merge_libraries([part.library for part in parts])  # WGSL: each function once
+    for part, library in zip(parts, libraries, strict=True):
+        out += ["", library.rstrip("\n"), *([part.body.rstrip("\n")] if part.body else [])]
     return "\n".join(out) + "\n"

@@ -276,6 +276,7 @@ def check_sample_function(
     cubes: Mapping[str, np.ndarray] | None = None,
     reference: np.ndarray | None = None,
     direction: bool = False,
+    branching: bool = False,
 ) -> list[TargetAgreement]:
     """A function that reads textures (thesis II's cube maps, thesis III's cluster
     texture) in every target of ``targets`` (``files[target]``: the whole shader file in
@@ -284,7 +285,11 @@ def check_sample_function(
     given, its float64 ``reference``. Differences are relative to the GLSL value's
     largest magnitude. A ``direction`` function (a lookup: direction and fallback code)
     is also judged by the share of samples whose direction is more than
-    :data:`TARGET_ANGLE` from the GLSL's or whose code differs."""
+    :data:`TARGET_ANGLE` from the GLSL's or whose code differs. A ``branching`` function
+    (a refraction: where a ray meets the glass near the critical angle or a box's edge,
+    float32 rounding decides between two paths) is judged by the share of samples whose
+    value differs from the GLSL's by more than the target's tolerance (relative), against
+    :data:`TARGET_SHARE`."""
     glsl = np.asarray(glsl_value, np.float64)
     scale = max(float(np.max(np.abs(glsl))), 1e-30)
     out = []
@@ -306,6 +311,9 @@ def check_sample_function(
                 angle = reflect.angles_between(values[:, :3], glsl[:, :3])
             away = ~same & ~(angle <= TARGET_ANGLE)
             share = float(np.mean(away | (np.rint(values[:, 3]) != np.rint(glsl[:, 3]))))
+        elif branching:
+            off = np.max(np.abs(values - glsl), axis=1) / scale
+            share = float(np.mean(~(off <= sample_tolerance(target))))
         out.append(
             TargetAgreement(
                 target,
@@ -317,7 +325,7 @@ def check_sample_function(
                 if reference is None
                 else float(np.max(np.abs(values[:, : reference.shape[1]] - reference))) / scale,
                 share=share,
-                limit=TARGET_SHARE if direction else sample_tolerance(target),
+                limit=TARGET_SHARE if direction or branching else sample_tolerance(target),
                 runner=glrun.target_runner(language.name),
             )
         )

@@ -13,6 +13,7 @@ if TYPE_CHECKING:
     from ._colorimetry import COLOUR_SPACES as COLOUR_SPACES
     from ._colorimetry import OBSERVERS as OBSERVERS
     from ._colorimetry import ColourSettings as ColourSettings
+    from ._colorimetry import channel_wavelengths as channel_wavelengths
     from ._colorimetry import delta_e_2000 as delta_e_2000
     from ._colorimetry import delta_e_2000_lab as delta_e_2000_lab
     from ._colorimetry import out_of_gamut as out_of_gamut

@@ -272,3 +272,15 @@ def delta_e_2000_lab(lab_a: ArrayLike, lab_b: ArrayLike) -> FloatArray:
         (a, b),
         lambda: np.asarray(_colour().delta_E(a, b, method="CIE 2000"), dtype=np.float64),
     )
+
+
+def channel_wavelengths(settings: ColourSettings) -> tuple[float, float, float]:
+    """Each RGB channel's wavelength (nm): the centroid of the non-negative part of its
+    spectral weight under ``settings`` (illuminant × colour-matching functions projected
+    to the working space's RGB, as every spectrum is), where a dielectric's one index per channel
+    is read (issue 29: dispersion as three rays). sRGB, D65, CIE 1931 2°: about 600,
+    539, 453 nm."""
+    weights = np.clip(_unnormalised_weights(settings), 0.0, None)
+    wavelengths = settings.grid.wavelengths_nm
+    centroid = (weights * wavelengths).sum(axis=1) / weights.sum(axis=1)
+    return float(centroid[0]), float(centroid[1]), float(centroid[2])

@@ -20,6 +20,7 @@ if TYPE_CHECKING:
     from ._glslang import validate_glsl as validate_glsl
     from ._library import LANGUAGE_FILES as LANGUAGE_FILES
     from ._library import glsl_library as glsl_library
+    from ._library import merge_libraries as merge_libraries
     from ._library import shader_library as shader_library
     from ._raster import GBuffer as GBuffer
     from ._raster import RasterScene as RasterScene

@@ -7,7 +7,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 from importlib.resources.abc import Traversable
 
-__all__ = ["LANGUAGE_FILES", "REQUIRES", "glsl_library", "shader_library"]
+__all__ = [
+    "LANGUAGE_FILES",
+    "MARKER",
+    "REQUIRES",
+    "glsl_library",
+    "merge_libraries",
+    "shader_library",
+]
 
 #: Each shading language's folder beside a package's Python, and its file suffix.
 LANGUAGE_FILES = {
@@ -19,6 +26,9 @@ LANGUAGE_FILES = {
 
 #: The line that names a function's dependencies.
 REQUIRES = "// requires:"
+#: Without guards (WGSL), the line that opens each library function, so that the
+#: libraries of several effects' parts merge without a function defined twice.
+MARKER = "// shadefit library:"
 
 
 def _read(folder: Traversable, function: str, suffix: str) -> str:
@@ -39,7 +49,8 @@ def glsl_library(
     guarded (``#ifndef SF_SCHLICK`` … ``#endif``), so several generated files that share
     library functions can be included in one shader. The same resolver reads the other
     languages' twins (``suffix`` ``.hlsl``, ``.metal``, ``.wgsl``; WGSL has no
-    preprocessor: ``guards=False``)."""
+    preprocessor: ``guards=False``, and each function opens with a :data:`MARKER` line
+    instead, by which :func:`merge_libraries` keeps one of each)."""
     ordered: list[str] = []
     texts: dict[str, str] = {}
 
@@ -60,11 +71,34 @@ def glsl_library(
         visit(function, ())
     return (
         "\n\n".join(
-            _guarded(name, texts[name].strip("\n")) if guards else texts[name].strip("\n")
+            _guarded(name, texts[name].strip("\n"))
+            if guards
+            else f"{MARKER} {name}\n" + texts[name].strip("\n")
             for name in ordered
         )
         + "\n"
     )
+
+
+def merge_libraries(libraries: Sequence[str]) -> list[str]:
+    """``libraries`` (each unguarded, as :func:`glsl_library` writes WGSL's) with every
+    function after its first appearance left out: WGSL has no preprocessor, so two
+    effects' parts that share a function must not both define it. Guarded libraries
+    pass unchanged."""
+    seen: set[str] = set()
+    out = []
+    for library in libraries:
+        if MARKER not in library:
+            out.append(library)
+            continue
+        kept = []
+        for block in library.split(MARKER)[1:]:
+            name = block.split("\n", 1)[0].strip()
+            if name not in seen:
+                seen.add(name)
+                kept.append(MARKER + block.rstrip("\n"))
+        out.append("\n\n".join(kept) + "\n")
+    return out
 
 
 def _guarded(name: str, text: str) -> str:

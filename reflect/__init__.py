@@ -42,7 +42,9 @@ if TYPE_CHECKING:
     from ._knobs import BUDGET_METRICS as BUDGET_METRICS
     from ._knobs import KNOB_GRAMMAR as KNOB_GRAMMAR
     from ._knobs import METHODS as METHODS
+    from ._knobs import REFRACT_GRAMMAR as REFRACT_GRAMMAR
     from ._knobs import Method as Method
+    from ._knobs import RefractMethod as RefractMethod
     from ._knobs import fetches as fetches
     from ._methods import FALLBACKS as FALLBACKS
     from ._methods import Lookup as Lookup
@@ -51,14 +53,14 @@ if TYPE_CHECKING:
     from ._refract import INSIDE_OFFSET as INSIDE_OFFSET
     from ._refract import MAX_SEGMENTS as MAX_SEGMENTS
     from ._refract import REFRACT_CODES as REFRACT_CODES
-    from ._refract import REFRACT_GRAMMAR as REFRACT_GRAMMAR
     from ._refract import RefractLookup as RefractLookup
-    from ._refract import RefractMethod as RefractMethod
     from ._refract import glass_map as glass_map
     from ._refract import refract_lookup as refract_lookup
     from ._refract import schlick_dielectric as schlick_dielectric
+    from ._refract_errors import REFERENCE_INTERNAL as REFERENCE_INTERNAL
     from ._refract_errors import GlassReference as GlassReference
     from ._refract_errors import GlassSamples as GlassSamples
+    from ._refract_errors import RefractMeasurement as RefractMeasurement
     from ._refract_errors import RefractMetrics as RefractMetrics
     from ._refract_errors import glass_reference as glass_reference
     from ._refract_errors import glass_samples as glass_samples

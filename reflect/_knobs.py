@@ -21,7 +21,16 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-__all__ = ["BUDGET_METRICS", "KNOB_GRAMMAR", "METHODS", "Method", "fetches"]
+__all__ = [
+    "BUDGET_METRICS",
+    "EXIT_METHODS",
+    "KNOB_GRAMMAR",
+    "METHODS",
+    "REFRACT_GRAMMAR",
+    "Method",
+    "RefractMethod",
+    "fetches",
+]
 
 #: The methods, in order of cost.
 METHODS = ("classical", "box", "fixed_point", "guarded", "secant", "robust")
@@ -113,3 +122,68 @@ def fetches(method: Method) -> int:
     if method.name == "secant":
         return method.iterations + 3  # |r|, f(d0), f(d1), one per further step, radiance
     return method.steps + method.iterations + 1  # search points, further steps, radiance
+
+
+#: The exit methods: the searches of thesis II on the glass's own map (classical, which
+#: reads no distance, cannot find an exit).
+EXIT_METHODS = ("box", "fixed_point", "guarded", "secant", "robust")
+REFRACT_GRAMMAR = (
+    "a refraction method is classical (one refraction, the room's map read as if "
+    "infinitely far) or EXIT/ENVIRONMENT: the search for the exit on the glass's own map "
+    "(box, fixed_point:N, guarded:N, secant:N or robust:STEPSxN) and the lookup from the "
+    f"exit on the room's map, e.g. secant:2/fixed_point:2 ({KNOB_GRAMMAR})"
+)
+_KNOB = re.compile(r"^[a-z_]+(:[0-9x]{1,13})?/[a-z_]+(:[0-9x]{1,13})?$")
+
+
+@dataclass(frozen=True)
+class RefractMethod:
+    """A refraction method: the exit search on the glass's map (``None``: classical)
+    and the environment lookup on the room's map."""
+
+    exit: Method | None
+    environment: Method
+
+    def __post_init__(self) -> None:
+        if self.exit is None:
+            if self.environment != Method("classical"):
+                raise ValueError(
+                    f"classical refraction reads the map classically; {REFRACT_GRAMMAR}"
+                )
+        elif self.exit.name not in EXIT_METHODS:
+            raise ValueError(
+                f"{self.exit.knob} cannot find an exit (it reads no distance); {REFRACT_GRAMMAR}"
+            )
+
+    @property
+    def knob(self) -> str:
+        """``classical`` or ``secant:2/fixed_point:2``."""
+        if self.exit is None:
+            return "classical"
+        return f"{self.exit.knob}/{self.environment.knob}"
+
+    @classmethod
+    def parse(cls, knob: str) -> RefractMethod:
+        """The method of a knob of :data:`REFRACT_GRAMMAR`; a ValueError says what is
+        wrong and states the grammar."""
+        if knob == "classical":
+            return cls(None, Method("classical"))
+        if not _KNOB.match(knob):
+            raise ValueError(f"{knob!r}: expected EXIT/ENVIRONMENT; {REFRACT_GRAMMAR}")
+        exit_knob, _, environment_knob = knob.partition("/")
+        try:
+            return cls(Method.parse(exit_knob), Method.parse(environment_knob))
+        except ValueError as error:
+            raise ValueError(f"{knob!r}: {error}") from None
+
+    def fetches(self) -> int:
+        """Cube-map reads per channel of a ray that leaves after one piece inside: the
+        exit search's (its last read is the normal's) and the environment's."""
+        if self.exit is None:
+            return 1
+        return fetches(self.exit) + fetches(self.environment)
+
+    def pixel_fetches(self) -> int:
+        """Cube-map reads per pixel: three channels' transmitted rays (one piece inside
+        each) and the reflection's lookup (the cost the choice ranks by)."""
+        return 3 * self.fetches() + fetches(self.environment)

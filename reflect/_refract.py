@@ -25,8 +25,9 @@ not the paper's. The exit is the search's point, its normal the map's texel in t
 direction from ``c``. There the ray leaves by
 Snell's law, or, past the critical angle, is totally reflected and searched again: at
 most :data:`MAX_SEGMENTS` straight pieces inside, after which the ray is ``trapped``
-(weight 0, as the exact trace's trapped rays). A search that falls back (its code not
-0) ends the path: the ray goes on undeflected from the piece's start.
+(weight 0, as the exact trace's trapped rays). A search that answers a direction, not
+a point (thesis II's codes 1 and 3), ends the path: the ray goes on undeflected from the
+piece's start; the robust search's box proxy (code 2) is a point and is used.
 From the exit the environment is found on the room's map by the environment method.
 
 The weight of the transmitted ray is the engine's: Schlick's reflectance with
@@ -42,8 +43,6 @@ weighted ``1 − F(cos θ_in)``.
 
 from __future__ import annotations
 
-import re
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import jax.numpy as jnp
@@ -54,16 +53,14 @@ from shadefit import geometry
 from shadefit.fresnel import float64
 
 from ._environment import CubeMap, Environment, fetch
-from ._knobs import KNOB_GRAMMAR, Method, fetches
+from ._knobs import RefractMethod
 from ._methods import lookup
 
 __all__ = [
     "INSIDE_OFFSET",
     "MAX_SEGMENTS",
     "REFRACT_CODES",
-    "REFRACT_GRAMMAR",
     "RefractLookup",
-    "RefractMethod",
     "glass_map",
     "refract_lookup",
     "schlick_dielectric",
@@ -76,71 +73,13 @@ MAX_SEGMENTS = 3
 #: surface point the piece starts at (in float32 on the GPU: well above its rounding at
 #: 1 m), so that the box proxy and the linear search start strictly inside.
 INSIDE_OFFSET = 1e-4
-#: The exit methods: the searches of thesis II on the glass's own map (classical, which
-#: reads no distance, cannot find an exit).
-EXIT_METHODS = ("box", "fixed_point", "guarded", "secant", "robust")
-REFRACT_GRAMMAR = (
-    "a refraction method is classical (one refraction, the room's map read as if "
-    "infinitely far) or EXIT/ENVIRONMENT: the search for the exit on the glass's own map "
-    "(box, fixed_point:N, guarded:N, secant:N or robust:STEPSxN) and the lookup from the "
-    f"exit on the room's map, e.g. secant:2/fixed_point:2 ({KNOB_GRAMMAR})"
-)
 #: What :func:`refract_lookup`'s codes mean (several may add up).
 REFRACT_CODES = {
     0: "found",
     1: "the environment lookup fell back (thesis II's codes 1-3)",
-    4: "the exit search fell back: the ray goes on from where it is, undeflected",
+    4: "the exit search answered no point (codes 1, 3): the ray goes on undeflected",
     8: "trapped: still totally reflected after MAX_SEGMENTS pieces; weight 0",
 }
-_KNOB = re.compile(r"^[a-z_]+(:[0-9x]{1,13})?/[a-z_]+(:[0-9x]{1,13})?$")
-
-
-@dataclass(frozen=True)
-class RefractMethod:
-    """A refraction method: the exit search on the glass's map (``None``: classical)
-    and the environment lookup on the room's map."""
-
-    exit: Method | None
-    environment: Method
-
-    def __post_init__(self) -> None:
-        if self.exit is None:
-            if self.environment != Method("classical"):
-                raise ValueError(
-                    f"classical refraction reads the map classically; {REFRACT_GRAMMAR}"
-                )
-        elif self.exit.name not in EXIT_METHODS:
-            raise ValueError(
-                f"{self.exit.knob} cannot find an exit (it reads no distance); {REFRACT_GRAMMAR}"
-            )
-
-    @property
-    def knob(self) -> str:
-        """``classical`` or ``secant:2/fixed_point:2``."""
-        if self.exit is None:
-            return "classical"
-        return f"{self.exit.knob}/{self.environment.knob}"
-
-    @classmethod
-    def parse(cls, knob: str) -> RefractMethod:
-        """The method of a knob of :data:`REFRACT_GRAMMAR`; a ValueError says what is
-        wrong and states the grammar."""
-        if knob == "classical":
-            return cls(None, Method("classical"))
-        if not _KNOB.match(knob):
-            raise ValueError(f"{knob!r}: expected EXIT/ENVIRONMENT; {REFRACT_GRAMMAR}")
-        exit_knob, _, environment_knob = knob.partition("/")
-        try:
-            return cls(Method.parse(exit_knob), Method.parse(environment_knob))
-        except ValueError as error:
-            raise ValueError(f"{knob!r}: {error}") from None
-
-    def fetches(self) -> int:
-        """Cube-map reads per channel of a ray that leaves after one piece inside: the
-        exit search's (its last read is the normal's) and the environment's."""
-        if self.exit is None:
-            return 1
-        return fetches(self.exit) + fetches(self.environment)
 
 
 class RefractLookup(NamedTuple):
@@ -238,7 +177,9 @@ def refract_lookup(
         ahead = _ahead(start, ray, glass_box[0], glass_box[1])
         hit = lookup(method.exit, glass, start + ahead[:, None] * ray, ray, glass_box)
         segments = segments + inside.astype(jnp.int32)
-        gone = inside & (hit.code != 0)  # undeflected, from where it is
+        # codes 1 and 3 answer a direction, not a point: undeflected from where it is
+        # (code 2, the robust search's box proxy, is a point)
+        gone = inside & ((hit.code == 1) | (hit.code == 3))
         failed = failed | gone
         inside = inside & ~gone
         surface = fetch(glass, hit.direction)[0]

@@ -40,6 +40,7 @@ __all__ = [
     "REFERENCE_INTERNAL",
     "GlassReference",
     "GlassSamples",
+    "RefractMeasurement",
     "RefractMetrics",
     "glass_reference",
     "glass_samples",
@@ -55,12 +56,19 @@ RAY_OFFSET = 1e-7
 
 class GlassSamples(NamedTuple):
     """Camera rays that enter the glass: origin, unit direction, entry point and the
-    outward normal there (``(N, 3)`` each)."""
+    outward normal there (``(N, 3)`` each), and each one's index among the rays given
+    (a camera's pixel)."""
 
     origin: F64
     view: F64
     x: F64
     normal: F64
+    pixel: NDArray[np.int64]
+
+    def subset(self, keep: NDArray[np.bool_] | slice) -> GlassSamples:
+        return GlassSamples(
+            self.origin[keep], self.view[keep], self.x[keep], self.normal[keep], self.pixel[keep]
+        )
 
     def __len__(self) -> int:
         return len(self.x)
@@ -99,6 +107,15 @@ class RefractMetrics(NamedTuple):
         return {k: float(v) for k, v in self._asdict().items()}
 
 
+class RefractMeasurement(NamedTuple):
+    """A method measured: its errors, its answer per channel (R, G, B), and the colour
+    (reflection plus transmission, ``(N, 3)``) it gives each sample."""
+
+    metrics: RefractMetrics
+    channels: list[RefractLookup]
+    colour: F64
+
+
 def glass_samples(
     glass: geometry.GlassSphere | geometry.GlassBox, origins: F64, directions: F64
 ) -> GlassSamples:
@@ -112,7 +129,7 @@ def glass_samples(
         t, normal, ok = np.asarray(hit.t), np.asarray(hit.normal), np.asarray(hit.hit)
     ok = ok & (np.sum(normal * d, axis=1) < 0)
     x = o[ok] + t[ok, None] * d[ok]
-    return GlassSamples(np.array(o[ok]), d[ok], x, normal[ok])
+    return GlassSamples(np.array(o[ok]), d[ok], x, normal[ok], np.flatnonzero(ok))
 
 
 def glass_reference(
@@ -189,10 +206,10 @@ def refract_measure(
     samples: GlassSamples,
     etas: Sequence[float],
     reference: GlassReference,
-) -> tuple[RefractMetrics, list[RefractLookup]]:
+) -> RefractMeasurement:
     """``method``'s errors on ``samples`` (module docstring) with the glass's map
-    ``glass_map`` and the room's map ``environment`` from ``probe``; and its answers per
-    channel."""
+    ``glass_map`` and the room's map ``environment`` from ``probe``, its answers per
+    channel and the pixels' colour it gives."""
     centre = np.asarray(geometry.glass_centre(glass), np.float64)
     if isinstance(glass, geometry.GlassSphere):
         half = np.full(3, glass.radius)
@@ -234,4 +251,4 @@ def refract_measure(
         trapped=float(np.mean(np.any(reference.trapped, axis=1))),
         fallbacks=float(np.mean(np.stack(codes) != 0)),
     )
-    return metrics, answers
+    return RefractMeasurement(metrics, answers, colour)

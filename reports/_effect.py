@@ -49,6 +49,7 @@ EFFECT_TITLES = {
     "geometry": "Geometry: every view traced and rendered",
     "fresnel": "Fresnel (thesis I)",
     "reflect": "Reflections from distance impostors (thesis II)",
+    "refract": "Refraction through glass by distance impostors",
     "clustering": "Glossy and diffuse reflections from clusters (thesis III)",
     "vpl": "Virtual point lights (thesis IV)",
 }

@@ -28,6 +28,7 @@ from ._fresnel_scene import FRESNEL
 from ._geometry_effect import GeometrySetup
 from ._geometry_scene import GEOMETRY_TABLES, read_geometry
 from ._reflect_scene import REFLECT
+from ._refract_scene import REFRACT
 from ._schema import Node, mapping_node, read_toml
 from ._vpl_scene import VPL
 
@@ -38,13 +39,14 @@ DEFAULT_SCENE = "scene.toml"
 EFFECTS: dict[str, Effect] = {
     FRESNEL.name: FRESNEL,
     REFLECT.name: REFLECT,
+    REFRACT.name: REFRACT,
     CLUSTERING.name: CLUSTERING,
     VPL.name: VPL,
 }
 #: Effects a scene may name that are not modelled yet (none: theses I–IV are).
 PLANNED_EFFECTS: tuple[str, ...] = ()
 #: The effects whose functions are written in every shader target (the others: GLSL).
-TARGET_EFFECTS = ("fresnel", "reflect", "clustering", "vpl")
+TARGET_EFFECTS = ("fresnel", "reflect", "refract", "clustering", "vpl")
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]*$")
 _HEADER = ("name", "glsl", "effects", "colour", "image")
 #: What an ``[image]`` budget may bound (the frame's metrics, :mod:`._frame`).

@@ -44,6 +44,28 @@ def test_cycles_and_missing_functions_are_named(tmp_path: Path) -> None:
         glrun.glsl_library(["../sf_a"], folder)
 
 
+def test_unguarded_libraries_merge_each_function_once(tmp_path: Path) -> None:
+    """WGSL has no preprocessor: two effects' parts that share a function (the reflect
+    and refract parts: sf_reflect_finite) must define it once in the file; guarded GLSL
+    passes unchanged."""
+    files = {
+        "sf_f": "fn sf_f() -> f32 {\n\n    return 1.0;\n}\n",
+        "sf_g": "// requires: sf_f\nfn sf_g() -> f32 { return sf_f(); }\n",
+        "sf_h": "// requires: sf_f\nfn sf_h() -> f32 { return 2.0 * sf_f(); }\n",
+    }
+    for name, text in files.items():
+        (tmp_path / f"{name}.wgsl").write_text(text, encoding="utf-8")
+    first = glrun.glsl_library(["sf_g"], tmp_path, ".wgsl", guards=False)
+    second = glrun.glsl_library(["sf_h"], tmp_path, ".wgsl", guards=False)
+    merged = glrun.merge_libraries([first, second])
+    text = "\n".join(merged)
+    assert text.count("fn sf_f(") == 1 and "fn sf_g(" in merged[0] and "fn sf_h(" in merged[1]
+    assert "fn sf_f(" in merged[0]  # defined before its first use
+    assert "{\n\n    return 1.0;" in merged[0]  # a blank line inside a function survives
+    guarded = glrun.glsl_library(["sf_a"], _folder(tmp_path, {"sf_a": "vec3 sf_a();\n"}))
+    assert glrun.merge_libraries([guarded, guarded]) == [guarded, guarded]
+
+
 def test_spirv_costs_are_measured_once(
     glslang: None, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:

@@ -1,0 +1,175 @@
+"""The refract effect in scene files and in ``shadefit run``: bad tables named with file,
+line and field before any work; a small run that chooses the cheapest method within the
+budget, emits one file with the refraction functions, gates them on the GPU, and writes
+sample rays from which every statistic of results.json is recomputed."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shadefit import reflect
+from shadefit.cli import main
+from shadefit.fresnel import DataError
+from shadefit.reports import load_scene
+
+SCENE = """name = "glassy"
+effects = ["refract"]
+[refract]
+budget = { p99_angle = 20.0, radiance_rmse = 0.3 }
+methods = ["classical", "box/fixed_point:2", "fixed_point:0/fixed_point:2", "robust:8x2/box"]
+[refract.glasses.ball]
+glass = "BK7"
+sphere = { centre = [-0.4, 1.2, 0.0], radius = 0.3 }
+point = "p"
+map_size = 32
+[refract.glasses.cube]
+glass = "SF11"
+box = { min = [0.2, 0.95, -0.25], max = [0.7, 1.45, 0.25] }
+point = "q"
+map_size = 32
+budget = { p99_angle = 30.0, radiance_rmse = 0.3 }
+[room]
+min = [-2.0, 0.0, -2.0]
+max = [2.0, 3.0, 2.0]
+surface = "wall"
+[surfaces.wall]
+kind = "emitter"
+radiance = { pattern = "checker", colours = [[0.9, 0.8, 0.7], [0.1, 0.2, 0.4]], size = 0.5 }
+[[shapes]]
+name = "crate"
+kind = "box"
+size = [0.5, 0.5, 0.5]
+surface = "wall"
+transform = { translate = [1.0, 0.25, -1.0] }
+[camera]
+position = [0.0, 1.4, 1.8]
+look_at = [0.0, 1.2, 0.0]
+fov = 50.0
+resolution = [64, 48]
+[points.p]
+position = [-0.4, 1.2, 0.0]
+cube_size = 32
+[points.q]
+position = [0.45, 1.2, 0.0]
+cube_size = 32
+"""
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "scene.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ('glass = "BK7"', 'glass = "window"', r"`refract.glasses.ball.glass`: unknown glass"),
+        ('glass = "BK7"', 'glass = "nowhere.yml"', r"`refract.glasses.ball.glass`: no glass file"),
+        (
+            "sphere = { centre = [-0.4, 1.2, 0.0], radius = 0.3 }",
+            "",
+            r"`refract.glasses.ball`: give the glass's shape",
+        ),
+        (
+            'point = "p"\nmap_size = 32\n[refract.glasses.cube]',
+            'point = "p"\nmap_size = 32\nbox = { min = [0, 1, 0], max = [1, 2, 1] }\n'
+            "[refract.glasses.cube]",
+            r"`refract.glasses.ball`: give the glass's shape.*one of them",
+        ),
+        ("radius = 0.3", "radius = 0.0001", r"`refract.glasses.ball.sphere.radius`: a glass is"),
+        ("radius = 0.3", "radius = -1", r"expected a finite positive number"),
+        ("radius = 0.3", "radius = 3.0", r"`refract.glasses.ball.sphere`: the glass must lie"),
+        (
+            "max = [0.7, 1.45, 0.25]",
+            "max = [0.7, 0.5, 0.25]",
+            r"`refract.glasses.cube.box`: max must exceed min",
+        ),
+        ("[refract.glasses.ball]", "[refract.glasses.crate]", r"already a shape of the room"),
+        ('point = "p"', 'point = "z"', r"`refract.glasses.ball.point`: no reference point 'z'"),
+        (
+            "map_size = 32\n[refract.glasses.cube]",
+            "map_size = 4\n[refract.glasses.cube]",
+            r"8, 1024",
+        ),
+        ('"robust:8x2/box"]', '"robust:8x2"]', r"`refract.methods.3`: .*EXIT/ENVIRONMENT"),
+        ('"robust:8x2/box"]', '"classical/box"]', r"`refract.methods.3`: .*cannot find an exit"),
+        ("budget = { p99_angle = 20.0, radiance_rmse = 0.3 }\n", "", r"no budget"),
+        ("[refract.glasses.cube]", '[refract.glasses."ball "]', r"share the shader name"),
+        ("[camera]\n", "[unused]\n", r"unknown key"),
+    ],
+)
+def test_bad_refract_tables_name_file_line_and_field(
+    tmp_path: Path, old: str, new: str, message: str
+) -> None:
+    assert old in SCENE
+    with pytest.raises(DataError, match=message) as error:
+        load_scene(_write(tmp_path, SCENE.replace(old, new, 1)))
+    assert "scene.toml" in str(error.value)
+
+
+def test_refract_needs_a_camera_and_a_room(tmp_path: Path) -> None:
+    start, end = SCENE.index("[camera]"), SCENE.index("[points.p]")
+    with pytest.raises(DataError, match=r"`refract`: refract samples the glasses' pixels"):
+        load_scene(_write(tmp_path, SCENE[:start] + SCENE[end:]))
+    gate = tmp_path / "gate.toml"
+    gate.write_text('[gate]\neffects = ["refract"]\n[refract]\nbudget = 1\n', encoding="utf-8")
+    from shadefit.reports import load_budgets
+
+    with pytest.raises(DataError, match=r"refract is gated through its scene"):
+        load_budgets(gate)
+
+
+@pytest.mark.gl
+def test_a_run_chooses_emits_gates_and_writes_recomputable_samples(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    assert main(["run", str(_write(tmp_path, SCENE)), "--out", str(out), "--quiet"]) == 0
+    results = json.loads((out / "results.json").read_text(encoding="utf-8"))
+    glasses = results["effects"]["refract"]["glasses"]
+    glsl = (out / "fresnel.glsl").read_text(encoding="utf-8")
+    budgets = {"ball": (20.0, 0.3), "cube": (30.0, 0.3)}
+    for name, glass in glasses.items():
+        chosen = glass["chosen"]
+        assert chosen is not None, name
+        reads = glass["candidates"][chosen]["reads"]
+        p99_limit, rmse_limit = budgets[name]
+        for knob, c in glass["candidates"].items():  # nothing cheaper meets the budget
+            meets = c["p99_angle"] <= p99_limit and c["radiance_rmse"] <= rmse_limit
+            assert not (meets and c["reads"] < reads), (name, knob)
+        assert f"vec3 refract_{name}(samplerCube glass_map, samplerCube environment" in glsl
+        # every statistic from the NPZ alone
+        samples = np.load(out / glass["samples_file"])
+        origin, hit, trapped = samples["origin"], samples["hit"], samples["trapped"]
+        for knob, c in glass["candidates"].items():
+            key = knob.replace("/", "__").replace(":", "_")
+            direction = samples[f"direction_{key}"]
+            angles = np.concatenate(
+                [
+                    reflect.angles_between(
+                        direction[~trapped[:, k], k], hit[~trapped[:, k], k] - origin
+                    )
+                    for k in range(3)
+                ]
+            )
+            assert np.percentile(angles, 99) == pytest.approx(c["p99_angle"], rel=1e-9, abs=1e-12)
+            rmse = np.sqrt(np.mean((samples[f"colour_{key}"] - samples["colour"]) ** 2))
+            assert rmse == pytest.approx(c["radiance_rmse"], rel=1e-9, abs=1e-12)
+        # the reference's colour is its parts'
+        parts = (
+            samples["reflectance"] * samples["reflected"]
+            + samples["transmittance"] * samples["transmitted"]
+        )
+        np.testing.assert_allclose(samples["colour"], parts, rtol=1e-12)
+        gpu_rmse = np.sqrt(np.mean((samples["colour_gpu"] - samples["colour"]) ** 2))
+        assert gpu_rmse == pytest.approx(glass["gpu"]["radiance_rmse"], rel=1e-9)
+    assert glasses["cube"]["candidates"]["classical"]["internal"] > 0.1  # a cube reflects inside
+    assert glasses["ball"]["candidates"]["classical"]["internal"] == 0.0  # a sphere never does
+    rows = [r for r in results["gate"] if r["effect"] == "refract"]
+    assert {r["check"] for r in rows} == {"finite", "mirror", "p99_angle", "radiance_rmse"}
+    assert all(r["passed"] for r in rows)
+    report = (out / "report.html").read_text(encoding="utf-8")
+    assert "Refraction" in report
