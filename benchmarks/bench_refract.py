@@ -5,7 +5,8 @@ through the default camera's pixels (480 x 270). Deterministic (no timing): writ
 benchmarks/results_refract.json; docs/reflect.md "Refraction" quotes it.
 
 - ``methods``: every exit search (with the environment's fixed_point:2) and a few
-  environment lookups, N-BK7's dispersion (n at 610, 550, 465 nm), glass map 6 x 64²;
+  environment lookups, N-BK7's dispersion (n at each channel's wavelength,
+  fresnel.channel_wavelengths), glass map 6 x 64²;
 - ``iterations``: the exit searches' step counts 0-4 on the cube (a sphere's exit is
   exact from the start: its chord);
 - ``resolution``: the glass map's side 16-256;
@@ -24,11 +25,11 @@ from typing import Any
 import numpy as np
 
 from shadefit import geometry, reflect
-from shadefit.fresnel import load_glass
+from shadefit.fresnel import ColourSettings, channel_wavelengths, load_glass
+from shadefit.geometry._views import camera_view, view_rays
 from shadefit.reports import load_scene
 
 CENTRE = (0.0, 1.0, -0.8)  # the default scene's silver ball
-CHANNEL_NM = (610.0, 550.0, 465.0)
 ENVIRONMENT = "fixed_point:2"
 EXITS = ("box", "fixed_point:0", "fixed_point:2", "guarded:3", "secant:2", "robust:8x2")
 ENVIRONMENTS = ("classical", "box", "fixed_point:2", "secant:2", "robust:8x2")
@@ -58,8 +59,6 @@ class Study:
         self.room_map = reflect.cube_map(
             geometry.traced_set(geometry.view_set(scene, compiled, "cube:silver"))
         )
-        from shadefit.geometry._views import camera_view, view_rays
-
         self.rays = view_rays(camera_view(scene.camera))
         self.maps: dict[Any, reflect.CubeMap] = {}
 
@@ -77,7 +76,7 @@ class Study:
             self.maps[key] = reflect.glass_map(glass, size)
         out: dict[str, Any] = {"pixels": len(samples)}
         for knob in knobs:
-            metrics, _ = reflect.refract_measure(
+            metrics = reflect.refract_measure(
                 reflect.RefractMethod.parse(knob),
                 self.maps[key],
                 glass,
@@ -87,7 +86,7 @@ class Study:
                 samples,
                 etas,
                 reference,
-            )
+            ).metrics
             out[knob] = {k: round(v, 5) for k, v in metrics.as_dict().items()}
             print(f"  {type(glass).__name__} {size:4d} {etas[1]:.3f} {knob:28s} {out[knob]}")
         return out
@@ -96,27 +95,30 @@ class Study:
 def main() -> None:
     study = Study()
     bk7 = load_glass("BK7")
-    etas = tuple(float(n) for n in bk7.index(np.asarray(CHANNEL_NM)))
+    wavelengths = channel_wavelengths(ColourSettings())
+    etas = tuple(float(n) for n in bk7.index(np.asarray(wavelengths)))
     exits = ("classical", *(f"{e}/{ENVIRONMENT}" for e in EXITS))
     environments = {"sphere": "fixed_point:0", "cube": "robust:8x2"}
     results: dict[str, Any] = {
         "scene": "data/scene.toml without its mirrors; glass centred at the silver ball",
-        "glass": {"key": "BK7", "channel_nm": CHANNEL_NM, "eta": etas},
+        "glass": {"key": "BK7", "channel_nm": wavelengths, "eta": etas},
         "room_map": 128,
         "metrics": "p99_angle degrees from the probe; RMSE over channels and pixels",
     }
     for label, glass in (("sphere", _sphere(0.3)), ("cube", _cube(0.25))):
         knobs = exits + tuple(f"{environments[label]}/{e}" for e in ENVIRONMENTS)
         results[f"methods {label}"] = study.measure(glass, tuple(dict.fromkeys(knobs)), etas)  # type: ignore[arg-type]
+    searches = ("fixed_point", "guarded", "secant")
     results["iterations cube"] = study.measure(
         _cube(0.25),
-        tuple(f"{m}:{n}/{ENVIRONMENT}" for m in ("fixed_point", "guarded", "secant") for n in range(5)),
+        tuple(f"{m}:{n}/{ENVIRONMENT}" for m in searches for n in range(5)),
         etas,  # type: ignore[arg-type]
     )
     for label, glass in (("sphere", _sphere(0.3)), ("cube", _cube(0.25))):
         knob = f"{environments[label]}/{ENVIRONMENT}"
         results[f"resolution {label}"] = {
-            str(n): study.measure(glass, (knob,), etas, n)[knob] for n in RESOLUTIONS  # type: ignore[arg-type]
+            str(n): study.measure(glass, (knob,), etas, n)[knob]
+            for n in RESOLUTIONS  # type: ignore[arg-type]
         }
     for label, make in (("sphere", _sphere), ("cube", _cube)):
         knob = f"{environments[label]}/{ENVIRONMENT}"

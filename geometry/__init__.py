@@ -26,6 +26,9 @@ if TYPE_CHECKING:
     from ._compare import summarise as summarise
     from ._embree import EmbreeHits as EmbreeHits
     from ._embree import EmbreeTracer as EmbreeTracer
+    from ._glass import GlassBox as GlassBox
+    from ._glass import GlassSphere as GlassSphere
+    from ._glass import glass_centre as glass_centre
     from ._irradiance import clip_polygon as clip_polygon
     from ._irradiance import polygon_irradiance as polygon_irradiance
     from ._mesh import MAX_MESH_TRIANGLES as MAX_MESH_TRIANGLES
@@ -39,10 +42,7 @@ if TYPE_CHECKING:
     from ._rays import intersect_quad as intersect_quad
     from ._rays import intersect_sphere as intersect_sphere
     from ._rays import intersect_triangle as intersect_triangle
-    from ._refraction import GlassBox as GlassBox
     from ._refraction import GlassPath as GlassPath
-    from ._refraction import GlassSphere as GlassSphere
-    from ._refraction import glass_centre as glass_centre
     from ._refraction import glass_hit as glass_hit
     from ._refraction import refract as refract
     from ._refraction import trace_glass as trace_glass

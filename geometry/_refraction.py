@@ -35,13 +35,11 @@ from jax.typing import ArrayLike
 
 from shadefit.fresnel import dielectric_fresnel
 
+from ._glass import GlassBox, GlassSphere
 from ._rays import Hit, intersect_box, intersect_sphere
 
 __all__ = [
-    "GlassBox",
     "GlassPath",
-    "GlassSphere",
-    "glass_centre",
     "glass_hit",
     "refract",
     "trace_glass",
@@ -51,16 +49,6 @@ __all__ = [
 SURFACE_OFFSET = 1e-9
 #: Total internal reflections followed at most (the count is bounded, never the input's).
 MAX_INTERNAL = 64
-
-
-class GlassSphere(NamedTuple):
-    centre: tuple[float, float, float]
-    radius: float
-
-
-class GlassBox(NamedTuple):
-    low: tuple[float, float, float]
-    high: tuple[float, float, float]
 
 
 class GlassPath(NamedTuple):
@@ -106,15 +94,6 @@ def refract(direction: ArrayLike, normal: ArrayLike, eta: ArrayLike) -> tuple[Ar
     t = t / jnp.sqrt(_dot(t, t))[..., None]
     mirror = d + 2.0 * c[..., None] * m
     return jnp.where(total[..., None], mirror, t), total
-
-
-def glass_centre(glass: GlassSphere | GlassBox) -> tuple[float, float, float]:
-    """The point a glass's own distance map is rendered from: a sphere's centre, a
-    box's midpoint (every direction from it meets the surface once: both are convex)."""
-    if isinstance(glass, GlassSphere):
-        return glass.centre
-    low, high = glass.low, glass.high
-    return ((low[0] + high[0]) / 2, (low[1] + high[1]) / 2, (low[2] + high[2]) / 2)
 
 
 def glass_hit(glass: GlassSphere | GlassBox, origin: ArrayLike, direction: ArrayLike) -> Hit:

@@ -29,6 +29,7 @@ print(json.dumps([code, [m for m in {heavy!r} if m in sys.modules]]))
 """
 SCENE = read_text("scene.toml")
 CORNELL = read_text("cornell.toml")
+GLASS = read_text("glass.toml")
 
 
 def _edited(text: str, old: str, new: str) -> str:
@@ -62,6 +63,16 @@ BAD_FILES = [
         _edited(CORNELL, '"ratio:6"', '"ratio:0"'),
         "run",
         r"`vpl.modes.2`: 'ratio:0': ratio takes a stride, ratio:K",
+    ),
+    (
+        _edited(GLASS, 'glass = "SF11"', 'glass = "SF111"'),
+        "run",
+        r"`refract.glasses.flint_cube.glass`: unknown glass 'SF111'",
+    ),
+    (
+        _edited(GLASS, "radius = 0.3 }", "radius = 30.0 }"),
+        "run",
+        r"`refract.glasses.lens_ball.sphere`: the glass must lie inside the room",
     ),
     (
         '[gate]\neffects = ["fresnel"]\n[fresnel]\nmetals = ["Ag", "Zz"]\n',
@@ -157,8 +168,14 @@ def _refused(parse: object, text: str) -> str | None:
         ),
         (clustering.parse_knob, ("oriented:", "disc:", "fog:"), "a knob is VARIANT:M", set()),
         (parse_mode, ("skip:", "ratio:", "ward:"), "a mode is unoccluded", {"skip:0"}),
+        (
+            reflect.RefractMethod.parse,
+            ("box/fixed_point:", "secant:2/robust:", "robust:8x2/", "classical/", "/"),
+            "a method is classical, box",
+            {"box/fixed_point:0"},
+        ),
     ],
-    ids=["reflect-method", "clustering-lobe", "clustering-knob", "vpl-mode"],
+    ids=["reflect-method", "clustering-lobe", "clustering-knob", "vpl-mode", "refract-method"],
 )
 def test_every_knob_error_states_the_grammar(
     parse: object, prefixes: tuple[str, ...], grammar: str, valid: set[str]
