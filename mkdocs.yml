@@ -34,6 +34,7 @@ nav:
   - The four results:
       - "I: Fresnel": fresnel.md
       - "II: reflections": reflect.md
+      - "II: refraction": refract.md
       - "III: clustering": clustering.md
       - "IV: virtual point lights": vpl.md
       - Geometry: geometry.md
