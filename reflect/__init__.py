@@ -21,6 +21,7 @@ if TYPE_CHECKING:
     from ._environment import fetch as fetch
     from ._environment import padded as padded
     from ._errors import FALLBACK_NAMES as FALLBACK_NAMES
+    from ._errors import HIDDEN_TOLERANCE as HIDDEN_TOLERANCE
     from ._errors import RAY_OFFSET as RAY_OFFSET
     from ._errors import Found as Found
     from ._errors import MetricSet as MetricSet

@@ -53,6 +53,7 @@ from ._images import crop_box, panels_png
 from ._reflect_figures import iterations_png, pareto_angle_png, resolution_png, study_png
 from ._reflect_scene import Reflector, ReflectSetup
 from ._shader_targets import target_paragraph, target_results, target_rows
+from ._two_bounce import Bouncer, two_bounce_map, two_bounce_samples, with_gpu_texels
 
 __all__ = ["ReflectMeasured", "measure_reflect"]
 
@@ -107,7 +108,12 @@ class ReflectorResult:
     texel_dominated_below: int | None
     sizes: dict[str, list[float]]
     offsets: dict[str, list[float]]
+    #: The cube map traced at the point's resolution (the one the choice is made on).
+    cube: reflect.CubeMap
     gpu: dict[str, Any] = field(default_factory=dict)
+    #: Two bounces (:mod:`._two_bounce`): the second-pass map, where the others'
+    #: texels are, the one-bounce choice and its errors against the two-bounce trace.
+    second: dict[str, Any] = field(default_factory=dict)
 
 
 def _knob_key(knob: str) -> str:
@@ -171,20 +177,9 @@ def _measure_reflector(
     with float64():
         exact = reflect.ExactEnvironment(geometry.scene_arrays(environment), jnp.asarray(origin))
     chosen_map = cube(reference.cube_size)
-    measured, found, codes, radiance, candidates = {}, {}, {}, {}, []
-    for knob in knobs:
-        method = reflect.Method.parse(knob)
-        lookup = reflect.evaluate(method, chosen_map, samples, origin, room)
-        metrics = reflect.metrics(
-            lookup.direction, lookup.code, lookup.radiance, lookup.shape, samples, origin
-        )
-        measured[knob], codes[knob], radiance[knob] = metrics, lookup.code, lookup.radiance
-        found[knob] = lookup.point
-        candidates.append(
-            Candidate(
-                knob, metrics.budgeted(), float(reflect.fetches(method)), (), metrics.as_dict()
-            )
-        )
+    measured, found, codes, radiance, candidates = _measure_candidates(
+        samples, chosen_map, origin, room, knobs
+    )
     choice = choose(candidates, spec.budget)
     emitted = choice.emitted.knob
     followed = list(dict.fromkeys([k for k in STUDY_KNOBS if k in knobs] + [emitted]))
@@ -250,7 +245,98 @@ def _measure_reflector(
         dominated,
         sizes,
         offsets,
+        cube=chosen_map,
     )
+
+
+def _measure_candidates(
+    samples: reflect.Samples,
+    cube: reflect.CubeMap,
+    origin: NDArray[np.float64],
+    room: tuple[NDArray[np.float64], NDArray[np.float64]],
+    knobs: Sequence[str],
+) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any], dict[str, Any], list[Candidate]]:
+    """Every knob's lookup of ``samples`` on ``cube``: metrics, found points, codes,
+    radiances read, and the candidates the choice ranks."""
+    measured, found, codes, radiance, candidates = {}, {}, {}, {}, []
+    for knob in knobs:
+        method = reflect.Method.parse(knob)
+        lookup = reflect.evaluate(method, cube, samples, origin, room)
+        metrics = reflect.metrics(
+            lookup.direction, lookup.code, lookup.radiance, lookup.shape, samples, origin
+        )
+        measured[knob], codes[knob], radiance[knob] = metrics, lookup.code, lookup.radiance
+        found[knob] = lookup.point
+        candidates.append(
+            Candidate(
+                knob, metrics.budgeted(), float(reflect.fetches(method)), (), metrics.as_dict()
+            )
+        )
+    return measured, found, codes, radiance, candidates
+
+
+def _second_bounce(
+    results: list[ReflectorResult],
+    setup: ReflectSetup,
+    compiled: geometry.CompiledScene,
+    context: RunContext,
+) -> None:
+    """Every ``bounces = 2`` reflector measured again on its second-pass map against the
+    exact two-bounce trace (:mod:`._two_bounce`); its one-bounce choice kept for the
+    report. The others are shaded by the methods chosen for them on one bounce."""
+    shapes = compiled.shape_names
+    chosen = {r.spec.shape: r.choice.emitted.knob for r in results}
+    first = {r.spec.shape: r.cube for r in results}  # the one-bounce maps, before any change
+    for r in results:
+        if r.spec.bounces != 2:
+            continue
+        shape = shapes.index(r.spec.shape)
+        others = [
+            Bouncer(
+                shapes.index(o.spec.shape),
+                first[o.spec.shape],
+                o.origin,
+                reflect.Method.parse(chosen[o.spec.shape]),
+                o.spec.metal,
+            )
+            for o in results
+            if o is not r
+        ]
+        room = setup.room
+        context.progress(f"reflect: {r.spec.shape}: the second bounce ({len(others)} reflectors)")
+        samples, met = two_bounce_samples(
+            r.samples, compiled, shape, others, r.origin, room, context.settings
+        )
+        point = setup.scene.point(r.spec.point)
+        views = geometry.ViewSet(
+            f"cube:{r.spec.point}",
+            tuple(geometry.cube_views(point.position, point.cube_size)),
+            compiled.without_reflectors(),
+        )
+        cube, position, normal, towards, texels = two_bounce_map(
+            views, compiled, shape, others, room, context.settings
+        )
+        one = r.choice.emitted.knob
+        on_one = reflect.evaluate(reflect.Method.parse(one), r.cube, samples, r.origin, room)
+        without = reflect.metrics(
+            on_one.direction, on_one.code, on_one.radiance, on_one.shape, samples, r.origin
+        )
+        measured, found, codes, radiance, candidates = _measure_candidates(
+            samples, cube, r.origin, room, setup.knobs
+        )
+        r.second = {
+            "one_bounce_choice": one,
+            "one_bounce_metrics": r.measured[one].as_dict(),
+            "one_bounce_map_on_two_bounces": without.as_dict(),
+            "sees_another_reflector": float(np.mean(met)),
+            "texels_on_another_reflector": float(np.mean(texels)),
+            "shaded_by": {o.spec.shape: chosen[o.spec.shape] for o in results if o is not r},
+            "one_bounce_cube": r.cube,
+            "texels": (position, normal, towards, texels),
+        }
+        r.samples, r.cube = samples, cube
+        r.measured, r.found, r.codes, r.radiance = measured, found, codes, radiance
+        r.choice = choose(candidates, r.spec.budget)
 
 
 def _exact_cell(r: ReflectorResult, knob: str) -> str:
@@ -382,10 +468,26 @@ class ReflectMeasured:
             defaults.append(replace(item, method=reflect.Method("classical"), fresnel=name))
         default_glsl = default_shader([reflect_part(defaults, context.glsl)], schlick, context)
         parts = []
+        chosen = {r.spec.shape: r.second.get("one_bounce_choice") for r in self.reflectors}
         for r in self.reflectors:
             spec = r.spec
             shape = self.compiled.shape_names.index(spec.shape)
             s = reflect.camera_samples(environment, r.origin, self.camera, self.setup.eye, shape)
+            if r.second:  # the exact two-bounce trace of every pixel
+                others = [
+                    Bouncer(
+                        self.compiled.shape_names.index(o.spec.shape),
+                        o.second.get("one_bounce_cube", o.cube),
+                        o.origin,
+                        reflect.Method.parse(chosen[o.spec.shape] or o.choice.emitted.knob),
+                        o.spec.metal,
+                    )
+                    for o in self.reflectors
+                    if o is not r
+                ]
+                s, _ = two_bounce_samples(
+                    s, self.compiled, shape, others, r.origin, self.setup.room, context.settings
+                )
             with float64():
                 fresnel = np.asarray(
                     rgb_reflectance(load_metal(spec.metal).constants, s.cos_theta, context.settings)
@@ -408,7 +510,13 @@ class ReflectMeasured:
                     s.pixel,
                     s.hit_radiance * fresnel,
                     Shading(glsl, call, cubes=cubes),
-                    Shading(default_glsl, call, cubes=cubes),
+                    Shading(
+                        default_glsl,
+                        call,
+                        cubes={
+                            "sf_environment": np.asarray(r.gpu["cube_one_bounce"].rgba, np.float32)
+                        },
+                    ),
                     {
                         "lookup": looked_up.run([s.x, s.r], f"{name}_frame_lookup") * fresnel,
                         "fresnel": emitted_fresnel.run(
@@ -431,10 +539,15 @@ class ReflectMeasured:
     def gpu_checks(self, glsl: str, context: RunContext) -> list[CheckRow]:
         context.progress("reflect: running the emitted reflections on the GPU")
         rows: list[CheckRow] = []
+        gpu_maps = {}
+        for r in self.reflectors:
+            views = geometry.view_set(self.setup.scene, self.compiled, f"cube:{r.spec.point}")
+            gpu_maps[r.spec.shape] = reflect.cube_map(geometry.gpu_set(views))
         for r in self.reflectors:
             spec, s = r.spec, r.samples
-            views = geometry.view_set(self.setup.scene, self.compiled, f"cube:{spec.point}")
-            gpu_map = reflect.cube_map(geometry.gpu_set(views))
+            gpu_map = gpu_maps[spec.shape]
+            if r.second:  # the second pass: the others' texels shaded by their functions
+                gpu_map = self._second_pass(glsl, r, gpu_maps)
             name = f"reflect_{glsl_identifier(spec.shape)}"
             lookup = reflect.run_reflection(
                 glsl, f"{name}_lookup(sf_environment, a, b)", gpu_map, [s.x, s.r], f"{name}_lookup"
@@ -469,6 +582,7 @@ class ReflectMeasured:
             r.gpu = {
                 "function": name,
                 "cube": gpu_map,
+                "cube_one_bounce": gpu_maps[spec.shape],
                 "metrics": metrics.as_dict(),
                 "mirror_disagreement": disagree,
                 "colour_rmse": colour_rmse,
@@ -501,6 +615,30 @@ class ReflectMeasured:
                 self.agreements += mine
                 rows += target_rows(self.effect, mine)
         return rows
+
+    def _second_pass(
+        self, glsl: str, r: ReflectorResult, gpu_maps: dict[str, reflect.CubeMap]
+    ) -> reflect.CubeMap:
+        """The GPU's second-pass map of a two-bounce reflector: its one-bounce map with
+        the texels that show another reflector (where the traced second-pass map has
+        them) shaded by that reflector's emitted ``reflect_<shape>`` on the GPU, with its
+        own GPU map."""
+        position, normal, towards, texels = r.second["texels"]
+        shapes = np.asarray(r.cube.shape).reshape(-1)[texels]
+        radiance = np.zeros((len(position), 3))
+        for o in self.reflectors:
+            on = shapes == self.compiled.shape_names.index(o.spec.shape)
+            if o is r or not on.any():
+                continue
+            other = f"reflect_{glsl_identifier(o.spec.shape)}"
+            radiance[on] = reflect.run_reflection(
+                glsl,
+                f"vec4({other}(sf_environment, a, b, c), 1.0)",
+                gpu_maps[o.spec.shape],
+                [position[on], normal[on], towards[on]],
+                f"{other}_second_pass",
+            )[:, :3]
+        return with_gpu_texels(gpu_maps[r.spec.shape], r.cube, texels, radiance)
 
     def _check_targets(
         self,
@@ -775,6 +913,11 @@ class ReflectMeasured:
                     if k in ("function", "metrics", "mirror_disagreement", "colour_rmse")
                 },
                 "samples_file": f"reflect_{_knob_key(r.spec.shape)}.npz",
+                "bounces": r.spec.bounces,
+                "second_bounce": {
+                    k: v for k, v in r.second.items() if k not in ("one_bounce_cube", "texels")
+                }
+                or None,
             }
         return out
 
@@ -886,6 +1029,23 @@ class ReflectMeasured:
                 if r.gpu
                 else ""
             )
+            if r.second:
+                two = r.second
+                m1, m0 = two["one_bounce_map_on_two_bounces"], two["one_bounce_metrics"]
+                m2 = r.measured[r.choice.emitted.knob]
+                paragraphs.append(
+                    f"{r.spec.shape}, two bounces: {two['sees_another_reflector']:.1%} of its "
+                    f"pixels see another reflector first ({two['texels_on_another_reflector']:.1%}"
+                    " of its map's texels), shaded in its second-pass map by "
+                    + ", ".join(f"{k}'s {v}" for k, v in two["shaded_by"].items())
+                    + f". Its one-bounce choice {two['one_bounce_choice']} scored p99 "
+                    f"{m0['p99_angle']:.3g}°, radiance RMSE {m0['radiance_rmse']:.3g} against "
+                    f"the one-bounce trace; on the one-bounce map against the two-bounce trace "
+                    f"(no second pass) {m1['p99_angle']:.3g}°, {m1['radiance_rmse']:.3g}; "
+                    f"chosen on the second-pass map, {r.choice.emitted.knob}: "
+                    f"{m2.p99_angle:.3g}°, {m2.radiance_rmse:.3g}. The studies below are of "
+                    "the one-bounce map."
+                )
             paragraphs.append(
                 f"{r.spec.shape} (point {r.spec.point}, {r.cube_size}² faces, {len(r.samples)} "
                 f"rays, {hidden:.2%} of them hit what the reference point cannot see): chosen "
@@ -929,4 +1089,5 @@ def measure_reflect(setup: ReflectSetup, context: RunContext) -> ReflectMeasured
         )
         for spec in setup.reflectors
     ]
+    _second_bounce(results, setup, compiled, context)
     return ReflectMeasured(setup, compiled, image, results)

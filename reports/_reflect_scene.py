@@ -58,6 +58,9 @@ class Reflector:
     fresnel: str  # the GLSL function of the fresnel effect: fresnel_au
     budget: Budget
     node: Node | None = field(default=None, compare=False, repr=False)  # for errors
+    #: 2: its map shows the other reflectors, each shaded by its own lookup (a second
+    #: probe pass), against the exact two-bounce trace (:mod:`._two_bounce`).
+    bounces: int = 1
 
 
 @dataclass(frozen=True)
@@ -120,7 +123,7 @@ class ReflectEffect:
         materials = root.get("materials", {}).table()
         out = []
         for name, node in reflectors_node.items():
-            node.table(("point", "budget"))
+            node.table(("point", "budget", "bounces"))
             if name not in shapes:
                 raise node.error(
                     f"no shape {name!r} (the scene has: {', '.join(shapes) or 'none'})"
@@ -143,6 +146,13 @@ class ReflectEffect:
             else:
                 raise node.error("no budget: give `budget` here or `reflect.budget`")
             spec, function = metal_fresnel(materials, surface.material, "the reflector's material")
+            bounces_node = node.get("bounces", 1)
+            bounces = bounces_node.integer(1, 2)
+            if bounces == 2 and len(reflectors_node.value) < 2:
+                raise bounces_node.error(
+                    "bounces = 2 shows the other reflectors in this one's map: list another "
+                    "reflector in [reflect.reflectors]"
+                )
             out.append(
                 Reflector(
                     name,
@@ -152,6 +162,7 @@ class ReflectEffect:
                     function,
                     budget,
                     node,
+                    bounces,
                 )
             )
         return ReflectSetup(tuple(out), tuple(knobs), scene)

@@ -103,6 +103,16 @@ def _write(tmp_path: Path, text: str) -> Path:
         ('"robust:8x2"]', '"robust:8"]', r"`reflect.methods.4`: .*robust:STEPSxN"),
         ('"robust:8x2"]', '"mirror:2"]', r"`reflect.methods.4`: unknown method 'mirror'"),
         ("[camera]\n", "[unused]\n", r"unknown key"),
+        (
+            'point = "p"',
+            'point = "p"\nbounces = 2',
+            r"`reflect.reflectors.ball.bounces`: bounces = 2 shows the other reflectors",
+        ),
+        (
+            'point = "p"',
+            'point = "p"\nbounces = 3',
+            r"`reflect.reflectors.ball.bounces`: expected a whole number in \[1, 2\]",
+        ),
     ],
 )
 def test_bad_reflect_tables_name_file_line_and_field(
