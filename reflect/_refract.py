@@ -85,14 +85,14 @@ REFRACT_CODES = {
 class RefractLookup(NamedTuple):
     """One channel's answer per ray: where to read the room's map (from ``o``), the
     transmitted ray's weight, the code (:data:`REFRACT_CODES`), the pieces inside, and
-    the exit ray."""
+    the exit ray (JAX arrays, or NumPy ones once measured)."""
 
-    direction: Array  # (N, 3)
-    weight: Array  # (N,)
-    code: Array  # (N,) int32
-    segments: Array  # (N,) int32
-    exit_point: Array  # (N, 3) world
-    exit_direction: Array  # (N, 3)
+    direction: Array | np.ndarray  # (N, 3)
+    weight: Array | np.ndarray  # (N,)
+    code: Array | np.ndarray  # (N,) int32
+    segments: Array | np.ndarray  # (N,) int32
+    exit_point: Array | np.ndarray  # (N, 3) world
+    exit_direction: Array | np.ndarray  # (N, 3)
 
 
 def glass_map(glass: geometry.GlassSphere | geometry.GlassBox, size: int) -> CubeMap:

@@ -29,10 +29,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shadefit import geometry
+from shadefit.data.memo import memoised
 from shadefit.fresnel import float64
 
 from ._environment import Environment, fetch
-from ._errors import angles_between
+from ._errors import REFLECT_CODE, angles_between
 from ._methods import lookup
 from ._refract import RefractLookup, RefractMethod, refract_lookup, schlick_dielectric
 
@@ -142,6 +143,21 @@ def glass_reference(
     (``etas``, RGB) and their hits in ``room`` (the scene without the glass)."""
     if len(etas) != 3 or not all(e > 1 for e in etas):
         raise ValueError(f"three channel indices above 1 (relative to the room), got {etas}")
+    etas = tuple(float(e) for e in etas)
+    return memoised(
+        "reflect.glass_reference",
+        (glass, room, samples, etas),
+        lambda: _glass_reference(glass, room, samples, etas),
+        code=REFLECT_CODE,
+    )
+
+
+def _glass_reference(
+    glass: geometry.GlassSphere | geometry.GlassBox,
+    room: geometry.CompiledScene,
+    samples: GlassSamples,
+    etas: Sequence[float],
+) -> GlassReference:
     columns: dict[str, list[F64]] = {k: [] for k in GlassReference._fields if k != "reflected"}
     reflected_direction = None
     with float64():
@@ -186,7 +202,7 @@ def _channel(
     found = refract_lookup(
         method, glass, centre, glass_box, environment, probe, room, x, view, normal, eta
     )
-    transmitted = fetch(environment, found.direction)[0]
+    transmitted = fetch(environment, jnp.asarray(found.direction))[0]
     cos_in = jnp.clip(-jnp.sum(view * normal, axis=1), 0.0, 1.0)
     mirror = view + 2.0 * cos_in[:, None] * normal
     reflection = lookup(
@@ -209,7 +225,31 @@ def refract_measure(
 ) -> RefractMeasurement:
     """``method``'s errors on ``samples`` (module docstring) with the glass's map
     ``glass_map`` and the room's map ``environment`` from ``probe``, its answers per
-    channel and the pixels' colour it gives."""
+    channel and the pixels' colour it gives (kept by :mod:`shadefit.data.memo`)."""
+    probe = np.asarray(probe, np.float64)
+    box = (np.asarray(room[0], np.float64), np.asarray(room[1], np.float64))
+    etas = tuple(float(e) for e in etas)
+    return memoised(
+        "reflect.refract_measure",
+        (method, glass_map, glass, environment, probe, box, samples, etas, reference),
+        lambda: _refract_measure(
+            method, glass_map, glass, environment, probe, box, samples, etas, reference
+        ),
+        code=REFLECT_CODE,
+    )
+
+
+def _refract_measure(
+    method: RefractMethod,
+    glass_map: Environment,
+    glass: geometry.GlassSphere | geometry.GlassBox,
+    environment: Environment,
+    probe: F64,
+    room: tuple[F64, F64],
+    samples: GlassSamples,
+    etas: Sequence[float],
+    reference: GlassReference,
+) -> RefractMeasurement:
     centre = np.asarray(geometry.glass_centre(glass), np.float64)
     if isinstance(glass, geometry.GlassSphere):
         half = np.full(3, glass.radius)
@@ -233,7 +273,8 @@ def refract_measure(
                 *args,
                 jnp.asarray(eta, jnp.float64),
             )
-            transmitted_part[:, c] = np.asarray(found.weight) * np.asarray(transmitted)[:, c]
+            found = RefractLookup(*(np.asarray(a) for a in found))
+            transmitted_part[:, c] = found.weight * np.asarray(transmitted)[:, c]
             colour[:, c] = np.asarray(reflected)[:, c] + transmitted_part[:, c]
             out = ~reference.trapped[:, c]
             direction = np.asarray(found.direction)

@@ -28,11 +28,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shadefit import geometry, reflect
+from shadefit.data.memo import memoised
 from shadefit.fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 
 __all__ = ["Bouncer", "scene_for", "two_bounce_map", "two_bounce_samples", "with_gpu_texels"]
 
 F64 = NDArray[np.float64]
+#: The subpackages whose code computes the second bounce (memo keys).
+_CODE = ("reports", "reflect", "geometry", "fresnel")
 
 
 class Bouncer(NamedTuple):
@@ -112,7 +115,25 @@ def two_bounce_samples(
     settings: ColourSettings,
 ) -> tuple[reflect.Samples, NDArray[np.bool_]]:
     """``samples`` with the exact two-bounce reference (module docstring), and which of
-    them see another reflector first."""
+    them see another reflector first (kept by :mod:`shadefit.data.memo`)."""
+    inputs = (samples, compiled, shape, others, np.asarray(origin, np.float64), room, settings)
+    return memoised(
+        "reports.two_bounce_samples",
+        inputs,
+        lambda: _two_bounce_samples(samples, compiled, shape, others, origin, room, settings),
+        code=_CODE,
+    )
+
+
+def _two_bounce_samples(
+    samples: reflect.Samples,
+    compiled: geometry.CompiledScene,
+    shape: int,
+    others: list[Bouncer],
+    origin: F64,
+    room: tuple[F64, F64],
+    settings: ColourSettings,
+) -> tuple[reflect.Samples, NDArray[np.bool_]]:
     scene = scene_for(compiled, shape, others)
     environment = compiled.without_reflectors()
     with float64():
@@ -149,7 +170,23 @@ def two_bounce_map(
     """The reflector's second-pass map from ``views`` (its point's cube views; their
     scene is replaced by :func:`scene_for`), the other reflectors' texels shaded by
     their methods; and those texels' points, normals and view directions (flat, for the
-    GPU's own shading of them) and where they are."""
+    GPU's own shading of them) and where they are (kept by :mod:`shadefit.data.memo`)."""
+    return memoised(
+        "reports.two_bounce_map",
+        (views, compiled, shape, others, room, settings),
+        lambda: _two_bounce_map(views, compiled, shape, others, room, settings),
+        code=_CODE,
+    )
+
+
+def _two_bounce_map(
+    views: geometry.ViewSet,
+    compiled: geometry.CompiledScene,
+    shape: int,
+    others: list[Bouncer],
+    room: tuple[F64, F64],
+    settings: ColourSettings,
+) -> tuple[reflect.CubeMap, F64, F64, F64, NDArray[np.bool_]]:
     scene = scene_for(compiled, shape, others)
     faces = geometry.traced_set(geometry.ViewSet(views.name, views.views, scene))
     cube = reflect.cube_map(faces)
