@@ -14,8 +14,10 @@ import pytest
 from shadefit.cli import main
 from shadefit.fresnel import DataError
 from shadefit.reports import load_scene
+from tests.reports.rooms import CHECKER_ROOM
 
-SCENE = """name = "glossy"
+SCENE = (
+    """name = "glossy"
 effects = ["fresnel", "clustering"]
 [fresnel]
 models = ["schlick", "f82"]
@@ -30,14 +32,9 @@ point = "p"
 lobe = "ggx:0.3"
 [clustering.receivers.plaster]
 point = "p"
-[room]
-min = [-2.0, 0.0, -2.0]
-max = [2.0, 3.0, 2.0]
-surface = "wall"
-[surfaces.wall]
-kind = "emitter"
-radiance = { pattern = "checker", colours = [[0.9, 0.8, 0.7], [0.1, 0.2, 0.4]], size = 0.5 }
-[surfaces.copper]
+"""
+    + CHECKER_ROOM
+    + """[surfaces.copper]
 kind = "metal"
 material = "copper"
 [surfaces.white]
@@ -70,6 +67,7 @@ resolution = [64, 48]
 position = [0.0, 1.5, 0.0]
 cube_size = 32
 """
+)
 
 
 def _write(tmp_path: Path, text: str) -> Path:

@@ -20,8 +20,10 @@ from shadefit.cli import main
 from shadefit.fresnel import DataError
 from shadefit.reports import load_scene
 from shadefit.reports._frame import EXPOSURE, default_shader, flip, tone_map
+from tests.reports.rooms import CHECKER_ROOM
 
-SCENE = """name = "frame"
+SCENE = (
+    """name = "frame"
 effects = ["fresnel", "reflect", "clustering"]
 [fresnel]
 models = ["schlick", "f82"]
@@ -43,14 +45,9 @@ point = "p"
 lobe = "ggx:0.3"
 [clustering.receivers.plaster]
 point = "p"
-[room]
-min = [-2.0, 0.0, -2.0]
-max = [2.0, 3.0, 2.0]
-surface = "wall"
-[surfaces.wall]
-kind = "emitter"
-radiance = { pattern = "checker", colours = [[0.9, 0.8, 0.7], [0.1, 0.2, 0.4]], size = 0.5 }
-[surfaces.gold]
+"""
+    + CHECKER_ROOM
+    + """[surfaces.gold]
 kind = "metal"
 material = "gold"
 [surfaces.copper]
@@ -89,6 +86,7 @@ cube_size = 32
 position = [-0.7, 1.2, 0.0]
 cube_size = 32
 """
+)
 
 
 def test_tone_map_is_the_srgb_transfer_of_the_clipped_exposure() -> None:

@@ -15,8 +15,10 @@ from shadefit import reflect
 from shadefit.cli import main
 from shadefit.fresnel import DataError
 from shadefit.reports import load_scene
+from tests.reports.rooms import CHECKER_ROOM
 
-SCENE = """name = "mirror"
+SCENE = (
+    """name = "mirror"
 effects = ["fresnel", "reflect"]
 [fresnel]
 models = ["schlick", "f82"]
@@ -28,14 +30,9 @@ budget = { p99_angle = 1.0, radiance_rmse = 0.3 }
 methods = ["classical", "box", "fixed_point:1", "fixed_point:2", "robust:8x2"]
 [reflect.reflectors.ball]
 point = "p"
-[room]
-min = [-2.0, 0.0, -2.0]
-max = [2.0, 3.0, 2.0]
-surface = "wall"
-[surfaces.wall]
-kind = "emitter"
-radiance = { pattern = "checker", colours = [[0.9, 0.8, 0.7], [0.1, 0.2, 0.4]], size = 0.5 }
-[surfaces.gold]
+"""
+    + CHECKER_ROOM
+    + """[surfaces.gold]
 kind = "metal"
 material = "gold"
 [[shapes]]
@@ -59,6 +56,7 @@ resolution = [64, 48]
 position = [0.0, 1.2, 0.0]
 cube_size = 32
 """
+)
 
 
 def _write(tmp_path: Path, text: str) -> Path:

@@ -15,8 +15,10 @@ from shadefit import reflect
 from shadefit.cli import main
 from shadefit.fresnel import DataError
 from shadefit.reports import load_scene
+from tests.reports.rooms import CHECKER_ROOM
 
-SCENE = """name = "glassy"
+SCENE = (
+    """name = "glassy"
 effects = ["refract"]
 [refract]
 budget = { p99_angle = 20.0, radiance_rmse = 0.3 }
@@ -32,14 +34,9 @@ box = { min = [0.2, 0.95, -0.25], max = [0.7, 1.45, 0.25] }
 point = "q"
 map_size = 32
 budget = { p99_angle = 30.0, radiance_rmse = 0.3 }
-[room]
-min = [-2.0, 0.0, -2.0]
-max = [2.0, 3.0, 2.0]
-surface = "wall"
-[surfaces.wall]
-kind = "emitter"
-radiance = { pattern = "checker", colours = [[0.9, 0.8, 0.7], [0.1, 0.2, 0.4]], size = 0.5 }
-[[shapes]]
+"""
+    + CHECKER_ROOM
+    + """[[shapes]]
 name = "crate"
 kind = "box"
 size = [0.5, 0.5, 0.5]
@@ -57,6 +54,7 @@ cube_size = 32
 position = [0.45, 1.2, 0.0]
 cube_size = 32
 """
+)
 
 
 def _write(tmp_path: Path, text: str) -> Path:

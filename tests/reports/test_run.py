@@ -12,6 +12,7 @@ import pytest
 from shadefit import reports
 from shadefit.cli import EXIT_BAD_INPUT, EXIT_BREACH, EXIT_INTERRUPTED, EXIT_OK, main
 from shadefit.fresnel import DataError
+from tests.reports.rooms import CHECKER_ROOM
 
 SCENE = """name = "tiny"
 glsl = "300es"
@@ -366,15 +367,11 @@ def test_a_folder_from_the_first_runs_is_still_shadefit_s(tmp_path: Path) -> Non
         _folders.check_output_folder(out)
 
 
-GEOMETRY_ONLY = """name = "geo"
-[room]
-min = [-2.0, 0.0, -2.0]
-max = [2.0, 3.0, 2.0]
-surface = "wall"
-[surfaces.wall]
-kind = "emitter"
-radiance = { pattern = "checker", colours = [[0.9, 0.8, 0.7], [0.1, 0.2, 0.4]], size = 0.5 }
-[camera]
+GEOMETRY_ONLY = (
+    """name = "geo"
+"""
+    + CHECKER_ROOM
+    + """[camera]
 position = [0.0, 1.4, 1.6]
 look_at = [0.0, 1.2, 0.0]
 fov = 40.0
@@ -383,6 +380,7 @@ resolution = [64, 48]
 position = [0.0, 1.2, 0.0]
 cube_size = 32
 """
+)
 
 
 @pytest.mark.gl

@@ -15,6 +15,7 @@ from shadefit.cli import main
 from shadefit.fresnel import DataError
 from shadefit.reports import _scene as scene_module
 from shadefit.reports import load_scene
+from tests.reports.rooms import CHECKER_ROOM
 
 SCENE = """name = "targets"
 glsl = ["glsl330", "hlsl", "msl", "wgsl"]
@@ -104,7 +105,8 @@ def test_a_run_writes_and_checks_every_target(tmp_path: Path) -> None:
     assert "Fresnel in other shading languages" in page and "fresnel.metal" in page
 
 
-TEXTURE_SCENE = """name = "texture-targets"
+TEXTURE_SCENE = (
+    """name = "texture-targets"
 glsl = ["glsl330", "hlsl", "msl", "wgsl"]
 effects = ["fresnel", "reflect", "clustering"]
 [fresnel]
@@ -127,14 +129,9 @@ point = "p"
 lobe = "ggx:0.3"
 [clustering.receivers.plaster]
 point = "p"
-[room]
-min = [-2.0, 0.0, -2.0]
-max = [2.0, 3.0, 2.0]
-surface = "wall"
-[surfaces.wall]
-kind = "emitter"
-radiance = { pattern = "checker", colours = [[0.9, 0.8, 0.7], [0.1, 0.2, 0.4]], size = 0.5 }
-[surfaces.gold]
+"""
+    + CHECKER_ROOM
+    + """[surfaces.gold]
 kind = "metal"
 material = "gold"
 [surfaces.copper]
@@ -173,6 +170,7 @@ cube_size = 32
 position = [0.0, 1.5, 0.3]
 cube_size = 32
 """
+)
 
 
 @pytest.mark.gl

@@ -20,8 +20,10 @@ from shadefit.cli import main
 from shadefit.fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 from shadefit.reports import load_scene
 from shadefit.reports._two_bounce import Bouncer, two_bounce_map
+from tests.reports.rooms import CHECKER_ROOM
 
-SCENE = """name = "facing"
+SCENE = (
+    """name = "facing"
 effects = ["fresnel", "reflect"]
 [fresnel]
 models = ["schlick", "f82"]
@@ -39,14 +41,9 @@ bounces = 2
 [reflect.reflectors.right]
 point = "r"
 bounces = 2
-[room]
-min = [-2.0, 0.0, -2.0]
-max = [2.0, 3.0, 2.0]
-surface = "wall"
-[surfaces.wall]
-kind = "emitter"
-radiance = { pattern = "checker", colours = [[0.9, 0.8, 0.7], [0.1, 0.2, 0.4]], size = 0.5 }
-[surfaces.gold]
+"""
+    + CHECKER_ROOM
+    + """[surfaces.gold]
 kind = "metal"
 material = "gold"
 [surfaces.silver]
@@ -76,6 +73,7 @@ cube_size = 32
 position = [0.4, 1.2, 0.0]
 cube_size = 32
 """
+)
 
 
 def _write(tmp_path: Path, text: str) -> Path:
