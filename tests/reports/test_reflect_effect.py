@@ -15,7 +15,7 @@ from shadefit import reflect
 from shadefit.cli import main
 from shadefit.fresnel import DataError
 from shadefit.reports import load_scene
-from tests.reports.rooms import CHECKER_ROOM
+from tests.reports.rooms import CHECKER_ROOM, write_scene
 
 SCENE = (
     """name = "mirror"
@@ -57,12 +57,6 @@ position = [0.0, 1.2, 0.0]
 cube_size = 32
 """
 )
-
-
-def _write(tmp_path: Path, text: str) -> Path:
-    path = tmp_path / "scene.toml"
-    path.write_text(text, encoding="utf-8")
-    return path
 
 
 @pytest.mark.parametrize(
@@ -118,7 +112,7 @@ def test_bad_reflect_tables_name_file_line_and_field(
 ) -> None:
     assert old in SCENE
     with pytest.raises(DataError, match=message) as error:
-        load_scene(_write(tmp_path, SCENE.replace(old, new, 1)))
+        load_scene(write_scene(tmp_path, SCENE.replace(old, new, 1)))
     assert "scene.toml" in str(error.value)
 
 
@@ -126,10 +120,12 @@ def test_reflect_needs_a_camera_and_a_room(tmp_path: Path) -> None:
     start, end = SCENE.index("[camera]"), SCENE.index("[points.p]")
     no_camera = SCENE[:start] + SCENE[end:]
     with pytest.raises(DataError, match=r"`reflect`: reflect samples the reflectors' pixels"):
-        load_scene(_write(tmp_path, no_camera))
+        load_scene(write_scene(tmp_path, no_camera))
     head = SCENE[: SCENE.index("[room]")]
     with pytest.raises(DataError, match="reflect needs the scene's geometry"):
-        load_scene(_write(tmp_path, head.replace('[reflect.reflectors.ball]\npoint = "p"\n', "")))
+        load_scene(
+            write_scene(tmp_path, head.replace('[reflect.reflectors.ball]\npoint = "p"\n', ""))
+        )
 
 
 def test_gate_files_send_reflect_to_its_scene(tmp_path: Path) -> None:
@@ -144,7 +140,7 @@ def test_gate_files_send_reflect_to_its_scene(tmp_path: Path) -> None:
 @pytest.mark.gl
 def test_a_run_chooses_emits_gates_and_writes_recomputable_samples(tmp_path: Path) -> None:
     out = tmp_path / "out"
-    assert main(["run", str(_write(tmp_path, SCENE)), "--out", str(out), "--quiet"]) == 0
+    assert main(["run", str(write_scene(tmp_path, SCENE)), "--out", str(out), "--quiet"]) == 0
     results = json.loads((out / "results.json").read_text(encoding="utf-8"))
     ball = results["effects"]["reflect"]["reflectors"]["ball"]
     chosen = ball["chosen"]

@@ -15,7 +15,7 @@ from shadefit import reflect
 from shadefit.cli import main
 from shadefit.fresnel import DataError
 from shadefit.reports import load_scene
-from tests.reports.rooms import CHECKER_ROOM
+from tests.reports.rooms import CHECKER_ROOM, write_scene
 
 SCENE = (
     """name = "glassy"
@@ -55,12 +55,6 @@ position = [0.45, 1.2, 0.0]
 cube_size = 32
 """
 )
-
-
-def _write(tmp_path: Path, text: str) -> Path:
-    path = tmp_path / "scene.toml"
-    path.write_text(text, encoding="utf-8")
-    return path
 
 
 @pytest.mark.parametrize(
@@ -106,14 +100,14 @@ def test_bad_refract_tables_name_file_line_and_field(
 ) -> None:
     assert old in SCENE
     with pytest.raises(DataError, match=message) as error:
-        load_scene(_write(tmp_path, SCENE.replace(old, new, 1)))
+        load_scene(write_scene(tmp_path, SCENE.replace(old, new, 1)))
     assert "scene.toml" in str(error.value)
 
 
 def test_refract_needs_a_camera_and_a_room(tmp_path: Path) -> None:
     start, end = SCENE.index("[camera]"), SCENE.index("[points.p]")
     with pytest.raises(DataError, match=r"`refract`: refract samples the glasses' pixels"):
-        load_scene(_write(tmp_path, SCENE[:start] + SCENE[end:]))
+        load_scene(write_scene(tmp_path, SCENE[:start] + SCENE[end:]))
     gate = tmp_path / "gate.toml"
     gate.write_text('[gate]\neffects = ["refract"]\n[refract]\nbudget = 1\n', encoding="utf-8")
     from shadefit.reports import load_budgets
@@ -125,7 +119,7 @@ def test_refract_needs_a_camera_and_a_room(tmp_path: Path) -> None:
 @pytest.mark.gl
 def test_a_run_chooses_emits_gates_and_writes_recomputable_samples(tmp_path: Path) -> None:
     out = tmp_path / "out"
-    assert main(["run", str(_write(tmp_path, SCENE)), "--out", str(out), "--quiet"]) == 0
+    assert main(["run", str(write_scene(tmp_path, SCENE)), "--out", str(out), "--quiet"]) == 0
     results = json.loads((out / "results.json").read_text(encoding="utf-8"))
     glasses = results["effects"]["refract"]["glasses"]
     glsl = (out / "fresnel.glsl").read_text(encoding="utf-8")

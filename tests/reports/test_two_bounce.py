@@ -20,7 +20,7 @@ from shadefit.cli import main
 from shadefit.fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 from shadefit.reports import load_scene
 from shadefit.reports._two_bounce import Bouncer, two_bounce_map
-from tests.reports.rooms import CHECKER_ROOM
+from tests.reports.rooms import CHECKER_ROOM, write_scene
 
 SCENE = (
     """name = "facing"
@@ -76,14 +76,8 @@ cube_size = 32
 )
 
 
-def _write(tmp_path: Path, text: str) -> Path:
-    path = tmp_path / "scene.toml"
-    path.write_text(text, encoding="utf-8")
-    return path
-
-
 def test_the_second_pass_agrees_with_the_exact_two_bounce_trace(tmp_path: Path) -> None:
-    scene = load_scene(_write(tmp_path, SCENE)).geometry
+    scene = load_scene(write_scene(tmp_path, SCENE)).geometry
     assert scene is not None
     compiled = scene.compile()
     environment = compiled.without_reflectors()
@@ -140,7 +134,7 @@ def test_a_two_bounce_run_reports_the_share_and_chooses_on_the_second_pass(
     tmp_path: Path,
 ) -> None:
     out = tmp_path / "out"
-    assert main(["run", str(_write(tmp_path, SCENE)), "--out", str(out), "--quiet"]) == 0
+    assert main(["run", str(write_scene(tmp_path, SCENE)), "--out", str(out), "--quiet"]) == 0
     results = json.loads((out / "results.json").read_text(encoding="utf-8"))
     reflectors: dict[str, Any] = results["effects"]["reflect"]["reflectors"]
     for name, r in reflectors.items():
