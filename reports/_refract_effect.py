@@ -36,7 +36,8 @@ from shadefit.fits import (
 from shadefit.fresnel import channel_wavelengths, float64, load_glass
 from shadefit.geometry._views import camera_view, view_rays
 
-from ._effect import CheckRow, ChoiceRow, RunContext, Section, table_section
+from ._effect import CheckRow, ChoiceRow, Figure, RunContext, Section, table_section
+from ._images import crop_box, panels_png
 from ._refract_scene import GlassSpec, RefractSetup
 from ._shader_targets import target_paragraph, target_results, target_rows
 
@@ -183,6 +184,7 @@ def _measure_glass(
 class RefractMeasured:
     setup: RefractSetup
     compiled: geometry.CompiledScene
+    camera: geometry.Images
     glasses: list[GlassResult]
     effect: str = "refract"
     agreements: list[TargetAgreement] = field(default_factory=list)  # further targets
@@ -403,6 +405,46 @@ class RefractMeasured:
         np.savez_compressed(buffer, **arrays)  # type: ignore[arg-type]
         return buffer.getvalue()
 
+    def _images(self, r: GlassResult) -> bytes:
+        """The glass's pixels over the camera's traced image: the exact colour,
+        classical refraction, the chosen method as the GPU drew it, and the largest
+        channel of its error."""
+        s = r.samples
+        flat = np.zeros(self.camera.shape.size, bool)
+        flat[s.pixel] = True
+        mask = flat.reshape(self.camera.shape.shape)
+        rows, cols = crop_box(mask)
+
+        def picture(colour: NDArray[np.float64]) -> NDArray[np.float64]:
+            image = self.camera.radiance.reshape(-1, 3).copy()
+            image[s.pixel] = colour
+            return image.reshape(self.camera.radiance.shape)[rows, cols]
+
+        truth = r.reference.colour
+        chosen = r.gpu["colour"] if r.gpu else r.answers[r.choice.emitted.knob]["colour"]
+        error = np.zeros(mask.size)
+        error[s.pixel] = np.max(np.abs(chosen - truth), axis=1)
+        panels = [picture(truth)]
+        if "classical" in r.answers:
+            panels.append(picture(r.answers["classical"]["colour"]))
+        panels.append(picture(chosen))
+        limit = max(r.spec.budget["radiance_rmse"], 1e-6)
+        return panels_png(panels, error.reshape(mask.shape)[rows, cols], limit)
+
+    def _figures(self) -> list[Figure]:
+        return [
+            Figure(
+                f"refract_{glsl_identifier(r.spec.name)}_images.png",
+                self._images(r),
+                f"{r.spec.name}: the exact trace through the glass (reflection and the three "
+                "channels' transmission), classical refraction, the chosen "
+                f"{r.choice.emitted.knob} as the GPU drew it, then the largest channel of its "
+                f"error (white: {r.spec.budget['radiance_rmse']:g} or more).",
+                f"Refraction through {r.spec.name}: reference, classical, chosen, error",
+            )
+            for r in self.glasses
+        ]
+
     def summary_rows(self) -> list[str]:
         lines = [
             "",
@@ -563,7 +605,7 @@ class RefractMeasured:
             paragraphs,
             head,
             table,
-            (),
+            self._figures(),
             results,
             files,
         )
@@ -582,4 +624,4 @@ def measure_refract(setup: RefractSetup, context: RunContext) -> RefractMeasured
         _measure_glass(spec, setup, environment, (origins, directions), image, context)
         for spec in setup.glasses
     ]
-    return RefractMeasured(setup, compiled, results)
+    return RefractMeasured(setup, compiled, image, results)

@@ -165,3 +165,5 @@ def test_a_run_chooses_emits_gates_and_writes_recomputable_samples(tmp_path: Pat
     assert all(r["passed"] for r in rows)
     report = (out / "report.html").read_text(encoding="utf-8")
     assert "Refraction" in report
+    for name in glasses:
+        assert (out / "figures" / f"refract_{name}_images.png").is_file()
