@@ -76,9 +76,11 @@ class RefractSetup:
 
 
 def _glass_name(node: Node, source: str) -> str:
-    """The ``glass`` field: a registry key or name, or a file (relative to the scene
-    file's folder), checked without reading the data."""
-    from shadefit.fresnel._glasses import glass_registry
+    """The ``glass`` field: a registry key or name (checked against the registry), or a
+    file (relative to the scene file's folder), read and checked as a glass now, so that
+    a file that is not one is refused before any work."""
+    from shadefit.fresnel import DataError
+    from shadefit.fresnel._glasses import glass_registry, load_glass
     from shadefit.fresnel._registry import FILE_SUFFIXES
 
     text = node.text()
@@ -88,6 +90,10 @@ def _glass_name(node: Node, source: str) -> str:
             path = Path(source).parent / path
         if not path.is_file():
             raise node.error(f"no glass file {str(path)!r}")
+        try:
+            load_glass(str(path))
+        except (DataError, ValueError) as error:
+            raise node.error(str(error)) from None
         return str(path)
     registry = glass_registry()
     keys = {k.lower(): k for k in registry} | {e.name.lower(): k for k, e in registry.items()}

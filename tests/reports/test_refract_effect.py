@@ -104,6 +104,23 @@ def test_bad_refract_tables_name_file_line_and_field(
     assert "scene.toml" in str(error.value)
 
 
+def _glass_file(folder: Path, name: str, rows: list[tuple[float, float, float]]) -> None:
+    lines = "".join(f"{w},{n},{k}\n" for w, n, k in rows)
+    (folder / name).write_text("wavelength_nm,n,k\n" + lines, encoding="utf-8")
+
+
+def test_a_users_glass_file_is_read_beside_the_scene_and_checked_before_any_work(
+    tmp_path: Path,
+) -> None:
+    _glass_file(tmp_path, "crown.csv", [(350, 1.53, 0.0), (800, 1.51, 0.0)])
+    scene = load_scene(write_scene(tmp_path, SCENE.replace('glass = "BK7"', 'glass = "crown.csv"')))
+    setup = next(s for s in scene.setups if s.effect == "refract")
+    assert setup.glasses[0].glass == str(tmp_path / "crown.csv")  # type: ignore[attr-defined]
+    _glass_file(tmp_path, "ink.csv", [(350, 1.5, 0.0), (800, 1.5, 1e-6)])
+    with pytest.raises(DataError, match=r"`refract.glasses.ball.glass`: .*ink\.csv.*absorbs"):
+        load_scene(write_scene(tmp_path, SCENE.replace('glass = "BK7"', 'glass = "ink.csv"')))
+
+
 def test_refract_needs_a_camera_and_a_room(tmp_path: Path) -> None:
     start, end = SCENE.index("[camera]"), SCENE.index("[points.p]")
     with pytest.raises(DataError, match=r"`refract`: refract samples the glasses' pixels"):
