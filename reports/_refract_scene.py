@@ -44,6 +44,8 @@ MAP_SIZE = 64
 MAP_SIZES = (8, 1024)
 #: A glass is at least this large (metres: its radius, or each side of its box).
 SMALLEST_GLASS = 1e-3
+#: Glasses a scene may list at most (each is traced and measured per candidate).
+MAX_GLASSES = 64
 
 
 @dataclass(frozen=True)
@@ -175,6 +177,10 @@ class RefractEffect:
         glasses_node.table()
         if not glasses_node.value:
             raise glasses_node.error("list at least one glass")
+        if len(glasses_node.value) > MAX_GLASSES:
+            raise glasses_node.error(
+                f"at most {MAX_GLASSES} glasses, got {len(glasses_node.value)}"
+            )
         taken = {s.name for s in scene.shapes}
         identifiers: dict[str, str] = {}
         out = []

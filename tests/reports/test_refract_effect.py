@@ -121,6 +121,16 @@ def test_a_users_glass_file_is_read_beside_the_scene_and_checked_before_any_work
         load_scene(write_scene(tmp_path, SCENE.replace('glass = "BK7"', 'glass = "ink.csv"')))
 
 
+def test_the_number_of_glasses_is_bounded(tmp_path: Path) -> None:
+    from shadefit.reports._refract_scene import MAX_GLASSES
+
+    one = SCENE[SCENE.index("[refract.glasses.ball]") : SCENE.index("[refract.glasses.cube]")]
+    many = "".join(one.replace(".ball]", f".g{i}]") for i in range(MAX_GLASSES))
+    text = SCENE.replace(one, many)
+    with pytest.raises(DataError, match=rf"`refract.glasses`: at most {MAX_GLASSES} glasses"):
+        load_scene(write_scene(tmp_path, text))
+
+
 def test_refract_needs_a_camera_and_a_room(tmp_path: Path) -> None:
     start, end = SCENE.index("[camera]"), SCENE.index("[points.p]")
     with pytest.raises(DataError, match=r"`refract`: refract samples the glasses' pixels"):
