@@ -13,6 +13,9 @@ Schlick. The errors of a method, per channel and pooled:
   over the rays the reference lets out;
 - ``radiance_rmse``: the pixel's colour (reflection plus transmission) against the
   exact one, RMSE over channels and samples; ``transmitted_rmse`` the transmitted part;
+  split into ``weights_rmse`` (the method's colour against its own reads weighted by
+  the exact reflectance and transmittance) and ``lookup_rmse`` (those against the exact
+  colour);
 - ``internal``: the share of samples whose exact path is totally reflected inside at
   least once (in some channel), ``trapped`` the share the reference keeps inside.
 """
@@ -100,6 +103,11 @@ class RefractMetrics(NamedTuple):
     max_angle: float
     radiance_rmse: float
     transmitted_rmse: float
+    #: The colour RMSE split: the method's weights (Schlick, and 0 where it traps)
+    #: against the exact ones on the same reads, and those reads weighted exactly
+    #: against the exact colour (what the directions read cost).
+    weights_rmse: float
+    lookup_rmse: float
     internal: float
     trapped: float
     fallbacks: float  # share of (sample, channel) pairs with a nonzero code
@@ -198,7 +206,7 @@ def _channel(
     view: jax.Array,
     normal: jax.Array,
     eta: jax.Array,
-) -> tuple[RefractLookup, jax.Array, jax.Array]:
+) -> tuple[RefractLookup, jax.Array, jax.Array, jax.Array]:
     found = refract_lookup(
         method, glass, centre, glass_box, environment, probe, room, x, view, normal, eta
     )
@@ -209,7 +217,7 @@ def _channel(
         method.environment, environment, x - probe, mirror, (room[0] - probe, room[1] - probe)
     )
     reflected = fetch(environment, reflection.direction)[0]
-    return found, transmitted, reflected * schlick_dielectric(eta, cos_in)[:, None]
+    return found, transmitted, reflected, schlick_dielectric(eta, cos_in)
 
 
 def refract_measure(
@@ -258,11 +266,12 @@ def _refract_measure(
         box = (np.asarray(glass.low) - centre, np.asarray(glass.high) - centre)
     colour = np.zeros((len(samples), 3))
     transmitted_part = np.zeros((len(samples), 3))
+    exact_weights = np.zeros((len(samples), 3))  # the method's reads, the exact weights
     angles, answers, codes = [], [], []
     with float64():
         args = [jnp.asarray(a, jnp.float64) for a in (samples.x, samples.view, samples.normal)]
         for c, eta in enumerate(etas):
-            found, transmitted, reflected = _channel(
+            found, transmitted, reflected, schlick = _channel(
                 method,
                 glass_map,
                 jnp.asarray(centre),
@@ -274,8 +283,13 @@ def _refract_measure(
                 jnp.asarray(eta, jnp.float64),
             )
             found = RefractLookup(*(np.asarray(a) for a in found))
-            transmitted_part[:, c] = found.weight * np.asarray(transmitted)[:, c]
-            colour[:, c] = np.asarray(reflected)[:, c] + transmitted_part[:, c]
+            through = np.asarray(transmitted)[:, c]
+            mirror = np.asarray(reflected)[:, c]
+            transmitted_part[:, c] = found.weight * through
+            colour[:, c] = mirror * np.asarray(schlick) + transmitted_part[:, c]
+            exact_weights[:, c] = (
+                reference.reflectance[:, c] * mirror + reference.transmittance[:, c] * through
+            )
             out = ~reference.trapped[:, c]
             direction = np.asarray(found.direction)
             angles.append(angles_between(direction[out], reference.hit[out, c] - probe))
@@ -288,6 +302,8 @@ def _refract_measure(
         max_angle=float(angle.max()) if angle.size else 0.0,
         radiance_rmse=float(np.sqrt(np.mean((colour - reference.colour) ** 2))),
         transmitted_rmse=float(np.sqrt(np.mean((transmitted_part - exact_transmitted) ** 2))),
+        weights_rmse=float(np.sqrt(np.mean((colour - exact_weights) ** 2))),
+        lookup_rmse=float(np.sqrt(np.mean((exact_weights - reference.colour) ** 2))),
         internal=float(np.mean(np.any(reference.bounces > 0, axis=1))),
         trapped=float(np.mean(np.any(reference.trapped, axis=1))),
         fallbacks=float(np.mean(np.stack(codes) != 0)),

@@ -220,6 +220,9 @@ def test_the_reference_weights_are_the_spheres_closed_form_and_the_methods_are_m
         for knob in ("classical", "fixed_point:0/fixed_point:2")
     }
     assert measured["fixed_point:0/fixed_point:2"].p99_angle < measured["classical"].p99_angle
+    for m in measured.values():  # the split's two parts bound the whole (triangle inequality)
+        assert abs(m.weights_rmse - m.lookup_rmse) <= m.radiance_rmse + 1e-12
+        assert m.radiance_rmse <= m.weights_rmse + m.lookup_rmse + 1e-12
     assert measured["classical"].internal == 0.0 and measured["classical"].trapped == 0.0
     with pytest.raises(ValueError, match="three channel indices"):
         reflect.glass_reference(SPHERE, room, s, (1.5, 0.9, 1.5))
