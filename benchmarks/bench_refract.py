@@ -26,7 +26,6 @@ import numpy as np
 
 from shadefit import geometry, reflect
 from shadefit.fresnel import ColourSettings, channel_wavelengths, load_glass
-from shadefit.geometry._views import camera_view, view_rays
 from shadefit.reports import load_scene
 
 CENTRE = (0.0, 1.0, -0.8)  # the default scene's silver ball
@@ -59,7 +58,7 @@ class Study:
         self.room_map = reflect.cube_map(
             geometry.traced_set(geometry.view_set(scene, compiled, "cube:silver"))
         )
-        self.rays = view_rays(camera_view(scene.camera))
+        self.rays = geometry.view_rays(geometry.camera_view(scene.camera))
         self.maps: dict[Any, reflect.CubeMap] = {}
 
     def measure(

@@ -81,5 +81,6 @@ if TYPE_CHECKING:
     from ._views import camera_view as camera_view
     from ._views import cube_directions as cube_directions
     from ._views import cube_views as cube_views
+    from ._views import view_rays as view_rays
 
 __getattr__, __dir__, __all__ = attach(__name__, __file__)

@@ -55,7 +55,7 @@ from ._reflect_scene import Reflector, ReflectSetup
 from ._shader_targets import target_paragraph, target_results, target_rows
 from ._two_bounce import Bouncer, two_bounce_map, two_bounce_samples, with_gpu_texels
 
-__all__ = ["ReflectMeasured", "measure_reflect"]
+__all__ = ["ReflectMeasured", "measure_reflect", "unmet"]
 
 #: The subpackages whose code computes this effect's studies (memo keys).
 _CODE = ("reports", "reflect", "geometry", "fresnel")
@@ -114,6 +114,16 @@ class ReflectorResult:
     #: Two bounces (:mod:`._two_bounce`): the second-pass map, where the others'
     #: texels are, the one-bounce choice and its errors against the two-bounce trace.
     second: dict[str, Any] = field(default_factory=dict)
+
+
+def unmet(item: str, choice: Choice) -> str:
+    """The failure line of an item (a reflector, a glass) whose thesis II budget
+    (``p99_angle``, ``radiance_rmse``) no candidate met, with the best reached."""
+    best = choice.best
+    return (
+        f"{item}: no method meets {choice.budget.describe()} (best {best.knob}: p99 "
+        f"{best.metrics['p99_angle']:.3g}°, radiance RMSE {best.metrics['radiance_rmse']:.3g})"
+    )
 
 
 def _knob_key(knob: str) -> str:
@@ -331,7 +341,7 @@ def _second_bounce(
             "sees_another_reflector": float(np.mean(met)),
             "texels_on_another_reflector": float(np.mean(texels)),
             "shaded_by": {o.spec.shape: chosen[o.spec.shape] for o in results if o is not r},
-            "one_bounce_cube": r.cube,
+            "bouncers": others,  # the frame's exact trace sees the same
             "texels": (position, normal, towards, texels),
         }
         r.samples, r.cube = samples, cube
@@ -419,13 +429,7 @@ class ReflectMeasured:
 
     @property
     def failures(self) -> list[str]:
-        return [
-            f"{r.spec.shape}: no method meets {r.spec.budget.describe()} (best "
-            f"{r.choice.best.knob}: p99 {r.choice.best.metrics['p99_angle']:.3g}°, radiance "
-            f"RMSE {r.choice.best.metrics['radiance_rmse']:.3g})"
-            for r in self.reflectors
-            if r.choice.chosen is None
-        ]
+        return [unmet(r.spec.shape, r.choice) for r in self.reflectors if r.choice.chosen is None]
 
     def emitted(self, r: ReflectorResult) -> reflect.Method:
         return reflect.Method.parse(r.choice.emitted.knob)
@@ -468,25 +472,19 @@ class ReflectMeasured:
             defaults.append(replace(item, method=reflect.Method("classical"), fresnel=name))
         default_glsl = default_shader([reflect_part(defaults, context.glsl)], schlick, context)
         parts = []
-        chosen = {r.spec.shape: r.second.get("one_bounce_choice") for r in self.reflectors}
         for r in self.reflectors:
             spec = r.spec
             shape = self.compiled.shape_names.index(spec.shape)
             s = reflect.camera_samples(environment, r.origin, self.camera, self.setup.eye, shape)
             if r.second:  # the exact two-bounce trace of every pixel
-                others = [
-                    Bouncer(
-                        self.compiled.shape_names.index(o.spec.shape),
-                        o.second.get("one_bounce_cube", o.cube),
-                        o.origin,
-                        reflect.Method.parse(chosen[o.spec.shape] or o.choice.emitted.knob),
-                        o.spec.metal,
-                    )
-                    for o in self.reflectors
-                    if o is not r
-                ]
                 s, _ = two_bounce_samples(
-                    s, self.compiled, shape, others, r.origin, self.setup.room, context.settings
+                    s,
+                    self.compiled,
+                    shape,
+                    r.second["bouncers"],
+                    r.origin,
+                    self.setup.room,
+                    context.settings,
                 )
             with float64():
                 fresnel = np.asarray(
@@ -915,7 +913,7 @@ class ReflectMeasured:
                 "samples_file": f"reflect_{_knob_key(r.spec.shape)}.npz",
                 "bounces": r.spec.bounces,
                 "second_bounce": {
-                    k: v for k, v in r.second.items() if k not in ("one_bounce_cube", "texels")
+                    k: v for k, v in r.second.items() if k not in ("bouncers", "texels")
                 }
                 or None,
             }

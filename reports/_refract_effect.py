@@ -17,6 +17,7 @@ import io
 from dataclasses import dataclass, field
 from typing import Any
 
+import jax.numpy as jnp
 import numpy as np
 from numpy.typing import NDArray
 
@@ -34,10 +35,10 @@ from shadefit.fits import (
     refract_part,
 )
 from shadefit.fresnel import channel_wavelengths, float64, load_glass
-from shadefit.geometry._views import camera_view, view_rays
 
 from ._effect import CheckRow, ChoiceRow, Figure, RunContext, Section, table_section
 from ._images import crop_box, panels_png
+from ._reflect_effect import unmet
 from ._refract_scene import GlassSpec, RefractSetup
 from ._shader_targets import target_paragraph, target_results, target_rows
 
@@ -191,13 +192,7 @@ class RefractMeasured:
 
     @property
     def failures(self) -> list[str]:
-        return [
-            f"{r.spec.name}: no method meets {r.spec.budget.describe()} (best "
-            f"{r.choice.best.knob}: p99 {r.choice.best.metrics['p99_angle']:.3g}°, radiance "
-            f"RMSE {r.choice.best.metrics['radiance_rmse']:.3g})"
-            for r in self.glasses
-            if r.choice.chosen is None
-        ]
+        return [unmet(r.spec.name, r.choice) for r in self.glasses if r.choice.chosen is None]
 
     def emitted(self, r: GlassResult) -> reflect.RefractMethod:
         return reflect.RefractMethod.parse(r.choice.emitted.knob)
@@ -257,8 +252,6 @@ class RefractMeasured:
             low, high = r.extent
             rays, disagree, angles = [], 0.0, []
             with float64():
-                import jax.numpy as jnp
-
                 for c, axis in enumerate(CHANNELS):
                     gpu = glrun.render_samples(
                         glsl,
@@ -621,7 +614,7 @@ def measure_refract(setup: RefractSetup, context: RunContext) -> RefractMeasured
     camera = geometry.view_set(setup.scene, compiled, "camera")
     image = geometry.traced_set(camera)[0]
     assert setup.scene.camera is not None
-    origins, directions = view_rays(camera_view(setup.scene.camera))
+    origins, directions = geometry.view_rays(geometry.camera_view(setup.scene.camera))
     environment = compiled.without_reflectors()
     results = [
         _measure_glass(spec, setup, environment, (origins, directions), image, context)

@@ -127,7 +127,6 @@ def _shape(node: Node, scene: geometry.SceneGeometry) -> geometry.GlassSphere | 
             centre,  # type: ignore[arg-type]
             radius,
         )
-        where = table
     else:
         table = node.get("box").table(("min", "max"))
         box_min = table.require("min", "the box's lowest corner").vector(3)
@@ -139,9 +138,8 @@ def _shape(node: Node, scene: geometry.SceneGeometry) -> geometry.GlassSphere | 
             )
         corners = [box_min, box_max]
         glass = geometry.GlassBox(box_min, box_max)  # type: ignore[arg-type]
-        where = table
     if any(a <= lo or b >= hi for a, b, lo, hi in zip(*corners, low, high, strict=True)):
-        raise where.error(
+        raise table.error(
             f"the glass must lie inside the room ({list(low)} to {list(high)}), got "
             f"{list(corners[0])} to {list(corners[1])}"
         )

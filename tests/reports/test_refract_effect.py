@@ -163,6 +163,11 @@ def test_a_run_chooses_emits_gates_and_writes_recomputable_samples(tmp_path: Pat
         # every statistic from the NPZ alone
         samples = np.load(out / glass["samples_file"])
         origin, hit, trapped = samples["origin"], samples["hit"], samples["trapped"]
+        # `pixel` = row · width + column, row 0 at the bottom (docs/scenes.md): the eye
+        # rays rise with the row and turn right (+x here) with the column
+        row, column = np.divmod(samples["pixel"], 64)
+        assert np.corrcoef(row, samples["view"][:, 1])[0, 1] > 0.9
+        assert np.corrcoef(column, samples["view"][:, 0])[0, 1] > 0.9
         for knob, c in glass["candidates"].items():
             key = knob.replace("/", "__").replace(":", "_")
             direction = samples[f"direction_{key}"]
