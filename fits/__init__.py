@@ -47,6 +47,7 @@ if TYPE_CHECKING:
     from ._model_fits import fit_model as fit_model
     from ._model_fits import fit_models as fit_models
     from ._model_table import MODELS as MODELS
+    from ._model_table import EmittedFresnel as EmittedFresnel
     from ._model_table import Model as Model
     from ._model_table import model as model
     from ._model_table import model_cost as model_cost
@@ -56,6 +57,7 @@ if TYPE_CHECKING:
     from ._openpbr import openpbr_reflectance as openpbr_reflectance
     from ._reflect_emit import EmittedReflector as EmittedReflector
     from ._reflect_emit import reflect_part as reflect_part
+    from ._refract_emit import CHANNEL_PICKS as CHANNEL_PICKS
     from ._refract_emit import EmittedGlass as EmittedGlass
     from ._refract_emit import refract_part as refract_part
     from ._shader_file import GLSL_TARGETS as GLSL_TARGETS

@@ -10,8 +10,10 @@ from __future__ import annotations
 import functools
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
@@ -27,7 +29,7 @@ from ._fitters import (
     fit_schlick,
 )
 
-__all__ = ["MODELS", "Model", "model", "model_cost"]
+__all__ = ["MODELS", "EmittedFresnel", "Model", "model", "model_cost"]
 
 #: The GLSL version the static cost of a model is measured on.
 COST_GLSL = "#version 450 core"
@@ -148,6 +150,39 @@ def model(name: str) -> Model:
         return MODELS[name]
     except KeyError:
         raise fresnel.unknown_name("model", name, MODELS) from None
+
+
+@dataclass(frozen=True)
+class EmittedFresnel:
+    """An emitted ``fresnel_<material>`` as JAX evaluates it, for an effect whose shader
+    calls it (refract's glass of a ``[materials]`` glass): its GLSL name, its model and
+    its float32-exact parameters per channel (hashable: a static argument of a jitted
+    function, a memo key). Called with cos θ ``(...)``, it answers ``(..., C)``.
+
+    Examples
+    --------
+    >>> f0 = EmittedFresnel("fresnel_x", "schlick", (("f0", (0.04, 0.04, 0.05)),))
+    >>> [round(float(v), 3) for v in f0(jnp.asarray([1.0]))[0]]
+    [0.04, 0.04, 0.05]
+    """
+
+    function: str
+    model: str
+    params: tuple[tuple[str, tuple[float, ...]], ...]
+
+    @classmethod
+    def of(cls, function: str, fit: Any) -> EmittedFresnel:
+        """From a :class:`~fits.ModelFit` (its model and float32 parameters)."""
+        return cls(
+            function, fit.model, tuple((k, tuple(v.tolist())) for k, v in fit.params.items())
+        )
+
+    def __call__(self, cos_theta: Array) -> Array:
+        spec = model(self.model)
+        values = dict(self.params)
+        return spec.function(
+            jnp.asarray(cos_theta)[..., None], *(jnp.asarray(values[p]) for p in spec.parameters)
+        )
 
 
 def model_cost(name: str) -> glrun.SpirvCost:

@@ -15,11 +15,18 @@ The functions, for a glass named ``<name>``:
 - ``vec4 refract_<name>_lookup(samplerCube environment, vec3 position, vec3 direction)``:
   the room's lookup from ``position`` (world) along ``direction``;
 - ``vec4 refract_<name>_ray(glass_map, environment, vec3 position, vec3 normal, vec3 view,
-  float eta)``: one channel's transmitted ray: the direction to read the room's map in,
-  and the ray's weight in ``w`` (Schlick at both interfaces; 0 where it stays inside);
+  vec3 channel)``: one channel's transmitted ray (``channel`` picks it: ``vec3(1, 0, 0)``
+  red, ``vec3(0, 1, 0)`` green, ``vec3(0, 0, 1)`` blue): the direction to read the room's
+  map in, and the ray's weight in ``w`` (one minus the reflectance at both interfaces; 0
+  where it stays inside);
 - ``vec3 refract_<name>(glass_map, environment, vec3 position, vec3 normal, vec3 view)``:
-  the glass's colour: Schlick's reflection of the room plus each channel's transmitted
-  ray (dispersion: the channel's own index).
+  the glass's colour: the reflection of the room plus each channel's transmitted ray
+  (dispersion: the channel's own index).
+
+The reflectance is Schlick's with F0 from the channel's index (``sf_refract_schlick``),
+or, for a glass made of a ``[materials]`` glass, that material's emitted
+``fresnel_<glass>`` (thesis I's fit, chosen by the fresnel effect), at the cosine on the
+air's side at both interfaces (reciprocity).
 
 ``view`` runs from the eye to ``position`` (world); ``normal`` is the glass's outward
 normal there. In HLSL, Metal and WGSL the cube maps are a texture and its sampler
@@ -39,8 +46,11 @@ from ._glsl_text import comment, glsl_identifier
 from ._languages import Language, target_language
 from ._shader_file import ShaderPart, version_line
 
-__all__ = ["EmittedGlass", "refract_part"]
+__all__ = ["CHANNEL_PICKS", "EmittedGlass", "refract_part"]
 
+#: The ``channel`` argument of ``refract_<name>_ray`` for red, green and blue (the
+#: components of a three-vector constructor).
+CHANNEL_PICKS = ("1.0, 0.0, 0.0", "0.0, 1.0, 0.0", "0.0, 0.0, 1.0")
 #: The library functions every refraction calls (beside its methods').
 LIBRARY = ("sf_refract_schlick", "sf_refract_leave", "sf_refract_ahead")
 
@@ -62,6 +72,9 @@ class EmittedGlass:
     method: reflect.RefractMethod
     map_size: int  # the glass's own map: 6 x map_size^2
     errors: str  # one line: the measured errors of the choice
+    #: The Fresnel function it weighs by (``fresnel_bk7``, emitted by the fresnel effect);
+    #: "": Schlick with F0 from the channel's index.
+    fresnel: str = ""
 
     @property
     def identifier(self) -> str:
@@ -125,15 +138,22 @@ def _body(item: EmittedGlass, language: Language) -> list[str]:
         ("vec3", "view"),
     ]
     local = language.local
+
+    def reflectance(cos_theta: str) -> str:  # this channel's, at the air's side
+        if item.fresnel:
+            return f"dot({item.fresnel}({cos_theta}), channel)"
+        return f"sf_refract_schlick(eta, {cos_theta})"
+
     lines += [
-        language.signature("vec4", f"{name}_ray", [*shading, ("float", "eta")]),
+        language.signature("vec4", f"{name}_ray", [*shading, ("vec3", "channel")]),
+        "    " + local("float", "eta", f"dot({prefix}_ETA, channel)"),
         "    "
         + local("vec3", "ray", "refract(view, normal, 1.0 / eta)", mutable=method.exit is not None),
         "    "
         + local(
             "float",
             "weight",
-            "1.0 - sf_refract_schlick(eta, clamp(-dot(view, normal), 0.0, 1.0))",
+            f"1.0 - {reflectance('clamp(-dot(view, normal), 0.0, 1.0)')}",
             mutable=method.exit is not None,
         ),
     ]
@@ -162,7 +182,7 @@ def _body(item: EmittedGlass, language: Language) -> list[str]:
             "        start = found.xyz;",
             "        ray = turn.xyz;",
             "        if (turn.w >= 0.0) {  // out by Snell's law (else totally reflected)",
-            "            weight = weight * (1.0 - sf_refract_schlick(eta, turn.w));",
+            f"            weight = weight * (1.0 - {reflectance('turn.w')});",
             "            inside = false;",
             "            break;",
             "        }",
@@ -180,10 +200,14 @@ def _body(item: EmittedGlass, language: Language) -> list[str]:
             "}",
         ]
     channels = []
-    for axis, var in (("x", "red"), ("y", "green"), ("z", "blue")):
-        arguments = f"{glass_map}, {environment}, position, normal, view, {prefix}_ETA.{axis}"
+    for pick, var in zip(CHANNEL_PICKS, ("red", "green", "blue"), strict=True):
+        arguments = f"{glass_map}, {environment}, position, normal, view, {language.float3}({pick})"
         channels.append("    " + local("vec4", var, f"{name}_ray({arguments})"))
-    schlick = ", ".join(f"sf_refract_schlick({prefix}_ETA.{a}, cos_theta)" for a in "xyz")
+    if item.fresnel:
+        reflected = f"{item.fresnel}(cos_theta)"
+    else:
+        schlick = ", ".join(f"sf_refract_schlick({prefix}_ETA.{a}, cos_theta)" for a in "xyz")
+        reflected = f"{language.float3}({schlick})"
     through = ", ".join(
         f"{var}.w * {language.sample_cube('environment', f'{var}.xyz')}.{colour}"
         for var, colour in (("red", "r"), ("green", "g"), ("blue", "b"))
@@ -198,8 +222,7 @@ def _body(item: EmittedGlass, language: Language) -> list[str]:
             f"{name}_lookup({environment}, position, reflect(view, normal))",
         ),
         *channels,
-        f"    return {language.sample_cube('environment', 'mirror.xyz')}.rgb * "
-        f"{language.float3}({schlick})",
+        f"    return {language.sample_cube('environment', 'mirror.xyz')}.rgb * {reflected}",
         f"        + {language.float3}({through});",
         "}",
     ]
@@ -222,6 +245,9 @@ def refract_part(glasses: Sequence[EmittedGlass], target: str) -> ShaderPart:
     identifiers = [g.identifier for g in glasses]
     if len(set(identifiers)) != len(identifiers):
         raise ValueError(f"glasses share a GLSL name: {identifiers}")
+    for g in glasses:
+        if g.fresnel and glsl_identifier(g.fresnel) != g.fresnel:
+            raise ValueError(f"not a GLSL function name: {g.fresnel!r}")
     header = [
         "Refraction: distance impostors of the glass (RGB its outward normal, A the distance "
         "from its centre) and of the room (RGB radiance, A the distance from the reference "
@@ -231,9 +257,11 @@ def refract_part(glasses: Sequence[EmittedGlass], target: str) -> ShaderPart:
     functions = list(LIBRARY)
     for item in glasses:
         eta = ", ".join(f"{e:.5f}" for e in item.eta)
+        weights = item.fresnel or "Schlick with F0 from n"
         header.append(
-            f"{item.name}: {item.glass} (n {eta} per channel), {item.method.knob} from point "
-            f"{item.point} (glass map 6 x {item.map_size}^2); {item.errors}"
+            f"{item.name}: {item.glass} (n {eta} per channel; Fresnel: {weights}), "
+            f"{item.method.knob} from point {item.point} (glass map 6 x {item.map_size}^2); "
+            f"{item.errors}"
         )
         body += _body(item, language)
         for method in (item.method.exit, item.method.environment):

@@ -40,6 +40,8 @@ if TYPE_CHECKING:
     from ._glasses import Glass as Glass
     from ._glasses import GlassEntry as GlassEntry
     from ._glasses import abbe_number as abbe_number
+    from ._glasses import glass_label as glass_label
+    from ._glasses import glass_material as glass_material
     from ._glasses import glass_registry as glass_registry
     from ._glasses import load_glass as load_glass
     from ._glsl import glsl_source as glsl_source

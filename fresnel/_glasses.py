@@ -29,7 +29,7 @@ from shadefit import data
 from ._database import cached_extraction, database_version
 from ._errors import DataError, RangeError, unknown_name
 from ._optical_constants import DispersionFormula, OpticalConstants, Tabulated
-from ._registry import FILE_SUFFIXES
+from ._registry import FILE_SUFFIXES, USER_FILE, Metal
 from ._user_files import load_optical_constants, strip_html
 
 __all__ = [
@@ -39,6 +39,8 @@ __all__ = [
     "Glass",
     "GlassEntry",
     "abbe_number",
+    "glass_label",
+    "glass_material",
     "glass_registry",
     "load_glass",
 ]
@@ -222,6 +224,27 @@ def load_glass(spec: str) -> Glass:
         where = f"glass {entry.key} ({entry.page})"
     _check_dielectric(glass.constants, where)
     return glass
+
+
+def glass_label(spec: str) -> tuple[str, str]:
+    """``(key, dataset)`` of the glass ``spec`` without reading its constants: a registry
+    glass is ``("BK7", "N-BK7")`` (the dataset is its refractiveindex.info page), a user's
+    file ``(file name without suffix, "file")``. Unknown names raise
+    :class:`~fresnel.UnknownNameError` with the close matches."""
+    if spec.lower().endswith(FILE_SUFFIXES):
+        return Path(spec).name.rsplit(".", 1)[0], USER_FILE
+    entry = _entry(spec)
+    return entry.key, entry.page.rsplit("/", 1)[-1]
+
+
+def glass_material(spec: str) -> Metal:
+    """The glass ``spec`` (:func:`load_glass`, checked the same way) as thesis I's fits
+    take a material: its constants, ``dielectric`` set, labelled ``BK7@N-BK7`` (a
+    registry glass: the default and only dataset) or ``name@file``. Its reflectance is
+    that of light arriving from air, the exact Fresnel of a real index (``k = 0``)."""
+    glass = load_glass(spec)
+    key, dataset = glass_label(spec)
+    return Metal(key, dataset, glass.constants, dataset != USER_FILE, dielectric=True)
 
 
 def abbe_number(constants: OpticalConstants) -> float:

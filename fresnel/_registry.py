@@ -51,12 +51,18 @@ class RegistryEntry:
 
 @dataclass(frozen=True, eq=False)
 class Metal:
-    """A metal with the dataset in use: ``key@dataset``, its constants and citation."""
+    """A metal with the dataset in use: ``key@dataset``, its constants and citation.
+
+    Thesis I's fits read only the constants, so a glass is fitted as one too
+    (:func:`~fresnel.glass_material`: ``dielectric`` set, ``k`` zero, the reflectance of
+    light arriving from air).
+    """
 
     key: str
     dataset: str
     constants: OpticalConstants
     is_default: bool
+    dielectric: bool = False
 
     @property
     def label(self) -> str:

@@ -55,6 +55,7 @@ if TYPE_CHECKING:
     from ._refract import MAX_SEGMENTS as MAX_SEGMENTS
     from ._refract import REFRACT_CODES as REFRACT_CODES
     from ._refract import RefractLookup as RefractLookup
+    from ._refract import channel_reflectance as channel_reflectance
     from ._refract import glass_map as glass_map
     from ._refract import refract_lookup as refract_lookup
     from ._refract import schlick_dielectric as schlick_dielectric

@@ -43,6 +43,8 @@ weighted ``1 − F(cos θ_in)``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from functools import partial
 from typing import NamedTuple
 
 import jax.numpy as jnp
@@ -61,6 +63,7 @@ __all__ = [
     "MAX_SEGMENTS",
     "REFRACT_CODES",
     "RefractLookup",
+    "channel_reflectance",
     "glass_map",
     "refract_lookup",
     "schlick_dielectric",
@@ -117,6 +120,18 @@ def schlick_dielectric(eta: Array | float, cos_theta: Array) -> Array:
     return f0 + (1.0 - f0) * (1.0 - cos_theta) ** 5
 
 
+def channel_reflectance(
+    fresnel: Callable[[Array], Array] | None, eta: float | Array, channel: int
+) -> Callable[[Array], Array]:
+    """One channel's reflectance at the air-side cosine: channel ``channel`` of
+    ``fresnel`` (cos θ → RGB, e.g. :class:`fits.EmittedFresnel`), or Schlick with F0
+    from ``eta`` where it is None. By reciprocity one curve serves both interfaces: the
+    light leaving the glass crosses with the same pair of angles as light entering."""
+    if fresnel is None:
+        return partial(schlick_dielectric, eta)
+    return lambda cos_theta: fresnel(cos_theta)[..., channel]
+
+
 def _leave(ray: Array, normal: Array, eta: Array | float) -> tuple[Array, Array, Array]:
     """``sf_refract_leave``: the ray inside meets the surface of outward ``normal``; the
     direction out (or the mirror direction), the outside cosine, and whether it is
@@ -152,6 +167,7 @@ def refract_lookup(
     view: Array,
     normal: Array,
     eta: float | Array,
+    reflectance: Callable[[Array], Array] | None = None,
 ) -> RefractLookup:
     """``method``'s transmitted ray for entry points ``x`` ``(N, 3)`` (world), unit eye
     directions ``view`` and outward unit normals ``normal`` there, and one channel's
@@ -159,11 +175,15 @@ def refract_lookup(
     emitted ``refract_<name>_ray``. ``glass`` is the glass's map (or its
     :class:`ExactEnvironment`) from ``centre``, ``glass_box`` its bounding box relative
     to ``centre``; ``environment`` the room's map from ``probe`` and ``room`` the room's
-    box (world)."""
+    box (world). ``reflectance`` is this channel's Fresnel reflectance at the cosine on
+    the air's side (:func:`channel_reflectance`: an emitted ``fresnel_<glass>``); None:
+    Schlick with F0 from ``eta`` (``sf_refract_schlick``)."""
     n = x.shape[0]
+    if reflectance is None:
+        reflectance = partial(schlick_dielectric, eta)
     cos_in = jnp.clip(-jnp.sum(view * normal, axis=1), 0.0, 1.0)
     ray, _ = geometry.refract(view, normal, jnp.full(n, eta))
-    weight = 1.0 - schlick_dielectric(eta, cos_in)
+    weight = 1.0 - reflectance(cos_in)
     low, high = room[0] - probe, room[1] - probe
     if method.exit is None:
         found = lookup(method.environment, environment, x - probe, ray, (low, high))
@@ -186,7 +206,7 @@ def refract_lookup(
         surface = surface / jnp.linalg.norm(surface, axis=1, keepdims=True)
         out, cos_out, total = _leave(ray, surface, eta)
         leaves = inside & ~total
-        weight = jnp.where(leaves, weight * (1.0 - schlick_dielectric(eta, cos_out)), weight)
+        weight = jnp.where(leaves, weight * (1.0 - reflectance(cos_out)), weight)
         start = jnp.where(inside[:, None], hit.direction, start)
         ray = jnp.where(inside[:, None], out, ray)
         inside = inside & total

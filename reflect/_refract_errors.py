@@ -5,8 +5,9 @@ The reference is independent of the method: it traces each channel's ray through
 glass with :func:`geometry.trace_glass` (the glass's analytic surface, Snell's law, the
 exact dielectric Fresnel per polarisation, total internal reflections followed up to
 :data:`REFERENCE_INTERNAL`), and the reflected and exit rays through the room (the
-scene without the glass, float64), where the method reads two cube maps and fits
-Schlick. The errors of a method, per channel and pooled:
+scene without the glass, float64), where the method reads two cube maps and weighs
+them by Schlick with F0 from n (or by the emitted Fresnel of the glass's ``[materials]``
+entry). The errors of a method, per channel and pooled:
 
 - ``p99_angle``: the 99th percentile of the angle, seen from the room map's reference
   point, between the direction the method reads and the exit ray's true hit (degrees),
@@ -22,7 +23,7 @@ Schlick. The errors of a method, per channel and pooled:
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from functools import partial
 from typing import NamedTuple
 
@@ -38,7 +39,7 @@ from shadefit.fresnel import float64
 from ._environment import Environment, fetch
 from ._errors import REFLECT_CODE, angles_between
 from ._methods import lookup
-from ._refract import RefractLookup, RefractMethod, refract_lookup, schlick_dielectric
+from ._refract import RefractLookup, RefractMethod, channel_reflectance, refract_lookup
 
 __all__ = [
     "REFERENCE_INTERNAL",
@@ -193,7 +194,7 @@ def _glass_reference(
     return GlassReference(reflected=mirror.radiance, **stacked)  # type: ignore[arg-type]
 
 
-@partial(jax.jit, static_argnames=("method",))
+@partial(jax.jit, static_argnames=("method", "fresnel", "channel"))
 def _channel(
     method: RefractMethod,
     glass: Environment,
@@ -206,10 +207,14 @@ def _channel(
     view: jax.Array,
     normal: jax.Array,
     eta: jax.Array,
+    fresnel: Callable[[jax.Array], jax.Array] | None,
+    channel: int,
 ) -> tuple[RefractLookup, jax.Array, jax.Array, jax.Array]:
+    reflectance = channel_reflectance(fresnel, eta, channel)
     found = refract_lookup(
-        method, glass, centre, glass_box, environment, probe, room, x, view, normal, eta
-    )
+        method, glass, centre, glass_box, environment, probe, room, x, view, normal, eta,
+        reflectance,
+    )  # fmt: skip
     transmitted = fetch(environment, jnp.asarray(found.direction))[0]
     cos_in = jnp.clip(-jnp.sum(view * normal, axis=1), 0.0, 1.0)
     mirror = view + 2.0 * cos_in[:, None] * normal
@@ -217,7 +222,7 @@ def _channel(
         method.environment, environment, x - probe, mirror, (room[0] - probe, room[1] - probe)
     )
     reflected = fetch(environment, reflection.direction)[0]
-    return found, transmitted, reflected, schlick_dielectric(eta, cos_in)
+    return found, transmitted, reflected, reflectance(cos_in)
 
 
 def refract_measure(
@@ -230,18 +235,22 @@ def refract_measure(
     samples: GlassSamples,
     etas: Sequence[float],
     reference: GlassReference,
+    fresnel: Callable[[jax.Array], jax.Array] | None = None,
 ) -> RefractMeasurement:
     """``method``'s errors on ``samples`` (module docstring) with the glass's map
     ``glass_map`` and the room's map ``environment`` from ``probe``, its answers per
-    channel and the pixels' colour it gives (kept by :mod:`shadefit.data.memo`)."""
+    channel and the pixels' colour it gives (kept by :mod:`shadefit.data.memo`).
+    ``fresnel`` (cos θ → RGB reflectance at the air's side; hashable, e.g.
+    :class:`fits.EmittedFresnel`) weighs reflection and transmission as the emitted
+    shader does; None: Schlick with F0 from each channel's index."""
     probe = np.asarray(probe, np.float64)
     box = (np.asarray(room[0], np.float64), np.asarray(room[1], np.float64))
     etas = tuple(float(e) for e in etas)
     return memoised(
         "reflect.refract_measure",
-        (method, glass_map, glass, environment, probe, box, samples, etas, reference),
+        (method, glass_map, glass, environment, probe, box, samples, etas, reference, fresnel),
         lambda: _refract_measure(
-            method, glass_map, glass, environment, probe, box, samples, etas, reference
+            method, glass_map, glass, environment, probe, box, samples, etas, reference, fresnel
         ),
         code=REFLECT_CODE,
     )
@@ -257,6 +266,7 @@ def _refract_measure(
     samples: GlassSamples,
     etas: Sequence[float],
     reference: GlassReference,
+    fresnel: Callable[[jax.Array], jax.Array] | None,
 ) -> RefractMeasurement:
     centre = np.asarray(geometry.glass_centre(glass), np.float64)
     if isinstance(glass, geometry.GlassSphere):
@@ -271,7 +281,7 @@ def _refract_measure(
     with float64():
         args = [jnp.asarray(a, jnp.float64) for a in (samples.x, samples.view, samples.normal)]
         for c, eta in enumerate(etas):
-            found, transmitted, reflected, schlick = _channel(
+            found, transmitted, reflected, reflection = _channel(
                 method,
                 glass_map,
                 jnp.asarray(centre),
@@ -281,12 +291,14 @@ def _refract_measure(
                 (jnp.asarray(room[0], jnp.float64), jnp.asarray(room[1], jnp.float64)),
                 *args,
                 jnp.asarray(eta, jnp.float64),
+                fresnel,
+                c,
             )
             found = RefractLookup(*(np.asarray(a) for a in found))
             through = np.asarray(transmitted)[:, c]
             mirror = np.asarray(reflected)[:, c]
             transmitted_part[:, c] = found.weight * through
-            colour[:, c] = mirror * np.asarray(schlick) + transmitted_part[:, c]
+            colour[:, c] = mirror * np.asarray(reflection) + transmitted_part[:, c]
             exact_weights[:, c] = (
                 reference.reflectance[:, c] * mirror + reference.transmittance[:, c] * through
             )

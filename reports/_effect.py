@@ -78,6 +78,10 @@ class RunContext:
     #: False: the effects measure what the choices and the checks need and leave their
     #: studies out (``shadefit run --no-studies``; :data:`STUDIES_LEFT_OUT`).
     studies: bool = True
+    #: The effects measured before this one (effect → its measured result), for an effect
+    #: that uses another's choice: a glass of a ``[materials]`` glass weighs by the
+    #: fresnel effect's emitted function. The run measures fresnel first.
+    measured: Mapping[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)

@@ -194,8 +194,12 @@ class Staging:
         folder.parent.mkdir(parents=True, exist_ok=True)
         _remove_stale(folder)
         path = Path(tempfile.mkdtemp(prefix=f".{folder.name}.{_STAGING}", dir=folder.parent))
-        (path / _PID_FILE).write_text(str(os.getpid()), encoding="ascii")
-        return cls(folder, path)
+        try:
+            (path / _PID_FILE).write_text(str(os.getpid()), encoding="ascii")
+            return cls(folder, path)
+        except BaseException:  # e.g. SIGTERM (shadefit.cli) just after the folder appeared
+            shutil.rmtree(path, ignore_errors=True)
+            raise
 
     def commit(self, files: dict[str, str | bytes], version: str) -> None:
         """Write ``files`` (path under the folder → content) and the manifest, then swap

@@ -5,14 +5,16 @@
    geometry's checks shade it), with every reflector's and receiver's pixels replaced by
    its effect's exact value there (:class:`FramePart.reference`): a mirror's traced
    reflection times the exact spectral Fresnel, a receiver's lobe integrated against the
-   environment without the cube map's texels;
+   environment without the cube map's texels; then a glass's pixels (a glass is drawn
+   over the scene: :attr:`FramePart.overlay`), its exact trace through the glass;
 2. **emitted** (the GPU, float32): the camera rasterised once (the G-buffer of
    :func:`geometry.gpu_set`), then every reflector's and receiver's pixels shaded by its
    function of the run's shader file with the run's GPU textures (a deferred pass of the
-   file the run writes; nothing re-implemented);
+   file the run writes; nothing re-implemented), a glass's at its analytic entry points;
 3. **engine default** (the GPU): the same pass with what an engine draws without
    shadefit: classical (infinitely distant) cube-map lookups times Schlick with the
-   metal's exact F0, classical clusters for receivers (:data:`DEFAULT_DESCRIPTION`).
+   metal's exact F0, classical clusters for receivers, classical refraction for glasses
+   (:data:`DEFAULT_DESCRIPTION`).
 
 Measured: NVIDIA's FLIP (Andersson et al. 2020, "FLIP: A Difference Evaluator for
 Alternating Images", HPG; the ``flip-evaluator`` package, its reference implementation)
@@ -74,7 +76,9 @@ DEFAULT_DESCRIPTION = (
     "classical (infinitely distant) cube-map lookup of the same GPU cube map times "
     "Schlick's approximation with the metal's exact F0 for mirrors; classical clusters "
     "(the cube map seen from infinitely far) of the same count for receivers, a glossy "
-    "one times Schlick with its metal's F0"
+    "one times Schlick with its metal's F0; classical refraction (one refraction at the "
+    "entry, the same map read as if infinitely far) weighed by Schlick with F0 from n "
+    "for glasses"
 )
 #: The images, in the order the report and results.json list them.
 IMAGES = ("reference", "emitted", "default")
@@ -123,6 +127,10 @@ class FramePart:
     split: Mapping[str, F64] = field(default_factory=dict)
     #: How the reference was computed (its algorithm, size, cost), for results.json.
     notes: Mapping[str, Any] = field(default_factory=dict)
+    #: A shape drawn over the scene rather than one of the room's (a glass): the G-buffer
+    #: of its own pixels (world position, normal, view: its analytic surface), which the
+    #: emitted and default shadings read instead of the rasterised one's.
+    overlay: tuple[F64, F64, F64] | None = None
 
 
 @dataclass(frozen=True)
@@ -516,13 +524,15 @@ REFERENCE_DESCRIPTION = (
     "each pixel's first hit traced in float64: emitters by their closed-form pattern, a "
     "reflector's pixel its reflected ray traced through the environment (the scene without "
     "its reflectors) times the exact spectral Fresnel, a receiver's its lobe integrated "
-    "against the environment its reference point sees; any other surface as the geometry's "
-    "checks shade it (a metal neither effect draws is black)"
+    "against the environment its reference point sees, a glass's its rays traced through "
+    "the glass (Snell, total internal reflection, exact Fresnel) and the room; any other "
+    "surface as the geometry's checks shade it (a metal neither effect draws is black)"
 )
 EMITTED_DESCRIPTION = (
     "one raster pass of the camera (the G-buffer), then every reflector's and receiver's "
     "pixels shaded by its function of the run's shader file with the run's GPU cube maps "
-    "and cluster textures"
+    "and cluster textures; a glass's pixels (its analytic entry points: a glass is drawn "
+    "over the scene) by its refract_<glass> with its own map and the GPU's room map"
 )
 
 
@@ -573,10 +583,15 @@ def measure_frame(
     normal = raster.normal.reshape(-1, 3)
     view = _view_directions(position, eye)
     seen = raster.shape.reshape(-1)
+    # the room's shapes first, then what is drawn over them (glasses)
+    parts.sort(key=lambda p: p.overlay is not None)
     for part in parts:
         reference[part.pixels] = part.reference
-        mine = np.flatnonzero(seen == shapes.index(part.shape))
-        inputs = [position[mine], normal[mine], view[mine]]
+        if part.overlay is None:
+            mine = np.flatnonzero(seen == shapes.index(part.shape))
+            inputs = [position[mine], normal[mine], view[mine]]
+        else:
+            mine, inputs = part.pixels, list(part.overlay)
         emitted[mine] = part.emitted.run(inputs, f"frame_{part.shape}")
         default[mine] = part.default.run(inputs, f"frame_default_{part.shape}")
     images = {
@@ -587,14 +602,23 @@ def measure_frame(
     bad = [n for n, i in images.items() if not np.all(np.isfinite(i))]
     if bad:
         raise ValueError(f"the frame's {', '.join(bad)} image holds values that are not finite")
+    covered = np.zeros(traced.shape.shape, bool)  # drawn over by an overlay
+    masks: dict[str, NDArray[np.bool_]] = {}
+    for part in reversed(parts):  # overlays first: they hide what lies behind them
+        if part.overlay is None:
+            mask = (traced.shape == shapes.index(part.shape)) & ~covered
+        else:
+            mask = np.zeros(covered.size, bool)
+            mask[part.pixels] = True
+            mask = mask.reshape(covered.shape) & ~covered
+            covered |= mask
+        masks[part.shape] = mask
     regions: dict[str, NDArray[np.bool_]] = {}
-    by_effect: dict[str, list[int]] = {}
     for part in parts:
-        by_effect.setdefault(part.effect, []).append(shapes.index(part.shape))
-    for effect, ids in by_effect.items():
-        regions[f"effect:{effect}"] = np.isin(traced.shape, ids)
+        key = f"effect:{part.effect}"
+        regions[key] = regions.get(key, np.zeros(covered.shape, bool)) | masks[part.shape]
     for part in parts:
-        regions[f"shape:{part.shape}"] = traced.shape == shapes.index(part.shape)
+        regions[f"shape:{part.shape}"] = masks[part.shape]
     made = {
         "reference": REFERENCE_DESCRIPTION,
         "emitted": EMITTED_DESCRIPTION,

@@ -41,7 +41,7 @@ from shadefit.fits import (
     fresnel_part,
     target_language,
 )
-from shadefit.fresnel import load_metal
+from shadefit.fresnel import glass_material, load_metal
 
 from ._effect import CheckRow, ChoiceRow, Figure, RunContext, Section
 from ._figures import (
@@ -69,7 +69,7 @@ def measure_fresnel(setup: FresnelSetup, context: RunContext) -> FresnelMeasured
     say(f"fitting {len(setup.models)} models for {len(setup.items)} materials")
     fitted = []
     for item in setup.items:
-        metal = load_metal(item.metal)
+        metal = glass_material(item.metal) if item.glass else load_metal(item.metal)
         fits = fit_models(
             metal, setup.models, setup.method, "rgb", context.settings, setup.weighting
         )
@@ -228,7 +228,8 @@ class FresnelMeasured:
     # -- reporting -------------------------------------------------------------------
     def summary_rows(self) -> list[str]:
         lines = [
-            "| material | metal | budget max abs / dE2000 | chosen | max abs | dE2000 | why |",
+            "| material | metal or glass | budget max abs / dE2000 | chosen | max abs | dE2000 "
+            "| why |",
             "|---|---|---|---|---|---|---|",
         ]
         for item, choice in zip(self.setup.items, self.choices, strict=True):
@@ -366,14 +367,17 @@ def _section(
                 f"n and k of {item.label} over the visible wavelengths.",
                 f"optical constants of {name}",
             ),
-            _Pending(
-                f"{name}_f0.png",
-                plot(f0_spread_png, title, values, settings, emitted.errors.worst),
-                f"F0 of every dataset of {fitted.metal.key} that covers the colour grid; "
-                "the one in use is highlighted.",
-                f"F0 across datasets of {name}",
-            ),
         ]
+        if not fitted.metal.dielectric:  # a glass has one dataset
+            own.append(
+                _Pending(
+                    f"{name}_f0.png",
+                    plot(f0_spread_png, title, values, settings, emitted.errors.worst),
+                    f"F0 of every dataset of {fitted.metal.key} that covers the colour "
+                    "grid; the one in use is highlighted.",
+                    f"F0 across datasets of {name}",
+                )
+            )
         figures += own
         materials.append(
             {

@@ -7,11 +7,12 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from shadefit.data.options import FIT_METHODS, MODEL_NAMES, SHADER_TARGETS, WEIGHTINGS
 from shadefit.fits import Budget
-from shadefit.fresnel import UnknownNameError, metal_label
+from shadefit.fresnel import UnknownNameError, glass_label, metal_label
 
 from ._schema import Node
 
@@ -21,7 +22,7 @@ if TYPE_CHECKING:
     from ._effect import RunContext
     from ._fresnel_effect import FresnelMeasured
 
-__all__ = ["FRESNEL", "METRICS", "FresnelEffect", "FresnelSetup", "Item"]
+__all__ = ["FRESNEL", "METRICS", "FresnelEffect", "FresnelSetup", "Item", "glass_name"]
 
 #: The metrics a Fresnel budget bounds, the first the one "most accurate" means.
 METRICS = ("max_abs", "delta_e")
@@ -33,9 +34,10 @@ class Item:
     """A material of a scene (or a metal of a gate file) and its budget per model."""
 
     name: str
-    metal: str  # "Au" or "Au@Johnson"
-    label: str  # "Au@McPeak"
+    metal: str  # "Au" or "Au@Johnson"; a glass: "BK7" or a YAML/CSV file's path
+    label: str  # "Au@McPeak", "BK7@N-BK7"
     budgets: dict[str, Budget]  # model → budget
+    glass: bool = False  # a dielectric ([materials.NAME] glass = ...): its reflection from air
 
     @property
     def budget(self) -> Budget:
@@ -68,6 +70,36 @@ def _read_models(node: Node) -> tuple[str, ...]:
     return node.names(MODEL_NAMES, "model")
 
 
+def glass_name(node: Node, source: str) -> str:
+    """The ``glass`` field: a registry key or name (checked against the registry), or a
+    file (relative to the scene file's folder), read and checked as a glass now, so that
+    a file that is not one is refused before any work."""
+    from shadefit.fresnel import DataError
+    from shadefit.fresnel._glasses import glass_registry, load_glass
+    from shadefit.fresnel._registry import FILE_SUFFIXES
+
+    text = node.text()
+    if text.lower().endswith(FILE_SUFFIXES):
+        path = Path(text)
+        if not path.is_absolute() and source and Path(source).exists():
+            path = Path(source).parent / path
+        if not path.is_file():
+            raise node.error(f"no glass file {str(path)!r}")
+        try:
+            load_glass(str(path))
+        except (DataError, ValueError) as error:
+            raise node.error(str(error)) from None
+        return str(path)
+    registry = glass_registry()
+    keys = {k.lower(): k for k in registry} | {e.name.lower(): k for k, e in registry.items()}
+    if text.lower() not in keys:
+        raise node.error(
+            f"unknown glass {text!r}: a key of data/glasses.toml "
+            f"({', '.join(registry)}) or a refractiveindex.info YAML or CSV file"
+        )
+    return keys[text.lower()]
+
+
 class FresnelEffect:
     """Reads the Fresnel tables of scene and gate files (schema: docs/scenes.md)."""
 
@@ -88,20 +120,37 @@ class FresnelEffect:
         for key, node in materials.items():
             if not _MATERIAL.match(key):
                 raise node.error("material names must match [a-z][a-z0-9_]*")
-            node.table(("metal", "dataset", "budget"))
-            metal = node.require("metal", "a registry key such as 'Au'").text()
-            dataset = node.get("dataset", "").text()
-            spec = f"{metal}@{dataset}" if dataset else metal
-            where = node.get("dataset" if dataset else "metal")
-            try:
-                key_, dataset_, _ = metal_label(spec)
-                label = f"{key_}@{dataset_}"
-            except UnknownNameError as error:
-                raise where.error(str(error)) from None
+            node.table(("metal", "dataset", "glass", "budget"))
+            glass = node.has("glass")
+            if glass == node.has("metal"):
+                raise node.error(
+                    "give what it is made of: metal = a registry key such as 'Au', or "
+                    "glass = a key of data/glasses.toml such as 'BK7' (one of them)"
+                )
+            if glass:
+                if node.has("dataset"):
+                    raise node.get("dataset").error(
+                        "a glass has one dataset (its refractiveindex.info page); "
+                        "`dataset` is for metals"
+                    )
+                spec = glass_name(node.get("glass"), root.source)
+                label = "@".join(glass_label(spec))
+                where = node.get("glass")
+            else:
+                metal = node.require("metal", "a registry key such as 'Au'").text()
+                dataset = node.get("dataset", "").text()
+                spec = f"{metal}@{dataset}" if dataset else metal
+                where = node.get("dataset" if dataset else "metal")
+                try:
+                    key_, dataset_, _ = metal_label(spec)
+                    label = f"{key_}@{dataset_}"
+                except UnknownNameError as error:
+                    raise where.error(str(error)) from None
             if label in used:
                 raise where.error(
                     f"{label} is already material {used[label]!r}: the shader has one "
-                    "function per metal and dataset, so give one material the budget both need"
+                    "function per metal (or glass) and dataset, so give one material the "
+                    "budget both need"
                 )
             used[label] = key
             if node.has("budget"):
@@ -110,7 +159,7 @@ class FresnelEffect:
                 budget = default
             else:
                 raise node.error("no budget: give `budget` here or `fresnel.budget`")
-            items.append(Item(key, spec, label, dict.fromkeys(models, budget)))
+            items.append(Item(key, spec, label, dict.fromkeys(models, budget), glass))
         return FresnelSetup(tuple(items), models, method, weighting, gate=False)
 
     def read_gate(self, table: Node) -> FresnelSetup:

@@ -106,6 +106,13 @@ def _pattern(node: Node) -> Pattern:
     return Pattern(kind, colours, start=start, end=end)
 
 
+#: Why a metal surface may not be a glass material.
+_GLASS_SURFACE = (
+    "material {material!r} is a glass: a metal surface needs a metal; a glass's shape "
+    "is given in [refract.glasses] (docs/refract.md)"
+)
+
+
 def _surfaces(root: Node, materials: tuple[str, ...] | None) -> dict[str, Surface]:
     table = root.require("surfaces", "the surfaces that shapes and the room name")
     out: dict[str, Surface] = {}
@@ -135,6 +142,8 @@ def _surfaces(root: Node, materials: tuple[str, ...] | None) -> dict[str, Surfac
                     f"unknown material {material!r} (the scene's [materials]: "
                     f"{', '.join(materials) or 'none'})"
                 )
+            if materials is not None and root.get("materials").get(material).has("glass"):
+                raise material_node.error(_GLASS_SURFACE.format(material=material))
             out[name] = Surface(name, kind, material=material)
     if not out:
         raise table.error("expected at least one surface")

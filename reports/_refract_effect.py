@@ -14,7 +14,7 @@ which the budget bounds.
 from __future__ import annotations
 
 import io
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import jax.numpy as jnp
@@ -23,8 +23,10 @@ from numpy.typing import NDArray
 
 from shadefit import geometry, reflect
 from shadefit.fits import (
+    CHANNEL_PICKS,
     Candidate,
     Choice,
+    EmittedFresnel,
     EmittedGlass,
     Language,
     ShaderPart,
@@ -37,6 +39,7 @@ from shadefit.fits import (
 from shadefit.fresnel import channel_wavelengths, float64, load_glass
 
 from ._effect import CheckRow, ChoiceRow, Figure, RunContext, Section, table_section
+from ._frame import FramePart, Shading, default_shader
 from ._images import crop_box, panels_png
 from ._reflect_effect import unmet
 from ._refract_scene import GlassSpec, RefractSetup
@@ -55,7 +58,6 @@ MIRROR_ANGLE = 1e-3
 #: … may be at most this fraction (a texel boundary crossed under float32 rounding;
 #: measured up to 7 % for the secant inside a box, so its rows say so rather than pass).
 MIRROR_LIMIT = 2e-3
-CHANNELS = ("x", "y", "z")
 
 
 def _knob_key(knob: str) -> str:
@@ -81,6 +83,10 @@ class GlassResult:
     #: the pixel's colour (N, 3)
     answers: dict[str, dict[str, NDArray[Any]]]
     choice: Choice
+    #: The emitted Fresnel it weighs by (a glass of [materials]); None: Schlick from n.
+    fresnel: EmittedFresnel | None = None
+    #: Every ``stride``-th of the glass's pixels is sampled (1: all of them).
+    stride: int = 1
     gpu: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -97,7 +103,9 @@ class GlassResult:
 
 def _samples(
     spec: GlassSpec, rays: tuple[NDArray[np.float64], NDArray[np.float64]], image: geometry.Images
-) -> reflect.GlassSamples:
+) -> tuple[reflect.GlassSamples, int]:
+    """The glass's camera pixels (where it is nearer than the scene's first hit), every
+    k-th where there are more than :data:`MAX_GLASS_SAMPLES`, and k."""
     samples = reflect.glass_samples(spec.shape, *rays)
     entry = np.linalg.norm(samples.x - samples.origin, axis=1)
     seen = entry < image.distance.reshape(-1)[samples.pixel] - IN_FRONT
@@ -108,9 +116,10 @@ def _samples(
             "has no samples to measure (move the camera or the glass)"
         )
         raise spec.node.error(message) if spec.node else ValueError(message)
-    if len(samples) > MAX_GLASS_SAMPLES:
-        samples = samples.subset(slice(None, None, -(-len(samples) // MAX_GLASS_SAMPLES)))
-    return samples
+    stride = -(-len(samples) // MAX_GLASS_SAMPLES)
+    if stride > 1:
+        samples = samples.subset(slice(None, None, stride))
+    return samples, stride
 
 
 def _measure_glass(
@@ -122,7 +131,7 @@ def _measure_glass(
     context: RunContext,
 ) -> GlassResult:
     scene = setup.scene
-    samples = _samples(spec, rays, image)
+    samples, stride = _samples(spec, rays, image)
     glass = load_glass(spec.glass)
     wavelengths = channel_wavelengths(context.settings)
     eta = tuple(float(n) for n in glass.index(np.asarray(wavelengths)))
@@ -139,6 +148,7 @@ def _measure_glass(
         environment,
     )
     room_map = reflect.cube_map(geometry.traced_set(views))
+    fresnel = _emitted_fresnel(spec, context)
     reference = reflect.glass_reference(spec.shape, environment, samples, eta)
     glass_map = reflect.glass_map(spec.shape, spec.map_size)
     measured, candidates = {}, []
@@ -146,7 +156,7 @@ def _measure_glass(
     for knob in setup.knobs:
         method = reflect.RefractMethod.parse(knob)
         measurement = reflect.refract_measure(
-            method, glass_map, spec.shape, room_map, origin, room, samples, eta, reference
+            method, glass_map, spec.shape, room_map, origin, room, samples, eta, reference, fresnel
         )
         metrics = measurement.metrics
         measured[knob] = metrics
@@ -178,7 +188,36 @@ def _measure_glass(
         measured,
         answers,
         choose(candidates, spec.budget),
+        fresnel,
+        stride,
     )
+
+
+def _made_of(r: GlassResult) -> str:
+    """``borosilicate crown`` (weighed by Schlick from n) or ``borosilicate crown
+    (material crown: fresnel_bk7, lazanyi_int)``."""
+    if r.fresnel is None:
+        return r.glass_name
+    return f"{r.glass_name} (material {r.spec.material}: {r.fresnel.function}, {r.fresnel.model})"
+
+
+def _emitted_fresnel(spec: GlassSpec, context: RunContext) -> EmittedFresnel | None:
+    """The fresnel effect's emitted function for the glass's ``[materials]`` entry (its
+    chosen model and parameters), or None for a glass weighed by Schlick from n."""
+    if not spec.material:
+        return None
+    measured = context.measured.get("fresnel")
+    if measured is None:  # the scene reader requires fresnel in effects
+        raise RuntimeError(f"glass {spec.name!r}: the fresnel effect was not measured first")
+    for item, emitted in zip(measured.setup.items, measured.emitted, strict=True):
+        if item.name == spec.material:
+            if f"fresnel_{emitted.identifier}" != spec.fresnel:
+                raise RuntimeError(
+                    f"glass {spec.name!r} calls {spec.fresnel}, but material "
+                    f"{spec.material!r} emits fresnel_{emitted.identifier}"
+                )
+            return EmittedFresnel.of(spec.fresnel, emitted.fits[0])
+    raise RuntimeError(f"glass {spec.name!r}: no material {spec.material!r} was fitted")
 
 
 @dataclass
@@ -219,6 +258,7 @@ class RefractMeasured:
                     r.spec.map_size,
                     f"p99 {m.p99_angle:.3g} deg, radiance RMSE {m.radiance_rmse:.3g} "
                     f"(traced maps, {len(r.samples)} camera rays)",
+                    r.spec.fresnel,
                 )
             )
         return items
@@ -242,7 +282,6 @@ class RefractMeasured:
             )
             gpu_map = reflect.cube_map(geometry.gpu_set(views))
             name = f"refract_{glsl_identifier(spec.name)}"
-            prefix = f"SF_{glsl_identifier(spec.name).upper()}"
             cubes = {
                 "sf_glass": np.asarray(r.glass_map.rgba, np.float32),
                 "sf_environment": np.asarray(gpu_map.rgba, np.float32),
@@ -252,10 +291,10 @@ class RefractMeasured:
             low, high = r.extent
             rays, disagree, angles = [], 0.0, []
             with float64():
-                for c, axis in enumerate(CHANNELS):
+                for c, pick in enumerate(CHANNEL_PICKS):
                     gpu = glrun.render_samples(
                         glsl,
-                        f"{name}_ray(sf_glass, sf_environment, a, b, c, {prefix}_ETA.{axis})",
+                        f"{name}_ray(sf_glass, sf_environment, a, b, c, vec3({pick}))",
                         inputs,
                         cubes=cubes,
                         name=f"{name}_ray",
@@ -276,6 +315,7 @@ class RefractMeasured:
                         jnp.asarray(s.view),
                         jnp.asarray(s.normal),
                         r.eta[c],
+                        reflect.channel_reflectance(r.fresnel, r.eta[c], c),
                     )
                     off = reflect.angles_between(gpu[:, :3], np.asarray(mirror.direction))
                     disagree = max(disagree, float(np.mean(off > MIRROR_ANGLE)))
@@ -295,6 +335,7 @@ class RefractMeasured:
             rmse = float(np.sqrt(np.mean((colour - r.reference.colour) ** 2)))
             finite = bool(np.all(np.isfinite(colour)) and all(np.isfinite(g).all() for g in rays))
             r.gpu = {
+                "cubes": cubes,  # for the frame (not in results.json)
                 "function": name,
                 "p99_angle": p99,
                 "radiance_rmse": rmse,
@@ -312,7 +353,7 @@ class RefractMeasured:
                 rows.append(CheckRow(self.effect, spec.name, knob, name, check, measured, limit))
             if self.setup.targets:
                 context.progress(f"refract: {name} in {', '.join(self.setup.targets)}")
-                mine = self._check_targets(r, name, prefix, cubes, inputs, rays[1], colour, context)
+                mine = self._check_targets(r, name, cubes, inputs, rays[1], colour, context)
                 self.agreements += mine
                 rows += target_rows(self.effect, mine)
         return rows
@@ -321,7 +362,6 @@ class RefractMeasured:
         self,
         r: GlassResult,
         name: str,
-        prefix: str,
         cubes: dict[str, NDArray[np.float32]],
         inputs: list[NDArray[np.float64]],
         ray: NDArray[np.float64],
@@ -340,7 +380,7 @@ class RefractMeasured:
         calls = {
             "ray": (
                 f"{name}_ray",
-                lambda L: f"{name}_ray({maps(L)}, a, b, c, {prefix}_ETA.y)",
+                lambda L: f"{name}_ray({maps(L)}, a, b, c, {L.float3}({CHANNEL_PICKS[1]}))",
                 ray,
             ),
             "colour": (
@@ -364,6 +404,43 @@ class RefractMeasured:
                 branching=True,
             )
         return out
+
+    def frame_parts(self, glsl: str, context: RunContext) -> list[FramePart]:
+        """Every glass's pixels in the frame (:mod:`._frame`), drawn over the scene: the
+        exact colour of its reference, the emitted ``refract_<glass>`` with its own map
+        and the GPU's room map (after the GPU checks, which drew both), and the engine
+        default (classical refraction weighed by Schlick with F0 from n)."""
+        defaults = [
+            replace(item, method=reflect.RefractMethod.parse("classical"), fresnel="")
+            for item in self._items()
+        ]
+        default_glsl = default_shader([refract_part(defaults, context.glsl)], {}, context)
+        parts = []
+        for r in self.glasses:
+            if not r.gpu:
+                continue
+            s = r.samples
+            name = r.gpu["function"]
+            call = f"vec4({name}(sf_glass, sf_environment, a, b, c), 1.0)"
+            parts.append(
+                FramePart(
+                    self.effect,
+                    r.spec.name,
+                    s.pixel,
+                    r.reference.colour,
+                    Shading(glsl, call, cubes=r.gpu["cubes"]),
+                    Shading(default_glsl, call, cubes=r.gpu["cubes"]),
+                    notes={
+                        "reference": "every pixel's ray traced per channel through the glass "
+                        "(Snell, total internal reflections, exact Fresnel per polarisation) "
+                        "and the room in float64",
+                        "pixels": len(s),
+                        "every_nth_pixel": r.stride,  # > 1: the frame draws those alone
+                    },
+                    overlay=(s.x, s.normal, s.view),
+                )
+            )
+        return parts
 
     # -- outputs -----------------------------------------------------------------------
     def _npz(self, r: GlassResult) -> bytes:
@@ -448,7 +525,7 @@ class RefractMeasured:
         for r in self.glasses:
             knob = r.choice.emitted.knob
             lines.append(
-                f"| {r.spec.name} | {r.glass_name} | {r.spec.point} | "
+                f"| {r.spec.name} | {_made_of(r)} | {r.spec.point} | "
                 f"{r.spec.budget['p99_angle']:g} / {r.spec.budget['radiance_rmse']:g} | {knob}"
                 f"{'' if r.choice.chosen else ' (none meets)'} "
                 f"| {self.emitted(r).pixel_fetches()} "
@@ -481,6 +558,12 @@ class RefractMeasured:
             glasses[r.spec.name] = {
                 "glass": r.spec.glass,
                 "glass_name": r.glass_name,
+                "material": r.spec.material or None,
+                "fresnel": (
+                    {"function": r.fresnel.function, "model": r.fresnel.model}
+                    if r.fresnel
+                    else {"function": None, "model": "schlick_from_n"}
+                ),
                 "shape": {"sphere": {"centre": list(shape.centre), "radius": shape.radius}}
                 if isinstance(shape, geometry.GlassSphere)
                 else {"box": {"min": list(shape.low), "max": list(shape.high)}},
@@ -571,16 +654,18 @@ class RefractMeasured:
             "polarisation, the reflected and exit rays traced through the room (the scene "
             "without the glass and the reflectors). Every method reads the glass's own map "
             "(outward normal and distance from its centre) for the exit and the room's map "
-            "traced from the reference point for the environment, with Schlick's weights. "
+            "traced from the reference point for the environment, weighted by Schlick with "
+            "F0 from n or, for a glass made of a [materials] glass, by that material's "
+            "emitted Fresnel (the fresnel effect's choice) at both interfaces. "
             "Angles: between the direction a channel's ray reads the room's map in and the "
             "exit ray's true hit, seen from the reference point. Cost: cube-map reads per "
             "pixel (three channels and the reflection). The glass is not in the room's "
-            "shapes: the other effects' maps and the frame leave it out.",
+            "shapes: the other effects' maps leave it out; the frame draws it over the scene.",
         ]
         for r in self.glasses:
             m = r.measured[r.choice.emitted.knob]
             paragraphs.append(
-                f"{r.spec.name} ({r.glass_name}, n {', '.join(f'{e:.4f}' for e in r.eta)} at "
+                f"{r.spec.name} ({_made_of(r)}, n {', '.join(f'{e:.4f}' for e in r.eta)} at "
                 f"{', '.join(f'{w:.0f}' for w in r.wavelengths)} nm; point {r.spec.point}, "
                 f"{r.cube_size}² room map, {r.spec.map_size}² glass map, {len(r.samples)} rays): "
                 f"chosen {r.choice.emitted.knob}; {m.internal:.1%} of the pixels are totally "

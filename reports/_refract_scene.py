@@ -1,20 +1,22 @@
 """The refract effect's tables (issue 29) in a scene file (schema: docs/scenes.md
 "Refraction"): the methods to choose from, the budget, and each glass: its shape (a
 sphere or a box, given here: the glass is not one of the room's shapes, so every cube
-map, the other effects and the frame leave it out), the glass it is made of and the
+map and the other effects leave it out; the frame draws it over the scene), what it is
+made of (a glass, or a glass of ``[materials]`` whose emitted Fresnel weighs it) and the
 reference point of the room's map. Reading them imports nothing heavy, so a bad scene is
 refused before any work; the measurement is :mod:`._refract_effect`'s."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 from shadefit import geometry
-from shadefit.fits import Budget, glsl_identifier
+from shadefit.fits import Budget, glsl_identifier, metal_identifier
+from shadefit.fresnel import USER_FILE, glass_label
 from shadefit.reflect import BUDGET_METRICS, RefractMethod
 
+from ._fresnel_scene import glass_name
 from ._schema import Node
 
 if TYPE_CHECKING:
@@ -60,6 +62,10 @@ class GlassSpec:
     map_size: int
     budget: Budget
     node: Node | None = field(default=None, compare=False, repr=False)  # for errors
+    #: The ``[materials]`` glass it is made of, whose emitted Fresnel (``fresnel``, e.g.
+    #: ``fresnel_bk7``) weighs it; "": ``glass`` given here, Schlick with F0 from n.
+    material: str = ""
+    fresnel: str = ""
 
 
 @dataclass(frozen=True)
@@ -77,34 +83,25 @@ class RefractSetup:
         return measure_refract(self, context)
 
 
-def _glass_name(node: Node, source: str) -> str:
-    """The ``glass`` field: a registry key or name (checked against the registry), or a
-    file (relative to the scene file's folder), read and checked as a glass now, so that
-    a file that is not one is refused before any work."""
-    from shadefit.fresnel import DataError
-    from shadefit.fresnel._glasses import glass_registry, load_glass
-    from shadefit.fresnel._registry import FILE_SUFFIXES
-
-    text = node.text()
-    if text.lower().endswith(FILE_SUFFIXES):
-        path = Path(text)
-        if not path.is_absolute() and source and Path(source).exists():
-            path = Path(source).parent / path
-        if not path.is_file():
-            raise node.error(f"no glass file {str(path)!r}")
-        try:
-            load_glass(str(path))
-        except (DataError, ValueError) as error:
-            raise node.error(str(error)) from None
-        return str(path)
-    registry = glass_registry()
-    keys = {k.lower(): k for k in registry} | {e.name.lower(): k for k, e in registry.items()}
-    if text.lower() not in keys:
+def _material_glass(root: Node, node: Node) -> tuple[str, str]:
+    """The glass of the ``[materials]`` entry ``node`` names, and the fresnel effect's
+    function for it (``fresnel_bk7``), which the glass's shader calls."""
+    material = node.text()
+    effects = root.get("effects", []).value or []
+    materials = root.get("materials", {}).table()
+    if "fresnel" not in effects or not materials.has(material):
+        known = ", ".join(materials.value) if "fresnel" in effects else ""
         raise node.error(
-            f"unknown glass {text!r}: a key of data/glasses.toml "
-            f"({', '.join(registry)}) or a refractiveindex.info YAML or CSV file"
+            f"no glass material {material!r}: a material of [materials] (the scene's: "
+            f"{known or 'none'}) with `glass = ...`, and fresnel in effects, whose "
+            "fresnel_<glass> the glass's shader calls"
         )
-    return keys[text.lower()]
+    entry = materials.get(material)
+    if not entry.has("glass"):
+        raise node.error(f"material {material!r} is a metal: a glass's material is a glass")
+    glass = glass_name(entry.get("glass"), root.source)
+    key, dataset = glass_label(glass)
+    return glass, f"fresnel_{metal_identifier(key, dataset, dataset != USER_FILE)}"
 
 
 def _shape(node: Node, scene: geometry.SceneGeometry) -> geometry.GlassSphere | geometry.GlassBox:
@@ -183,7 +180,7 @@ class RefractEffect:
         identifiers: dict[str, str] = {}
         out = []
         for name, node in glasses_node.items():
-            node.table(("glass", "sphere", "box", "point", "map_size", "budget"))
+            node.table(("glass", "material", "sphere", "box", "point", "map_size", "budget"))
             if name in taken:
                 raise node.error(
                     f"{name!r} is already a shape of the room: a glass is given here, not in "
@@ -196,7 +193,19 @@ class RefractEffect:
                     f"refract_{identifier}: rename one"
                 )
             identifiers[identifier] = name
-            glass = _glass_name(node.require("glass", "what it is made of, e.g. BK7"), root.source)
+            material, fresnel = "", ""
+            if node.has("glass") == node.has("material"):
+                raise node.error(
+                    "give what it is made of: glass = a key of data/glasses.toml such as "
+                    "'BK7' (weighed by Schlick with F0 from n), or material = a glass of "
+                    "[materials] (weighed by its emitted fresnel_<glass>) (one of them)"
+                )
+            if node.has("glass"):
+                glass = glass_name(node.get("glass"), root.source)
+            else:
+                material_node = node.get("material")
+                material = material_node.text()
+                glass, fresnel = _material_glass(root, material_node)
             shape = _shape(node, scene)
             point_node = node.require("point", "the reference point of the room's map")
             try:
@@ -210,7 +219,11 @@ class RefractEffect:
                 budget = default
             else:
                 raise node.error("no budget: give `budget` here or `refract.budget`")
-            out.append(GlassSpec(name, glass, shape, point_node.text(), size, budget, node))
+            out.append(
+                GlassSpec(
+                    name, glass, shape, point_node.text(), size, budget, node, material, fresnel
+                )
+            )
         return RefractSetup(tuple(out), tuple(knobs), scene)
 
     def read_gate(self, table: Node) -> RefractSetup:

@@ -126,7 +126,7 @@ class MaterialData:
 
 def _datasets(item: FittedMetal, settings: ColourSettings, used_f0: FloatArray) -> list[DatasetF0]:
     metal = item.metal
-    if metal.dataset == USER_FILE:
+    if metal.dataset == USER_FILE or metal.dielectric:  # one dataset
         return [
             DatasetF0(metal.dataset, tuple(used_f0.tolist()), 0.0, True, metal.constants.range_nm)
         ]

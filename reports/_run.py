@@ -85,8 +85,10 @@ def run_scene(
     :mod:`reports._plotting`). ``studies=False`` leaves out what the choices and the
     checks do not need (:data:`reports._effect.STUDIES_LEFT_OUT`), saying so in the
     report, summary.md and results.json."""
-    staging = None if folder is None else Staging.open(check_output_folder(folder, replace))
+    staging = None
     try:
+        if folder is not None:
+            staging = Staging.open(check_output_folder(folder, replace))
         gl = glrun.gl_context()  # fail early, before any fitting
         for target in scene.targets:  # and each further target's tool chain
             try:
@@ -116,7 +118,13 @@ def run_scene(
 def _run(scene: Scene, staging: Staging | None, context: RunContext, device: str) -> RunResult:
     command, version = context.command, context.version
     folder = None if staging is None else staging.folder
-    measured = [setup.measure(context) for setup in scene.setups]
+    # Fresnel first: the others may use its choices (RunContext.measured).
+    order = sorted(range(len(scene.setups)), key=lambda i: scene.setups[i].effect != "fresnel")
+    done: dict[int, Any] = {}
+    for i in order:
+        earlier = {m.effect: m for m in done.values()}
+        done[i] = scene.setups[i].measure(replace(context, measured=earlier))
+    measured = [done[i] for i in range(len(scene.setups))]
     # A scene of geometry alone emits nothing: its checks run without a shader file.
     emits = any(m.shader(context) is not None for m in measured)
     glsl = shader_file(measured, context) if emits else ""

@@ -12,7 +12,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from shadefit import fits, geometry, glrun, reflect
+from shadefit import fits, fresnel, geometry, glrun, reflect
 from shadefit.fresnel import ColourSettings, dielectric_fresnel, float64
 from tests.conftest import require_target
 
@@ -67,6 +67,7 @@ def _lookup(
     room_map: reflect.CubeMap,
     s: reflect.GlassSamples,
     eta: float = ETA,
+    reflectance: fits.EmittedFresnel | None = None,
 ) -> reflect.RefractLookup:
     low, high = _box(glass)
     with float64():
@@ -82,6 +83,7 @@ def _lookup(
             jnp.asarray(s.view),
             jnp.asarray(s.normal),
             eta,
+            reflect.channel_reflectance(reflectance, eta, 0),
         )
         return reflect.RefractLookup(*(np.asarray(a) for a in found))
 
@@ -244,7 +246,9 @@ def test_refraction_knobs() -> None:
             reflect.RefractMethod.parse(bad)
 
 
-def _emitted(knob: str, glass: geometry.GlassSphere | geometry.GlassBox) -> fits.EmittedGlass:
+def _emitted(
+    knob: str, glass: geometry.GlassSphere | geometry.GlassBox, fresnel: str = ""
+) -> fits.EmittedGlass:
     low, high = _box(glass)
     return fits.EmittedGlass(
         "glass ball\nvoid evil",
@@ -256,16 +260,19 @@ def _emitted(knob: str, glass: geometry.GlassSphere | geometry.GlassBox) -> fits
         geometry.glass_centre(glass),
         tuple(low),  # type: ignore[arg-type]
         tuple(high),  # type: ignore[arg-type]
-        (1.51, 1.517, 1.527),
+        (ETA, 1.517, 1.527),  # red: ETA, as the JAX mirror's
         reflect.RefractMethod.parse(knob),
         64,
         "measured",
+        fresnel,
     )
 
 
-def _shader(items: list[fits.EmittedGlass], target: str) -> str:
+def _shader(
+    items: list[fits.EmittedGlass], target: str, fresnel: fits.ShaderPart | None = None
+) -> str:
     return fits.assemble_shader(
-        [fits.refract_part(items, target)],
+        [*([fresnel] if fresnel else []), fits.refract_part(items, target)],
         version="test",
         command="pytest",
         settings=ColourSettings(),
@@ -308,7 +315,7 @@ def test_the_emitted_ray_agrees_with_the_jax_mirror_on_the_gpu(
     }
     gpu = glrun.render_samples(
         _shader([_emitted(knob, glass)], "glsl330"),
-        "refract_glass_ball_void_evil_ray(sf_glass, sf_room, a, b, c, 1.5)",
+        "refract_glass_ball_void_evil_ray(sf_glass, sf_room, a, b, c, vec3(1.0, 0.0, 0.0))",
         [s.x, s.normal, s.view],
         cubes=cubes,
         name="refract",
@@ -341,7 +348,7 @@ def test_the_other_targets_agree_with_the_glsl(target: str, room_map: reflect.Cu
                 f"{lang.texture_argument('sf_room', True)}, a, b, c"
             )
             if function.endswith("_ray"):
-                return f"{function}({args}, 1.5)"
+                return f"{function}({args}, {lang.float3}(1.0, 0.0, 0.0))"
             return f"{lang.type_name('vec4')}({function}({args}), 1.0)"
 
         values = {}
@@ -354,3 +361,39 @@ def test_the_other_targets_agree_with_the_glsl(target: str, room_map: reflect.Cu
         np.testing.assert_allclose(
             values[target], values["glsl330"], atol=TARGET_TOLERANCE * scale, err_msg=function
         )
+
+
+@pytest.mark.gl
+def test_a_glass_of_a_material_weighs_by_its_emitted_fresnel(room_map: reflect.CubeMap) -> None:
+    """A glass made of a [materials] glass calls that material's ``fresnel_<glass>`` at
+    both interfaces: the GPU's weight is the JAX mirror's with the same fitted model,
+    and not Schlick's from n (the two differ by up to 0.02 near grazing for BK7)."""
+    settings = ColourSettings()
+    material = fresnel.glass_material("BK7")
+    fit = fits.fit_models(material, ["lazanyi"], settings=settings)[0]
+    part = fits.fresnel_part(
+        [fits.FittedMetal(material, (fit,))],
+        fits.Provenance("t", settings, "lsq", "cos", 512, "t"),
+        "glsl330",
+    )
+    emitted = fits.EmittedFresnel.of("fresnel_bk7", fit)
+    s = _samples(SPHERE, 1500)
+    glass_map = reflect.glass_map(SPHERE, 64)
+    cubes = {
+        "sf_glass": np.asarray(glass_map.rgba, np.float32),
+        "sf_room": np.asarray(room_map.rgba, np.float32),
+    }
+    knob = "fixed_point:0/fixed_point:2"
+    source = _shader([_emitted(knob, SPHERE, "fresnel_bk7")], "glsl330", part)
+    assert "dot(fresnel_bk7(" in source and "sf_refract_schlick(eta" not in source
+    gpu = glrun.render_samples(
+        source,
+        "refract_glass_ball_void_evil_ray(sf_glass, sf_room, a, b, c, vec3(1.0, 0.0, 0.0))",
+        [s.x, s.normal, s.view],
+        cubes=cubes,
+        name="refract",
+    )
+    fitted = _lookup(knob, SPHERE, glass_map, room_map, s, reflectance=emitted)
+    schlick = _lookup(knob, SPHERE, glass_map, room_map, s)
+    assert np.mean(np.abs(gpu[:, 3] - fitted.weight) > WEIGHT_TOLERANCE) <= MIRROR_SHARE
+    assert np.mean(np.abs(gpu[:, 3] - schlick.weight) > WEIGHT_TOLERANCE) > 0.5

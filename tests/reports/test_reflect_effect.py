@@ -100,6 +100,11 @@ cube_size = 32
             'point = "p"\nbounces = 2',
             r"`reflect.reflectors.ball.bounces`: bounces = 2 shows the other reflectors",
         ),
+        (  # a metal surface may not be a glass material (issue 29)
+            '[materials.gold]\nmetal = "Au"',
+            '[materials.gold]\nglass = "BK7"',
+            r"`surfaces.gold.material`: material 'gold' is a glass: a metal surface needs a metal",
+        ),
         (
             'point = "p"',
             'point = "p"\nbounces = 3',

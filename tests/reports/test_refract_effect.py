@@ -93,6 +93,14 @@ cube_size = 32
         ("budget = { p99_angle = 20.0, radiance_rmse = 0.3 }\n", "", r"no budget"),
         ("[refract.glasses.cube]", '[refract.glasses."ball "]', r"share the shader name"),
         ("[camera]\n", "[unused]\n", r"unknown key"),
+        # what it is made of: a glass here or a glass of [materials] (issue 29)
+        ('glass = "BK7"', 'glass = "BK7"\nmaterial = "crown"', r"`refract.glasses.ball`: give"),
+        ('glass = "BK7"', "", r"`refract.glasses.ball`: give what it is made of.*one of them"),
+        (
+            'glass = "BK7"',
+            'material = "crown"',
+            r"`refract.glasses.ball.material`: no glass material 'crown'.*fresnel in effects",
+        ),
     ],
 )
 def test_bad_refract_tables_name_file_line_and_field(
@@ -102,6 +110,46 @@ def test_bad_refract_tables_name_file_line_and_field(
     with pytest.raises(DataError, match=message) as error:
         load_scene(write_scene(tmp_path, SCENE.replace(old, new, 1)))
     assert "scene.toml" in str(error.value)
+
+
+#: The scene with the fresnel effect and its materials, the ball made of one.
+WITH_MATERIALS = (
+    SCENE.replace('effects = ["refract"]', 'effects = ["fresnel", "refract"]')
+    .replace(
+        "[refract]\n",
+        "[fresnel]\nbudget = { max_abs = 0.05, delta_e = 5.0 }\n[materials.crown]\nglass = 'BK7'\n"
+        "[refract]\n",
+        1,
+    )
+    .replace('glass = "BK7"', 'material = "crown"', 1)
+)
+
+
+@pytest.mark.parametrize(
+    ("material", "message"),
+    [
+        (
+            "flint",
+            r"`refract.glasses.ball.material`: no glass material 'flint': .*"
+            r"\(the scene's: crown, gold\)",
+        ),
+        ("gold", r"`refract.glasses.ball.material`: material 'gold' is a metal"),
+    ],
+)
+def test_a_glass_of_materials_must_be_one(tmp_path: Path, material: str, message: str) -> None:
+    text = WITH_MATERIALS.replace('material = "crown"', f'material = "{material}"', 1).replace(
+        "[refract]\n", "[materials.gold]\nmetal = 'Au'\n[refract]\n", 1
+    )
+    with pytest.raises(DataError, match=message):
+        load_scene(write_scene(tmp_path, text))
+
+
+def test_a_glass_of_materials_calls_its_fresnel_function(tmp_path: Path) -> None:
+    scene = load_scene(write_scene(tmp_path, WITH_MATERIALS))
+    setup = next(s for s in scene.setups if s.effect == "refract")
+    ball, cube = setup.glasses
+    assert (ball.glass, ball.material, ball.fresnel) == ("BK7", "crown", "fresnel_bk7")
+    assert (cube.glass, cube.material, cube.fresnel) == ("SF11", "", "")
 
 
 def _glass_file(folder: Path, name: str, rows: list[tuple[float, float, float]]) -> None:
@@ -146,10 +194,17 @@ def test_refract_needs_a_camera_and_a_room(tmp_path: Path) -> None:
 @pytest.mark.gl
 def test_a_run_chooses_emits_gates_and_writes_recomputable_samples(tmp_path: Path) -> None:
     out = tmp_path / "out"
-    assert main(["run", str(write_scene(tmp_path, SCENE)), "--out", str(out), "--quiet"]) == 0
+    scene = write_scene(tmp_path, WITH_MATERIALS)  # the ball of [materials.crown]
+    assert main(["run", str(scene), "--out", str(out), "--quiet"]) == 0
     results = json.loads((out / "results.json").read_text(encoding="utf-8"))
     glasses = results["effects"]["refract"]["glasses"]
     glsl = (out / "fresnel.glsl").read_text(encoding="utf-8")
+    # the ball weighs by the fresnel effect's choice for crown, the cube by Schlick from n
+    (crown,) = results["effects"]["fresnel"]["materials"]
+    assert glasses["ball"]["fresnel"] == {"function": "fresnel_bk7", "model": crown["emitted"]}
+    assert glasses["cube"]["fresnel"] == {"function": None, "model": "schlick_from_n"}
+    ball = glsl[glsl.index("vec4 refract_ball_ray(") :]
+    assert "dot(fresnel_bk7(" in ball[: ball.index("\n}")]
     budgets = {"ball": (20.0, 0.3), "cube": (30.0, 0.3)}
     for name, glass in glasses.items():
         chosen = glass["chosen"]
@@ -195,6 +250,26 @@ def test_a_run_chooses_emits_gates_and_writes_recomputable_samples(tmp_path: Pat
     rows = [r for r in results["gate"] if r["effect"] == "refract"]
     assert {r["check"] for r in rows} == {"finite", "mirror", "p99_angle", "radiance_rmse"}
     assert all(r["passed"] for r in rows)
+    # The frame draws each glass over the scene: its reference is the exact colour of
+    # the NPZ at its pixels, its emitted image the GPU colour of the check (the same
+    # function on the same entry points), and it beats classical refraction there.
+    from tests.reports.test_frame import _exr
+
+    image = results["effects"]["image"]
+    reference, _ = _exr(out / "image_reference.exr")
+    emitted, _ = _exr(out / "image_emitted.exr")
+    for name, glass in glasses.items():
+        samples = np.load(out / glass["samples_file"])
+        pixel = samples["pixel"]
+        assert image["emitted"]["shapes"][name]["pixels"] == len(pixel) == glass["samples"]
+        np.testing.assert_allclose(
+            reference.reshape(-1, 3)[pixel], samples["colour"], rtol=1e-6, atol=1e-7
+        )
+        np.testing.assert_allclose(
+            emitted.reshape(-1, 3)[pixel], samples["colour_gpu"], rtol=1e-6, atol=1e-7
+        )
+        shapes = (image["emitted"]["shapes"][name], image["default"]["shapes"][name])
+        assert shapes[0]["flip_mean"] < shapes[1]["flip_mean"], name
     report = (out / "report.html").read_text(encoding="utf-8")
     assert "Refraction" in report
     for name in glasses:

@@ -67,7 +67,12 @@ BAD_FILES = [
     (
         _edited(GLASS, 'glass = "SF11"', 'glass = "SF111"'),
         "run",
-        r"`refract.glasses.flint_cube.glass`: unknown glass 'SF111'",
+        r"`materials.flint.glass`: unknown glass 'SF111'",
+    ),
+    (
+        _edited(GLASS, 'material = "flint"', 'material = "flit"'),
+        "run",
+        r"`refract.glasses.flint_cube.material`: no glass material 'flit'",
     ),
     (
         _edited(GLASS, "radius = 0.3 }", "radius = 30.0 }"),

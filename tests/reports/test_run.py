@@ -110,6 +110,34 @@ def test_shipped_scene() -> None:
             "[materials.b]\nmetal = 'Au'\ndataset = 'McPeak'\n",
             r"line 7: `materials.b.dataset`: Au@McPeak is already material 'a'",
         ),
+        # A glass material (issue 29): what it is made of, once, and nothing of a metal's.
+        (
+            "[fresnel]\nbudget = { max_abs = 1, delta_e = 1 }\n[materials.a]\nmetal = 'Au'\n"
+            "glass = 'BK7'\n",
+            r"`materials.a`: give what it is made of: metal = .* or glass = .* \(one of them\)",
+        ),
+        (
+            "[fresnel]\nbudget = { max_abs = 1, delta_e = 1 }\n[materials.a]\ndataset = 'McPeak'\n",
+            r"`materials.a`: give what it is made of",
+        ),
+        (
+            "[fresnel]\nbudget = { max_abs = 1, delta_e = 1 }\n[materials.a]\nglass = 'BK8'\n",
+            r"line 4: `materials.a.glass`: unknown glass 'BK8': a key of data/glasses.toml",
+        ),
+        (
+            "[fresnel]\nbudget = { max_abs = 1, delta_e = 1 }\n[materials.a]\nglass = 'BK7'\n"
+            "dataset = 'N-BK7'\n",
+            r"line 5: `materials.a.dataset`: a glass has one dataset",
+        ),
+        (
+            "[fresnel]\nbudget = { max_abs = 1, delta_e = 1 }\n[materials.a]\nglass = 'BK7'\n"
+            "[materials.b]\nglass = 'borosilicate crown'\n",
+            r"line 6: `materials.b.glass`: BK7@N-BK7 is already material 'a'",
+        ),
+        (
+            "[fresnel]\nbudget = { max_abs = 1, delta_e = 1 }\n[materials.a]\nglass = 'none.yml'\n",
+            r"line 4: `materials.a.glass`: no glass file .*none.yml",
+        ),
     ],
 )
 def test_bad_scenes_name_file_line_and_field(tmp_path: Path, text: str, message: str) -> None:
