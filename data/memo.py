@@ -38,7 +38,7 @@ import pickle
 import tempfile
 import threading
 from collections import Counter
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from importlib import metadata
 from pathlib import Path, PurePath
 from typing import Any, TypeVar
@@ -46,11 +46,13 @@ from typing import Any, TypeVar
 import numpy as np
 
 from .cache import cache_directory
+from .imports import ROOT, module_closure, module_file
 
 __all__ = [
     "STATS",
     "CacheEntry",
     "code_hash",
+    "code_modules",
     "disable",
     "enabled",
     "entries",
@@ -112,10 +114,11 @@ def max_bytes() -> int:
 # -- fingerprints --------------------------------------------------------------------
 
 
-def fingerprint(value: Any) -> str:
-    """The SHA-256 (hex) of a canonical encoding of ``value`` (see the module docstring)."""
+def fingerprint(value: Any, modules: set[str] | None = None) -> str:
+    """The SHA-256 (hex) of a canonical encoding of ``value`` (see the module docstring);
+    the modules of the classes and functions it holds are added to ``modules``."""
     digest = hashlib.sha256()
-    _feed(digest, value, 0)
+    _feed(digest, value, 0, set() if modules is None else modules)
     return digest.hexdigest()
 
 
@@ -123,13 +126,14 @@ def _name(kind: type) -> bytes:
     return f"{kind.__module__}.{kind.__qualname__}".encode()
 
 
-def _feed(h: Any, value: Any, depth: int) -> None:
+def _feed(h: Any, value: Any, depth: int, modules: set[str]) -> None:
     if depth > MAX_DEPTH:
         raise TypeError(f"cannot fingerprint a value nested deeper than {MAX_DEPTH}")
+    modules.add(type(value).__module__)
     custom = getattr(type(value), "__fingerprint__", None)
     if custom is not None:
         h.update(b"F" + _name(type(value)))
-        _feed(h, custom(value), depth + 1)
+        _feed(h, custom(value), depth + 1, modules)
     elif value is None:
         h.update(b"N")
     elif isinstance(value, bool | np.bool_):
@@ -146,30 +150,30 @@ def _feed(h: Any, value: Any, depth: int) -> None:
         h.update(b"Y" + str(len(data)).encode() + b":" + data)
     elif isinstance(value, enum.Enum):
         h.update(b"E" + _name(type(value)))
-        _feed(h, value.value, depth + 1)
+        _feed(h, value.value, depth + 1, modules)
     elif isinstance(value, PurePath):
-        _feed(h, ("path", str(value)), depth + 1)
+        _feed(h, ("path", str(value)), depth + 1, modules)
     elif dataclasses.is_dataclass(value) and not isinstance(value, type):
         h.update(b"C" + _name(type(value)) + b"{")
         for item in dataclasses.fields(value):
             if item.metadata.get("fingerprint", True):
-                _feed(h, item.name, depth + 1)
-                _feed(h, getattr(value, item.name), depth + 1)
+                _feed(h, item.name, depth + 1, modules)
+                _feed(h, getattr(value, item.name), depth + 1, modules)
         h.update(b"}")
     elif isinstance(value, tuple | list):
         h.update(b"L" + _name(type(value)) + str(len(value)).encode() + b"[")
         for item in value:
-            _feed(h, item, depth + 1)
+            _feed(h, item, depth + 1, modules)
         h.update(b"]")
     elif isinstance(value, Mapping):
-        pairs = sorted((fingerprint(k), k, v) for k, v in value.items())
+        pairs = sorted((fingerprint(k, modules), k, v) for k, v in value.items())
         h.update(b"M" + str(len(pairs)).encode() + b"{")
         for key_digest, _, item in pairs:
             h.update(key_digest.encode())
-            _feed(h, item, depth + 1)
+            _feed(h, item, depth + 1, modules)
         h.update(b"}")
     elif isinstance(value, set | frozenset):
-        h.update(b"Z" + ",".join(sorted(fingerprint(v) for v in value)).encode() + b";")
+        h.update(b"Z" + ",".join(sorted(fingerprint(v, modules) for v in value)).encode() + b";")
     elif isinstance(value, np.ndarray) or hasattr(value, "__array__"):
         array = np.asarray(value)
         if array.dtype.hasobject:
@@ -179,22 +183,59 @@ def _feed(h: Any, value: Any, depth: int) -> None:
     elif callable(value) and hasattr(value, "__qualname__"):
         # A function as an input (a lobe, a figure's drawing function): named; its code is
         # the caller's ``code``.
+        modules.add(value.__module__)
         h.update(b"K" + f"{value.__module__}.{value.__qualname__}".encode() + b";")
     else:
         raise TypeError(f"cannot fingerprint a {type(value).__module__}.{type(value).__name__}")
 
 
-@functools.cache
-def _package_hash(package: str) -> str:
+def _package_folder(package: str) -> Path:
     spec = importlib.util.find_spec(f"shadefit.{package}")  # found, not imported
     if spec is None or not spec.submodule_search_locations:
         raise ValueError(f"no subpackage shadefit.{package}")
-    folder = Path(next(iter(spec.submodule_search_locations)))
+    return Path(next(iter(spec.submodule_search_locations)))
+
+
+@functools.cache
+def _package_hash(package: str, python: bool = True) -> str:
+    """Every file of subpackage ``package`` (``python=False``: its other files alone, the
+    shader sources and data its modules read)."""
+    folder = _package_folder(package)
     digest = hashlib.sha256(package.encode())
     for path in sorted(_files(folder)):
-        digest.update(str(path.relative_to(folder)).encode() + b"\0")
-        digest.update(path.read_bytes())
+        if python or path.suffix != ".py":
+            digest.update(str(path.relative_to(folder)).encode() + b"\0")
+            digest.update(path.read_bytes())
     return digest.hexdigest()
+
+
+def _subpackage(module: str) -> str:
+    """``fresnel`` of ``shadefit.fresnel._glasses`` or ``shadefit.fresnel``; a module of
+    the top package gives its own name, which names no subpackage."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else ""
+
+
+@functools.cache
+def _module_hash(module: str) -> str:
+    path = module_file(module)
+    if path is None:
+        raise ValueError(f"no shadefit module {module}")
+    return hashlib.sha256(module.encode() + b"\0" + path.read_bytes()).hexdigest()
+
+
+def code_modules(origin: str | None, held: Iterable[str] = ()) -> frozenset[str] | None:
+    """The shadefit modules whose code can compute an entry: the import closure
+    (:func:`shadefit.data.imports.module_closure`) of ``origin``, the module that
+    defines the computation, and of the modules of the classes and functions its inputs
+    hold (``held``: their methods run too). None where ``origin`` is not a shadefit
+    module (a test's function): then every file of the named packages is the code."""
+    if not origin or not origin.startswith(ROOT + "."):
+        return None
+    found: set[str] = set()
+    for module in {origin, *(m for m in held if m.startswith(ROOT + "."))}:
+        found |= module_closure(module)
+    return frozenset(found)
 
 
 def _files(folder: Path) -> Iterator[Path]:
@@ -236,16 +277,22 @@ def _dependency_versions() -> str:
     return "; ".join(found)
 
 
-def code_hash(packages: tuple[str, ...]) -> str:
+def code_hash(packages: tuple[str, ...], modules: frozenset[str] | None = None) -> str:
     """shadefit's version, its dependencies' versions (:data:`DEPENDENCIES`) and the
-    SHA-256 of every source file of ``packages`` (names of shadefit's subpackages:
-    ``("clustering", "geometry")``), computed once per process."""
+    SHA-256 of the code of ``packages`` (names of shadefit's subpackages:
+    ``("clustering", "geometry")``): with ``modules`` (:func:`code_modules`), those of
+    them that lie in ``packages`` and the packages' files other than Python; without,
+    every file of ``packages`` (each file's hash is computed once per process)."""
     from shadefit import __version__
 
     digest = hashlib.sha256(f"shadefit {__version__} layout {MEMO_LAYOUT}".encode())
     digest.update(_dependency_versions().encode())
-    for package in sorted(set(packages)):
-        digest.update(_package_hash(package).encode())
+    named = sorted(set(packages))
+    for package in named:
+        digest.update(_package_hash(package, python=modules is None).encode())
+    if modules is not None:
+        for module in sorted(m for m in modules if _subpackage(m) in named):
+            digest.update(_module_hash(module).encode())
     return digest.hexdigest()
 
 
@@ -287,9 +334,11 @@ def entries() -> list[CacheEntry]:
     return sorted(found, key=lambda e: e.used)
 
 
-def _key(kind: str, inputs: Any, code: tuple[str, ...]) -> str:
-    digest = hashlib.sha256(f"{kind}\0{code_hash(code)}\0".encode())
-    digest.update(fingerprint(inputs).encode())
+def _key(kind: str, inputs: Any, code: tuple[str, ...], origin: str | None) -> str:
+    held: set[str] = set()
+    inputs_digest = fingerprint(inputs, held)
+    digest = hashlib.sha256(f"{kind}\0{code_hash(code, code_modules(origin, held))}\0".encode())
+    digest.update(inputs_digest.encode())
     return digest.hexdigest()
 
 
@@ -375,16 +424,19 @@ def _bound(written: int) -> None:
         _known_size[root] = total
 
 
-def _path(kind: str, inputs: Any, code: tuple[str, ...]) -> Path:
+def _path(kind: str, inputs: Any, code: tuple[str, ...], origin: str | None) -> Path:
     if not set(kind) <= _KIND_CHARACTERS or not kind:
         raise ValueError(f"a memo kind is [a-z0-9_.], got {kind!r}")
-    return memo_folder() / kind / f"{_key(kind, inputs, code)}.pkl"
+    return memo_folder() / kind / f"{_key(kind, inputs, code, origin)}.pkl"
 
 
-def lookup(kind: str, inputs: Any, *, code: tuple[str, ...]) -> tuple[bool, Any]:
+def lookup(
+    kind: str, inputs: Any, *, code: tuple[str, ...], origin: str | None = None
+) -> tuple[bool, Any]:
     """``(True, value)`` kept for ``kind``, ``inputs`` and ``code``, else ``(False, None)``
-    (counted as a miss: the caller computes it and calls :func:`store`)."""
-    path = _path(kind, inputs, code)
+    (counted as a miss: the caller computes it and calls :func:`store`). ``origin``: the
+    module that computes it (:func:`code_modules`)."""
+    path = _path(kind, inputs, code, origin)
     found, value = False, None
     if enabled():
         try:
@@ -397,20 +449,26 @@ def lookup(kind: str, inputs: Any, *, code: tuple[str, ...]) -> tuple[bool, Any]
     return found, value
 
 
-def store(kind: str, inputs: Any, value: Any, *, code: tuple[str, ...]) -> None:
-    """Keep ``value`` for ``kind``, ``inputs`` and ``code`` (nothing when turned off)."""
-    if enabled() and not _store(_path(kind, inputs, code), value):
+def store(
+    kind: str, inputs: Any, value: Any, *, code: tuple[str, ...], origin: str | None = None
+) -> None:
+    """Keep ``value`` for ``kind``, ``inputs``, ``code`` and ``origin`` (:func:`lookup`;
+    nothing when turned off)."""
+    if enabled() and not _store(_path(kind, inputs, code, origin), value):
         with _lock:
             STATS[kind, "unstored"] += 1
 
 
 def memoised(kind: str, inputs: Any, compute: Callable[[], T], *, code: tuple[str, ...]) -> T:
     """``compute()``, or the value it gave before for the same ``kind``, ``inputs`` and
-    ``code`` (shadefit's subpackages whose files compute it). ``inputs`` must hold every
-    value the result depends on that is not in that code."""
-    found, value = lookup(kind, inputs, code=code)
+    ``code`` (shadefit's subpackages whose files compute it; of their modules, those
+    ``compute``'s module and the inputs' classes reach through their imports:
+    :func:`code_modules`). ``inputs`` must hold every value the result depends on that
+    is not in that code."""
+    origin = getattr(compute, "__module__", None)
+    found, value = lookup(kind, inputs, code=code, origin=origin)
     if found:
         return value
     value = compute()
-    store(kind, inputs, value, code=code)
+    store(kind, inputs, value, code=code, origin=origin)
     return value

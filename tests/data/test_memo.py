@@ -7,6 +7,9 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import subprocess
+import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -98,10 +101,99 @@ def test_a_result_is_computed_once_per_input_and_code(
     assert compute.calls == 3  # other code: another key
     memo._package_hash.cache_clear()
     real = memo._package_hash
-    monkeypatch.setattr(memo, "_package_hash", lambda p: real(p) + "edited")
+    monkeypatch.setattr(memo, "_package_hash", lambda p, python=True: real(p, python) + "edited")
     memo.memoised("test.job", Job(np.ones(3), "a"), compute, code=CODE)
     assert compute.calls == 4  # the same package with an edited file
     assert [e.kind for e in memo.entries()] == ["test.job"] * 4
+
+
+#: A computation of shadefit's, and the packages its callers name as its code.
+ORIGIN = "shadefit.clustering._reference"
+ORIGIN_CODE = ("clustering", "geometry", "fresnel")
+
+
+def test_the_code_of_an_entry_is_the_import_closure_of_what_computes_it(
+    cache: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Issue 27: an edit recomputes what can read the edited module, not every entry of
+    its package: an entry computed in ORIGIN is kept when a module of the named packages
+    that ORIGIN's imports never reach is edited, and recomputed when one they reach is."""
+    closure = memo.code_modules(ORIGIN)
+    assert closure is not None
+    assert {ORIGIN, "shadefit.geometry._tracer", "shadefit.clustering._lobes"} <= closure
+    assert "shadefit.fresnel._glasses" not in closure
+    assert not any(m.startswith("shadefit.reports") for m in closure)
+    compute = Counted(1.0)
+
+    def run() -> None:
+        found, _ = memo.lookup("test.closure", 1, code=ORIGIN_CODE, origin=ORIGIN)
+        if not found:
+            memo.store("test.closure", 1, compute(), code=ORIGIN_CODE, origin=ORIGIN)
+
+    real = memo._module_hash
+
+    def edited(module: str) -> Callable[[str], str]:
+        return lambda m: real(m) + ("edited" if m == module else "")
+
+    run()
+    run()
+    assert compute.calls == 1
+    monkeypatch.setattr(memo, "_module_hash", edited("shadefit.fresnel._glasses"))
+    run()
+    assert compute.calls == 1  # not reached: kept
+    monkeypatch.setattr(memo, "_module_hash", edited("shadefit.geometry._tracer"))
+    run()
+    assert compute.calls == 2  # reached: recomputed
+    # a computation defined outside shadefit (this test's) keeps the whole-package rule
+    assert memo.code_modules("tests.data.test_memo") is None
+
+
+def test_the_inputs_classes_bring_their_modules(cache: Path) -> None:
+    from shadefit import geometry
+
+    held: set[str] = set()
+    memo.fingerprint({"glass": geometry.GlassSphere((0.0, 1.0, 0.0), 0.3)}, held)
+    assert "shadefit.geometry._glass" in held
+    closure = memo.code_modules(ORIGIN, held)
+    assert closure is not None and "shadefit.geometry._glass" in closure
+    assert "shadefit.geometry._glass" not in (memo.code_modules(ORIGIN) or ())
+
+
+def test_every_import_resolves_and_covers_what_runs() -> None:
+    """The static closure of every module resolves (an import it cannot resolve is an
+    error, not a dropped edge), and holds every shadefit module that importing the
+    module runs (but the packages' __init__ and the lazy loader, which compute nothing)."""
+    from shadefit.data import imports
+
+    packages = ("fresnel", "fits", "geometry", "glrun", "reflect", "clustering", "vpl")
+    modules = sorted(
+        m for p in (*packages, "reports", "data") for m in imports.package_modules(f"shadefit.{p}")
+    )
+    for module in modules:
+        imports.module_closure(module)
+    probe = [m for m in modules if m.rsplit(".", 1)[-1].startswith("_")][::4]
+    script = (
+        "import importlib, json, sys\n"
+        "out = {}\n"
+        "for m in sys.argv[1:]:\n"
+        "    before = set(sys.modules)\n"
+        "    importlib.import_module(m)\n"
+        "    out[m] = sorted(k for k in set(sys.modules) - before if k.startswith('shadefit'))\n"
+        "print(json.dumps(out))\n"
+    )
+    ran = subprocess.run(
+        [sys.executable, "-c", script, *probe], capture_output=True, text=True, check=True
+    )
+    inits = {
+        "shadefit",
+        "shadefit._lazy",
+        *(f"shadefit.{p}" for p in (*packages, "reports", "data")),
+    }
+    found = json.loads(ran.stdout)
+    assert sum(len(v) for v in found.values()) > len(probe)  # the probe loads modules
+    for module, loaded in found.items():
+        missing = set(loaded) - inits - imports.module_closure(module)
+        assert not missing, (module, sorted(missing))
 
 
 def test_a_damaged_entry_is_recomputed_never_trusted(cache: Path) -> None:
