@@ -6,9 +6,14 @@ issue 27).
 An entry's key is the SHA-256 of
 
 - its *kind* (``"fits.fit_models"``, ``"geometry.traced_set"``, …), which names the function;
-- the *code* that computes it: shadefit's version and the bytes of every file (Python,
-  shader sources) of the subpackages the caller names (:func:`code_hash`), so an edited
-  module recomputes what it computes;
+- the *code* that computes it: shadefit's version, its dependencies' versions, and of
+  the subpackages the caller names, the modules that can run while it is computed and
+  their other files (shader sources, data) (:func:`code_hash`): the static import
+  closure (:mod:`shadefit.data.imports`) of the module that defines the computation and
+  of the modules of the classes and functions its inputs hold (their methods run too).
+  An edited module thus recomputes what can read it and nothing else: an edit to the
+  glass registry keeps the clustering references. A computation defined outside shadefit
+  (a test's) is keyed by every file of the named subpackages;
 - its *inputs*, by :func:`fingerprint`: a canonical encoding of numbers, text, arrays
   (dtype, shape and bytes), containers and dataclasses (field by field; a field whose
   metadata says ``fingerprint=False``, such as a schema node kept for error messages, is
