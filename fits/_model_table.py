@@ -152,12 +152,14 @@ def model(name: str) -> Model:
         raise fresnel.unknown_name("model", name, MODELS) from None
 
 
+@jax.tree_util.register_pytree_node_class
 @dataclass(frozen=True)
 class EmittedFresnel:
     """An emitted ``fresnel_<material>`` as JAX evaluates it, for an effect whose shader
     calls it (refract's glass of a ``[materials]`` glass): its GLSL name, its model and
-    its float32-exact parameters per channel (hashable: a static argument of a jitted
-    function, a memo key). Called with cos θ ``(...)``, it answers ``(..., C)``.
+    its float32-exact parameters per channel (a memo key; a JAX pytree whose leaves are
+    the parameters, so a jitted function compiles once per model, not per material).
+    Called with cos θ ``(...)``, it answers ``(..., C)``.
 
     Examples
     --------
@@ -176,6 +178,17 @@ class EmittedFresnel:
         return cls(
             function, fit.model, tuple((k, tuple(v.tolist())) for k, v in fit.params.items())
         )
+
+    def tree_flatten(self) -> tuple[tuple[Any, ...], tuple[str, str, tuple[str, ...]]]:
+        names = tuple(name for name, _ in self.params)
+        return (tuple(values for _, values in self.params),), (self.function, self.model, names)
+
+    @classmethod
+    def tree_unflatten(
+        cls, aux: tuple[str, str, tuple[str, ...]], children: tuple[Any, ...]
+    ) -> EmittedFresnel:
+        function, name, names = aux
+        return cls(function, name, tuple(zip(names, children[0], strict=True)))
 
     def __call__(self, cos_theta: Array) -> Array:
         spec = model(self.model)

@@ -121,7 +121,7 @@ def schlick_dielectric(eta: Array | float, cos_theta: Array) -> Array:
 
 
 def channel_reflectance(
-    fresnel: Callable[[Array], Array] | None, eta: float | Array, channel: int
+    fresnel: Callable[[Array], Array] | None, eta: float | Array, channel: int | Array
 ) -> Callable[[Array], Array]:
     """One channel's reflectance at the air-side cosine: channel ``channel`` of
     ``fresnel`` (cos θ → RGB, e.g. :class:`fits.EmittedFresnel`), or Schlick with F0

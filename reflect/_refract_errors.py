@@ -194,7 +194,7 @@ def _glass_reference(
     return GlassReference(reflected=mirror.radiance, **stacked)  # type: ignore[arg-type]
 
 
-@partial(jax.jit, static_argnames=("method", "fresnel", "channel"))
+@partial(jax.jit, static_argnames=("method",))
 def _channel(
     method: RefractMethod,
     glass: Environment,
@@ -208,7 +208,7 @@ def _channel(
     normal: jax.Array,
     eta: jax.Array,
     fresnel: Callable[[jax.Array], jax.Array] | None,
-    channel: int,
+    channel: jax.Array,
 ) -> tuple[RefractLookup, jax.Array, jax.Array, jax.Array]:
     reflectance = channel_reflectance(fresnel, eta, channel)
     found = refract_lookup(
@@ -240,9 +240,10 @@ def refract_measure(
     """``method``'s errors on ``samples`` (module docstring) with the glass's map
     ``glass_map`` and the room's map ``environment`` from ``probe``, its answers per
     channel and the pixels' colour it gives (kept by :mod:`shadefit.data.memo`).
-    ``fresnel`` (cos θ → RGB reflectance at the air's side; hashable, e.g.
-    :class:`fits.EmittedFresnel`) weighs reflection and transmission as the emitted
-    shader does; None: Schlick with F0 from each channel's index."""
+    ``fresnel`` (cos θ → RGB reflectance at the air's side; a JAX pytree that the memo
+    can fingerprint, e.g. :class:`fits.EmittedFresnel`) weighs reflection and
+    transmission as the emitted shader does; None: Schlick with F0 from each channel's
+    index."""
     probe = np.asarray(probe, np.float64)
     box = (np.asarray(room[0], np.float64), np.asarray(room[1], np.float64))
     etas = tuple(float(e) for e in etas)
@@ -292,7 +293,7 @@ def _refract_measure(
                 *args,
                 jnp.asarray(eta, jnp.float64),
                 fresnel,
-                c,
+                jnp.asarray(c),
             )
             found = RefractLookup(*(np.asarray(a) for a in found))
             through = np.asarray(transmitted)[:, c]

@@ -117,7 +117,8 @@ WITH_MATERIALS = (
     SCENE.replace('effects = ["refract"]', 'effects = ["fresnel", "refract"]')
     .replace(
         "[refract]\n",
-        "[fresnel]\nbudget = { max_abs = 0.05, delta_e = 5.0 }\n[materials.crown]\nglass = 'BK7'\n"
+        "[fresnel]\nmodels = ['lazanyi_int']\nbudget = { max_abs = 0.05, delta_e = 5.0 }\n"
+        "[materials.crown]\nglass = 'BK7'\n"
         "[refract]\n",
         1,
     )
