@@ -660,26 +660,28 @@ def build_parser() -> argparse.ArgumentParser:
     run = commands.add_parser(
         "run",
         help="the main job: a scene's cheapest shaders that meet its budgets",
-        description="Every effect the scene lists measures its candidates against its "
-        "exact reference and emits the cheapest that meets its budget: fresnel (thesis I) "
-        "fits every model to each material's spectral reflectance and ranks them by "
-        "weighted SPIR-V cost; reflect (II) measures each reflector's distance-impostor "
-        "lookups against the traced mirror reflection, ranked by cube-map reads; refract "
-        "measures each glass's exit search on its own distance map and lookup on the "
-        "room's against the exact trace through the glass, ranked by cube-map reads; "
-        "clustering (III) measures each receiver's clustered-map sums against the "
-        "per-texel reference, ranked by cluster reads; vpl (IV) renders each VPL count, "
-        "threshold and mode against full visibility and a path-traced reference, ranked "
-        "by shadow rays and pair evaluations. A scene with a room also has its views "
-        "traced and checked against the GPU's renders. One shader file holds what was "
-        "chosen (fresnel.glsl, and .hlsl/.metal/.wgsl for the further targets); every "
-        "emitted function is run on the GPU and gated. Writes the shaders, results.json, "
-        "summary.md, report.html (self-contained), figures/*.png and the effects' samples "
-        "(*.npz) to the output folder (replaced only when complete). Results are kept in "
-        "the cache folder under what they depend on (`shadefit cache`), so an unchanged "
-        "scene re-runs in seconds. Exit 1 when a budget is not met or a GPU check fails "
-        "(the outputs are still written), 2 when the scene is invalid (refused before "
-        "any work) or the run cannot happen.",
+        description="Every effect the scene lists measures its candidates against its exact "
+        "reference and emits the cheapest that meets its budget: fresnel (thesis I) "
+        "fits every model to each material's spectral reflectance (a metal's, or a "
+        "glass's from air) and ranks them by weighted SPIR-V cost; reflect (II) "
+        "measures each reflector's distance-impostor lookups against the traced mirror "
+        "reflection, ranked by cube-map reads; refract measures each glass's exit "
+        "search on its own distance map and lookup on the room's against the exact "
+        "trace through the glass, weighed by its material's emitted Fresnel or Schlick "
+        "from n, ranked by cube-map reads; clustering (III) measures each receiver's "
+        "clustered-map sums against the per-texel reference, ranked by cluster reads; "
+        "vpl (IV) renders each VPL count, threshold and mode against full visibility "
+        "and a path-traced reference, ranked by shadow rays and pair evaluations. A "
+        "scene with a room also has its views traced and checked against the GPU's "
+        "renders. One shader file holds what was chosen (fresnel.glsl, and "
+        ".hlsl/.metal/.wgsl for the further targets); every emitted function is run on "
+        "the GPU and gated. Writes the shaders, results.json, summary.md, report.html "
+        "(self-contained), figures/*.png and the effects' samples (*.npz) to the "
+        "output folder (replaced only when complete). Results are kept in the cache "
+        "folder under what they depend on (`shadefit cache`), so an unchanged scene "
+        "re-runs in seconds. Exit 1 when a budget is not met or a GPU check fails (the "
+        "outputs are still written), 2 when the scene is invalid (refused before any "
+        "work) or the run cannot happen.",
     )
     run.add_argument(
         "scene",
