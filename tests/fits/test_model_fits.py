@@ -82,24 +82,43 @@ def test_reported_errors_reproduce_independently(key: str, all_fits: dict) -> No
         assert np.all(measured >= fit.errors.max_abs * 0.97 - 1e-6), fit.model
 
 
-def _brute_exact_rgb(t: fits.Target, channel: int) -> float:
-    """Dense (log n, log k) grid and a finer one around its best: the lsq objective."""
-    best, centre = np.inf, None
-    for span, points in ((None, 161), (0.06, 61)):
-        if centre is None:
-            u = np.linspace(np.log(1e-3), np.log(20), points)
-            v = np.linspace(np.log(1e-2), np.log(20), points)
-        else:
-            u = np.linspace(centre[0] - span, centre[0] + span, points)
-            v = np.linspace(centre[1] - span, centre[1] + span, points)
-        uu, vv = (g.ravel() for g in np.meshgrid(u, v, indexing="ij"))
-        curves = np.asarray(
-            fresnel.conductor_reflectance(t.cos[None, :], np.exp(uu)[:, None], np.exp(vv)[:, None])
+def _lsq_costs(t: fits.Target, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The lsq objective of exact Fresnel at every (log n, log k) pair, per channel:
+    ``(pairs, channels)`` (the curves are the channels' common part)."""
+    curves = np.asarray(
+        fresnel.conductor_reflectance(t.cos[None, :], np.exp(u)[:, None], np.exp(v)[:, None])
+    )
+    return np.stack(
+        [((curves - t.values[None, :, c]) ** 2 * t.weights).sum(axis=1) for c in range(3)], 1
+    )
+
+
+def _brute_exact_rgb(t: fits.Target) -> list[float]:
+    """Per channel, the lsq objective's least value on a dense (log n, log k) grid and a
+    finer one around its best."""
+    u, v = (
+        g.ravel()
+        for g in np.meshgrid(
+            np.linspace(np.log(1e-3), np.log(20), 161),
+            np.linspace(np.log(1e-2), np.log(20), 161),
+            indexing="ij",
         )
-        cost = ((curves - t.values[None, :, channel]) ** 2 * t.weights).sum(axis=1)
-        index = int(np.argmin(cost))
-        if cost[index] < best:
-            best, centre = float(cost[index]), (uu[index], vv[index])
+    )
+    coarse = _lsq_costs(t, u, v)  # one grid for all three channels
+    best = []
+    for channel in range(3):
+        index = int(np.argmin(coarse[:, channel]))
+        span = 0.06
+        uu, vv = (
+            g.ravel()
+            for g in np.meshgrid(
+                np.linspace(u[index] - span, u[index] + span, 61),
+                np.linspace(v[index] - span, v[index] + span, 61),
+                indexing="ij",
+            )
+        )
+        fine = _lsq_costs(t, uu, vv)[:, channel]
+        best.append(float(min(coarse[index, channel], fine.min())))
     return best
 
 
@@ -107,12 +126,12 @@ def _brute_exact_rgb(t: fits.Target, channel: int) -> float:
 def test_exact_rgb_lsq_is_global(key: str) -> None:
     t = fits.target(fresnel.load_metal(key))
     fit = fits.fit_model(t, "exact_rgb", "lsq")
+    brute = _brute_exact_rgb(t)
     for channel in range(3):
         n, k = fit.params["n"][channel], fit.params["k"][channel]
         curve = np.asarray(fresnel.conductor_reflectance(t.cos, n, k))
         ours = float((t.weights * (curve - t.values[:, channel]) ** 2).sum())
-        brute = _brute_exact_rgb(t, channel)
-        assert ours <= brute * (1 + BRUTE_FORCE_RELATIVE) + BRUTE_FORCE_ABSOLUTE**2
+        assert ours <= brute[channel] * (1 + BRUTE_FORCE_RELATIVE) + BRUTE_FORCE_ABSOLUTE**2
 
 
 @pytest.mark.parametrize("key", ["Au", "Ni"])
