@@ -127,6 +127,29 @@ def panels_png(
     return _png(side_by_side([*(_encode_srgb(r) for r in radiance), heat]))
 
 
+def pixels_png(
+    image: NDArray[np.float64],
+    pixel: NDArray[np.int64],
+    colours: Sequence[NDArray[np.float64]],
+    error: NDArray[np.float64],
+    limit: float,
+) -> bytes:
+    """Each of ``colours`` (``(N, 3)``: the values of the camera pixels ``pixel``, flat
+    indices) drawn over ``image`` (``(h, w, 3)``) and cropped around those pixels, then
+    ``error`` (``(N,)``) there as a heat map to ``limit``, in a row (:func:`panels_png`)."""
+    mask = np.zeros(image.shape[:2], bool)
+    mask.reshape(-1)[pixel] = True
+    rows, cols = crop_box(mask)
+    pictures = []
+    for colour in colours:
+        picture = image.reshape(-1, 3).copy()
+        picture[pixel] = colour
+        pictures.append(picture.reshape(image.shape)[rows, cols])
+    heat = np.zeros(mask.size)
+    heat[pixel] = error
+    return panels_png(pictures, heat.reshape(mask.shape)[rows, cols], limit)
+
+
 def exr_bytes(channels: Mapping[str, NDArray[Any]], comments: Mapping[str, str]) -> bytes:
     """An OpenEXR file (ZIP-compressed, float32, or uint32 for integer arrays) of the
     named channels ``(h, w)`` (row 0 at the bottom, written top-down)."""

@@ -49,7 +49,7 @@ from ._effect import (
     table_section,
 )
 from ._frame import FramePart, Shading, default_shader, metal_f0
-from ._images import crop_box, panels_png
+from ._images import pixels_png
 from ._reflect_figures import iterations_png, pareto_angle_png, resolution_png, study_png
 from ._reflect_scene import Reflector, ReflectSetup
 from ._shader_targets import target_paragraph, target_results, target_rows
@@ -716,29 +716,19 @@ class ReflectMeasured:
 
     def _images(self, r: ReflectorResult) -> bytes:
         s = r.samples
-        flat = np.zeros(self.camera.shape.size, bool)
-        flat[s.pixel] = True
-        mask = flat.reshape(self.camera.shape.shape)
-        rows, cols = crop_box(mask)
-
-        def picture(colour: NDArray[np.float64]) -> NDArray[np.float64]:
-            image = self.camera.radiance.reshape(-1, 3).copy()
-            image[s.pixel] = colour
-            return image.reshape(self.camera.radiance.shape)[rows, cols]
-
         truth = s.hit_radiance * r.fresnel
         chosen = r.gpu["colour"] if r.gpu else r.radiance[r.choice.emitted.knob] * r.fresnel
-        error = np.zeros((mask.size,))
-        error[s.pixel] = np.max(np.abs(chosen - truth), axis=1)
-        panels = [
-            picture(truth),
-            picture(r.radiance["classical"] * r.fresnel) if "classical" in r.radiance else None,
-            picture(r.radiance["box"] * r.fresnel) if "box" in r.radiance else None,
-            picture(chosen),
+        colours = [
+            truth,
+            *(r.radiance[k] * r.fresnel for k in ("classical", "box") if k in r.radiance),
+            chosen,
         ]
-        limit = max(r.spec.budget["radiance_rmse"], 1e-6)
-        return panels_png(
-            [p for p in panels if p is not None], error.reshape(mask.shape)[rows, cols], limit
+        return pixels_png(
+            self.camera.radiance,
+            s.pixel,
+            colours,
+            np.max(np.abs(chosen - truth), axis=1),
+            max(r.spec.budget["radiance_rmse"], 1e-6),
         )
 
     def _figures(self, context: RunContext) -> list[Figure]:

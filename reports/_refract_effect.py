@@ -40,7 +40,7 @@ from shadefit.fresnel import channel_wavelengths, float64, load_glass
 
 from ._effect import CheckRow, ChoiceRow, Figure, RunContext, Section, table_section
 from ._frame import FramePart, Shading, default_shader
-from ._images import crop_box, panels_png
+from ._images import pixels_png
 from ._reflect_effect import unmet
 from ._refract_scene import GlassSpec, RefractSetup
 from ._shader_targets import target_paragraph, target_results, target_rows
@@ -479,27 +479,19 @@ class RefractMeasured:
         """The glass's pixels over the camera's traced image: the exact colour,
         classical refraction, the chosen method as the GPU drew it, and the largest
         channel of its error."""
-        s = r.samples
-        flat = np.zeros(self.camera.shape.size, bool)
-        flat[s.pixel] = True
-        mask = flat.reshape(self.camera.shape.shape)
-        rows, cols = crop_box(mask)
-
-        def picture(colour: NDArray[np.float64]) -> NDArray[np.float64]:
-            image = self.camera.radiance.reshape(-1, 3).copy()
-            image[s.pixel] = colour
-            return image.reshape(self.camera.radiance.shape)[rows, cols]
-
         truth = r.reference.colour
         chosen = r.gpu["colour"] if r.gpu else r.answers[r.choice.emitted.knob]["colour"]
-        error = np.zeros(mask.size)
-        error[s.pixel] = np.max(np.abs(chosen - truth), axis=1)
-        panels = [picture(truth)]
+        colours = [truth]
         if "classical" in r.answers:
-            panels.append(picture(r.answers["classical"]["colour"]))
-        panels.append(picture(chosen))
-        limit = max(r.spec.budget["radiance_rmse"], 1e-6)
-        return panels_png(panels, error.reshape(mask.shape)[rows, cols], limit)
+            colours.append(r.answers["classical"]["colour"])
+        colours.append(chosen)
+        return pixels_png(
+            self.camera.radiance,
+            r.samples.pixel,
+            colours,
+            np.max(np.abs(chosen - truth), axis=1),
+            max(r.spec.budget["radiance_rmse"], 1e-6),
+        )
 
     def _figures(self) -> list[Figure]:
         return [

@@ -263,6 +263,7 @@ def test_a_run_chooses_emits_gates_and_writes_recomputable_samples(tmp_path: Pat
         samples = np.load(out / glass["samples_file"])
         pixel = samples["pixel"]
         assert image["emitted"]["shapes"][name]["pixels"] == len(pixel) == glass["samples"]
+        assert image["parts"][name]["every_nth_pixel"] == 1  # every glass pixel sampled
         np.testing.assert_allclose(
             reference.reshape(-1, 3)[pixel], samples["colour"], rtol=1e-6, atol=1e-7
         )
