@@ -44,6 +44,7 @@ from shadefit.fits import (
 from shadefit.fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 
 from ._clustering_scene import ClusteringSetup, Receiver
+from ._coverage import require_seen
 from ._effect import (
     STUDIES_LEFT_OUT,
     CheckRow,
@@ -250,12 +251,7 @@ def _measure_receiver(
 ) -> ReceiverResult:
     image, eye = camera
     pixel, stride, x, normal, view = _camera_points(image, eye, shape_id)
-    if len(pixel) == 0:
-        message = (
-            f"receiver {spec.shape!r} covers no pixel of the camera: it has no points to "
-            "measure (move the camera or the shape)"
-        )
-        raise spec.node.error(message) if spec.node else ValueError(message)
+    require_seen(spec.node, f"receiver {spec.shape!r}", len(pixel))
     progress(f"clustering: {spec.shape}: {len(pixel)} points, {len(knobs)} candidates")
     table = _fresnel_table(spec.metal, settings) if spec.lobe.glossy else None
     texel_sum = clustering.texel_reference(texels, spec.lobe, x, normal, view, table)

@@ -63,6 +63,14 @@ class ClusteringSetup:
 
         return measure_clustering(self, context)
 
+    def preflight(self) -> None:
+        """Refuse a receiver the camera does not see, before any effect measures."""
+        from ._coverage import camera_pixels, require_seen
+
+        pixels = camera_pixels(self.scene)
+        for spec in self.receivers:
+            require_seen(spec.node, f"receiver {spec.shape!r}", pixels[spec.shape])
+
 
 def _budget(node: Node) -> dict[str, float]:
     """A budget table bounding some of :data:`METRICS`."""

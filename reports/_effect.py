@@ -3,7 +3,8 @@
 reflection, clustering and VPL effects (II–IV) plug in the same way.
 
 An :class:`Effect` reads its tables of a scene file, or of a gate file, into an
-:class:`EffectSetup`. The setup measures its candidates (fits, errors against the
+:class:`EffectSetup`. A setup may check what needs the scene traced but no effect's work
+first (:class:`Preflighted`). The setup measures its candidates (fits, errors against the
 effect's reference, costs) and chooses within the budgets (:func:`fits.choose`),
 giving :class:`Measured`: its part of the scene's one shader file, its GPU checks (run on
 that whole file), its report section and its part of results.json. The run and the gate
@@ -15,7 +16,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 from shadefit.fits import ShaderPart, assemble_shader, metal_identifier
 from shadefit.fresnel import ColourSettings, metal_label
@@ -36,6 +37,7 @@ __all__ = [
     "EffectSetup",
     "Figure",
     "Measured",
+    "Preflighted",
     "RunContext",
     "Section",
     "shader_file",
@@ -257,6 +259,15 @@ class EffectSetup(Protocol):
     def effect(self) -> str: ...
 
     def measure(self, context: RunContext) -> Measured: ...
+
+
+@runtime_checkable
+class Preflighted(Protocol):
+    """A setup with checks that need the scene traced but no effect's work (a shape the
+    camera does not see): ``shadefit run`` calls :meth:`preflight` of every such setup
+    before any setup measures, so such a scene is refused in seconds."""
+
+    def preflight(self) -> None: ...
 
 
 class Effect(Protocol):

@@ -39,6 +39,7 @@ from shadefit.fits import (
 )
 from shadefit.fresnel import ColourSettings, float64, load_metal, rgb_reflectance
 
+from ._coverage import require_seen
 from ._effect import (
     STUDIES_LEFT_OUT,
     CheckRow,
@@ -169,12 +170,7 @@ def _measure_reflector(
     samples = reflect.camera_samples(
         environment, origin, image, eye, compiled.shape_names.index(spec.shape)
     )
-    if len(samples) == 0:
-        message = (
-            f"reflector {spec.shape!r} covers no pixel of the camera: it has no samples "
-            "to measure (move the camera or the shape)"
-        )
-        raise spec.node.error(message) if spec.node else ValueError(message)
+    require_seen(spec.node, f"reflector {spec.shape!r}", len(samples))
     samples = _stride(samples)
     progress(f"reflect: {spec.shape}: {len(samples)} reflected rays, {len(knobs)} candidates")
 

@@ -88,6 +88,14 @@ class ReflectSetup:
 
         return measure_reflect(self, context)
 
+    def preflight(self) -> None:
+        """Refuse a reflector the camera does not see, before any effect measures."""
+        from ._coverage import camera_pixels, require_seen
+
+        pixels = camera_pixels(self.scene)
+        for spec in self.reflectors:
+            require_seen(spec.node, f"reflector {spec.shape!r}", pixels[spec.shape])
+
 
 class ReflectEffect:
     """Reads the ``[reflect]`` table of a scene (schema: docs/scenes.md "Reflections")."""

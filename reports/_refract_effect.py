@@ -38,6 +38,7 @@ from shadefit.fits import (
 )
 from shadefit.fresnel import channel_wavelengths, float64, load_glass
 
+from ._coverage import require_seen
 from ._effect import CheckRow, ChoiceRow, Figure, RunContext, Section, table_section
 from ._frame import FramePart, Shading, default_shader
 from ._images import pixels_png
@@ -110,12 +111,12 @@ def _samples(
     entry = np.linalg.norm(samples.x - samples.origin, axis=1)
     seen = entry < image.distance.reshape(-1)[samples.pixel] - IN_FRONT
     samples = samples.subset(seen)
-    if len(samples) == 0:
-        message = (
-            f"glass {spec.name!r} covers no pixel of the camera (or the room hides it): it "
-            "has no samples to measure (move the camera or the glass)"
-        )
-        raise spec.node.error(message) if spec.node else ValueError(message)
+    require_seen(
+        spec.node,
+        f"glass {spec.name!r} (where the room does not hide it)",
+        len(samples),
+        "the glass",
+    )
     stride = -(-len(samples) // MAX_GLASS_SAMPLES)
     if stride > 1:
         samples = samples.subset(slice(None, None, stride))
@@ -682,6 +683,17 @@ class RefractMeasured:
             results,
             files,
         )
+
+
+def preflight_refract(setup: RefractSetup) -> None:
+    """Refuse, before any effect measures, a glass the camera does not see (the
+    camera's trace is memoised: the measurement reads it back)."""
+    compiled = setup.scene.compile()
+    image = geometry.traced_set(geometry.view_set(setup.scene, compiled, "camera"))[0]
+    assert setup.scene.camera is not None
+    rays = geometry.view_rays(geometry.camera_view(setup.scene.camera))
+    for spec in setup.glasses:
+        _samples(spec, rays, image)
 
 
 def measure_refract(setup: RefractSetup, context: RunContext) -> RefractMeasured:

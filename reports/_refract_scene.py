@@ -82,6 +82,12 @@ class RefractSetup:
 
         return measure_refract(self, context)
 
+    def preflight(self) -> None:
+        """Refuse a glass the camera does not see, before any effect measures."""
+        from ._refract_effect import preflight_refract
+
+        preflight_refract(self)
+
 
 def _material_glass(root: Node, node: Node) -> tuple[str, str]:
     """The glass of the ``[materials]`` entry ``node`` names, and the fresnel effect's

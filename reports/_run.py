@@ -18,7 +18,7 @@ from typing import Any
 from shadefit import glrun
 from shadefit.fits import target_language
 
-from ._effect import EFFECT_TITLES, STUDIES_LEFT_OUT, RunContext, shader_file
+from ._effect import EFFECT_TITLES, STUDIES_LEFT_OUT, Preflighted, RunContext, shader_file
 from ._folders import Staging, check_output_folder
 from ._frame import measure_frame
 from ._html import report_html
@@ -120,6 +120,9 @@ def _run(scene: Scene, staging: Staging | None, context: RunContext, device: str
     folder = None if staging is None else staging.folder
     # Fresnel first: the others may use its choices (RunContext.measured).
     order = sorted(range(len(scene.setups)), key=lambda i: scene.setups[i].effect != "fresnel")
+    for setup in scene.setups:  # refusals that need the scene traced, before any work
+        if isinstance(setup, Preflighted):
+            setup.preflight()
     done: dict[int, Any] = {}
     for i in order:
         earlier = {m.effect: m for m in done.values()}

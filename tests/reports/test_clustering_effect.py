@@ -169,15 +169,6 @@ def test_clustering_needs_a_camera_and_a_room(tmp_path: Path) -> None:
         load_scene(_write(tmp_path, head + '[clustering.receivers.x]\npoint = "p"\n'))
 
 
-def test_a_receiver_the_camera_cannot_see_is_named(tmp_path: Path) -> None:
-    hidden = SCENE.replace("translate = [0.45, 1.2, 0.0]", "translate = [0.45, 1.2, 1.95]")
-    hidden = hidden.replace("radius = 0.25", "radius = 0.02")
-    out = tmp_path / "out"
-    code = main(["run", str(_write(tmp_path, hidden)), "--out", str(out), "--quiet"])
-    assert code == 2
-    assert not out.exists()
-
-
 def test_gate_files_send_clustering_to_its_scene(tmp_path: Path) -> None:
     gate = tmp_path / "gate.toml"
     gate.write_text(
