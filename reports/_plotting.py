@@ -26,6 +26,8 @@ __all__ = ["Plotter", "figure_workers", "plotter"]
 
 #: Worker processes at most (the run's own process is busy too).
 MAX_WORKERS = 4
+#: The environment variable that sets the number of figure workers.
+WORKERS_VARIABLE = "SHADEFIT_FIGURE_WORKERS"
 #: Seconds to wait for one figure before drawing it here instead: a figure takes well
 #: under one; a task whose worker died never completes (multiprocessing.Pool).
 FIGURE_TIMEOUT_S = 120.0
@@ -93,9 +95,20 @@ def _warm() -> None:
 
 
 def figure_workers() -> int:
-    """Workers for figures: the cores this process may use less its own (it renders the
-    swatches and draws the figures that need them), at most :data:`MAX_WORKERS`; 0 on
-    one core. Each worker costs its start-up (about 1.5 s of imports) on some core."""
+    """Workers for figures: ``SHADEFIT_FIGURE_WORKERS`` where it is set (a whole number
+    from 0, every figure drawn in the run's own process, to :data:`MAX_WORKERS`: for a
+    machine whose cores run other jobs, such as a test suite's workers), else the cores
+    this process may use less its own (it renders the swatches and draws the figures
+    that need them), at most :data:`MAX_WORKERS`; 0 on one core. Each worker costs its
+    start-up (about 1.5 s of imports) on some core."""
+    if text := os.environ.get(WORKERS_VARIABLE, "").strip():
+        if not (text.isdigit() and int(text) <= MAX_WORKERS):
+            from shadefit.fresnel import UserError
+
+            raise UserError(
+                f"{WORKERS_VARIABLE}={text!r}: expected a whole number from 0 to {MAX_WORKERS}"
+            )
+        return int(text)
     try:
         cores = len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux

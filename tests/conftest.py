@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 from collections.abc import Iterator
 from pathlib import Path
@@ -26,6 +27,49 @@ USER_CACHE = cache_directory()
 #: bound (``SHADEFIT_CACHE_MAX_MB`` 4096; 1.6 GB were copied in 4.5 s here). At 1 GiB a
 #: user's grown memo was not seeded, and the wheel's run computed the scene again (313 s).
 MAX_SEED_BYTES = 1 << 32
+#: XLA's executables of the suite's own processes, kept from one session to the next in
+#: an area of the user's cache folder (``xla-tests``, listed and cleared by ``shadefit
+#: cache``): the tests run float64 throughout, so the command's executables (``xla``) are
+#: not theirs, and compiling them again cost each session about a third of a small
+#: scene's run (34 s -> 17 s for the memo rule's first run). JAX keys each executable by
+#: its program, so a kept one is never a stale result. A folder per pytest-xdist worker:
+#: JAX writes its entries in place, and without its size bound (whose file lock and
+#: directory scan on every read made a test 15 times slower) a reader could meet another
+#: process's half-written entry.
+TEST_XLA = USER_CACHE / "xla-tests" / os.environ.get("PYTEST_XDIST_WORKER", "main")
+#: A worker's folder above this is trimmed, oldest entries first, to half of it when the
+#: session starts (a whole session's executables take about 40 MB).
+TEST_XLA_MAX_BYTES = 1 << 29
+
+
+def _trim(folder: Path, bound: int) -> None:
+    """Remove the oldest files of ``folder`` until it holds at most ``bound / 2`` bytes,
+    when it holds more than ``bound``."""
+    files = sorted((p.stat().st_mtime, p.stat().st_size, p) for p in folder.glob("*"))
+    total = sum(size for _, size, _ in files)
+    if total <= bound:
+        return
+    for _, size, path in files:
+        path.unlink(missing_ok=True)
+        total -= size
+        if total <= bound // 2:
+            return
+
+
+# The suite's workers take every core: a run's figures are drawn in its own process, not
+# by further processes that would each import matplotlib and compete for the same cores
+# (tests that need the worker pool set the variable themselves).
+if "PYTEST_XDIST_WORKER" in os.environ:
+    os.environ.setdefault("SHADEFIT_FIGURE_WORKERS", "0")
+if TEST_XLA.is_dir():
+    _trim(TEST_XLA, TEST_XLA_MAX_BYTES)
+# JAX opens its persistent cache at its first compilation, once for the process: compile
+# now, so that no test module and no in-process command (which names the tests'
+# temporary folder) chooses another.
+jax.config.update("jax_compilation_cache_dir", str(TEST_XLA))
+jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+jax.config.update("jax_persistent_cache_min_entry_size_bytes", -1)
+jax.jit(lambda x: x + 1.0)(0.0)
 
 
 def _copy_area(name: str, folder: Path) -> None:
@@ -59,18 +103,14 @@ def seeded_cache(folder: Path) -> Path:
 
 @pytest.fixture(scope="session", autouse=True)
 def _isolated_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
-    """The tests' cache in a temporary folder, so tests never touch the user's cache;
-    XLA's compiled executables are seeded from the user's (compiling is not what the
-    tests check, and JAX keys each by its program) and kept for the session's
-    processes."""
-    import os
-
-    from shadefit.fresnel import enable_compilation_cache
-
+    """The tests' cache in a temporary folder, so tests never touch the user's run
+    results; XLA's executables are the exception, as compiling is not what the tests
+    check and JAX keys each by its program: this process keeps its own in
+    :data:`TEST_XLA` (set above, when this module is imported), and the command's
+    processes that tests start read a copy of the user's."""
     folder = tmp_path_factory.mktemp("cache")
     os.environ["SHADEFIT_CACHE_DIR"] = str(folder)
     _copy_area("xla", folder)
-    enable_compilation_cache()
 
 
 def require_tool(command: str, package: str, required_by: str = "SHADEFIT_REQUIRE_GL") -> str:

@@ -183,8 +183,11 @@ def test_gate_files_send_clustering_to_its_scene(tmp_path: Path) -> None:
 @pytest.mark.gl
 @pytest.mark.slow
 def test_a_run_chooses_emits_gates_and_writes_recomputable_points(tmp_path: Path) -> None:
+    """The choices, the shader, the gate and the points files (the studies, which none
+    of these reads, are run and checked by tests/reports/test_no_studies.py)."""
     out = tmp_path / "out"
-    assert main(["run", str(_write(tmp_path, SCENE)), "--out", str(out), "--quiet"]) == 0
+    command = ["run", str(_write(tmp_path, SCENE)), "--out", str(out), "--quiet"]
+    assert main([*command, "--no-studies"]) == 0
     results = json.loads((out / "results.json").read_text(encoding="utf-8"))
     part = results["effects"]["clustering"]
     glsl = (out / "fresnel.glsl").read_text(encoding="utf-8")
@@ -237,6 +240,4 @@ def test_a_run_chooses_emits_gates_and_writes_recomputable_points(tmp_path: Path
         "irradiance_error",
     }
     assert all(r["passed"] for r in rows)
-    box = part["box_study"]["irradiance_error"]
-    assert box["oriented:8"][-1] <= 0.02  # s = 0.85 in the prototype's box
     assert "clustered cube maps" in (out / "report.html").read_text(encoding="utf-8")

@@ -165,12 +165,16 @@ def _exr(path: Path) -> tuple[np.ndarray, np.ndarray]:
 
 @pytest.fixture(scope="module")
 def frame_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, int]:
-    """The small scene run once, with an [image] budget no image can meet."""
+    """The small scene run once, with an [image] budget no image can meet (the studies
+    left out: the frame draws from the choices and the checks, tests/reports/
+    test_no_studies.py runs them)."""
     folder = tmp_path_factory.mktemp("frame")
     path = folder / "scene.toml"
     path.write_text(SCENE + "[image]\nbudget = { flip_mean = 1e-9 }\n", encoding="utf-8")
     out, junit = folder / "out", folder / "junit.xml"
-    code = main(["run", str(path), "--out", str(out), "--quiet", "--junit", str(junit)])
+    code = main(
+        ["run", str(path), "--out", str(out), "--quiet", "--junit", str(junit), "--no-studies"]
+    )
     return path, out, code
 
 

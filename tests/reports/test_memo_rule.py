@@ -98,7 +98,7 @@ ROOM_KINDS = (
 def _run(scene: dict[str, Any]) -> Counter[tuple[str, str]]:
     """The memo's counts of one in-process run of ``scene`` (nothing written)."""
     before = Counter(memo.STATS)
-    results = shadefit.run_scene(scene)
+    results = shadefit.run_scene(scene, studies=False)
     assert results["verdict"]  # a verdict, met or not
     after = Counter(memo.STATS)
     after.subtract(before)

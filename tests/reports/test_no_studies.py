@@ -67,7 +67,10 @@ def test_no_studies_leaves_them_out_and_says_so(
     for kind in STUDY_KINDS:
         assert counts[kind, "miss"] > 0, kind  # the full run computes them
     assert full["studies_left_out"] == {}
-    assert full["effects"]["clustering"]["box_study"] is not None
+    studied = full["effects"]["reflect"]["reflectors"]["ball"]
+    assert studied["size_study"] and studied["offset_study"] and studied["resolution_p99_angle"]
+    box = full["effects"]["clustering"]["box_study"]["irradiance_error"]
+    assert box["oriented:8"][-1] <= 0.02  # s = 0.85 in the prototype's box (the thesis)
     assert _choices(full) == _choices(lean)
     assert full["gate"] == lean["gate"]  # the same checks
 

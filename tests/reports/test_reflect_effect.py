@@ -144,8 +144,11 @@ def test_gate_files_send_reflect_to_its_scene(tmp_path: Path) -> None:
 
 @pytest.mark.gl
 def test_a_run_chooses_emits_gates_and_writes_recomputable_samples(tmp_path: Path) -> None:
+    """The choice, the shader, the gate and the samples file (the studies, which none of
+    these reads, are run by tests/reports/test_no_studies.py)."""
     out = tmp_path / "out"
-    assert main(["run", str(write_scene(tmp_path, SCENE)), "--out", str(out), "--quiet"]) == 0
+    command = ["run", str(write_scene(tmp_path, SCENE)), "--out", str(out), "--quiet"]
+    assert main([*command, "--no-studies"]) == 0
     results = json.loads((out / "results.json").read_text(encoding="utf-8"))
     ball = results["effects"]["reflect"]["reflectors"]["ball"]
     chosen = ball["chosen"]

@@ -277,12 +277,16 @@ def test_the_command_runs_clean_in_its_own_process(tmp_path: Path) -> None:
     """The whole command as a user starts it, figure workers and interpreter exit
     included: exit 0, the summary on stdout and nothing on stderr (an exit handler of
     the worker pool once printed "Bad file descriptor" there)."""
+    import os
     import subprocess
     import sys
 
     scene = write(tmp_path, SCENE.replace("0.001", "1.0").replace('glsl = "300es"', ""))
     command = [sys.executable, "-m", "shadefit", "run", scene, "--out", str(tmp_path / "o")]
-    done = subprocess.run(command, capture_output=True, text=True, timeout=600, check=False)
+    env = {**os.environ, "SHADEFIT_FIGURE_WORKERS": "1"}  # a worker, whatever the suite's
+    done = subprocess.run(
+        command, capture_output=True, text=True, timeout=600, check=False, env=env
+    )
     assert (done.returncode, done.stderr) == (EXIT_OK, "")
     assert "# shadefit run: tiny" in done.stdout
 

@@ -179,7 +179,8 @@ def test_a_run_checks_the_texture_effects_in_every_target(tmp_path: Path) -> Non
     receiver's functions with the cube map as a texture and its sampler, and every
     function passes its target rows (lookups by direction and code)."""
     out = tmp_path / "out"
-    assert main(["run", str(_write(tmp_path, TEXTURE_SCENE)), "--out", str(out), "--quiet"]) == 0
+    command = ["run", str(_write(tmp_path, TEXTURE_SCENE)), "--out", str(out), "--quiet"]
+    assert main([*command, "--no-studies"]) == 0  # the targets check the choices
     for name, needles in (
         (
             "fresnel.hlsl",

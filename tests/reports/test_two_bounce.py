@@ -134,7 +134,8 @@ def test_a_two_bounce_run_reports_the_share_and_chooses_on_the_second_pass(
     tmp_path: Path,
 ) -> None:
     out = tmp_path / "out"
-    assert main(["run", str(write_scene(tmp_path, SCENE)), "--out", str(out), "--quiet"]) == 0
+    command = ["run", str(write_scene(tmp_path, SCENE)), "--out", str(out), "--quiet"]
+    assert main([*command, "--no-studies"]) == 0  # the second pass is no study
     results = json.loads((out / "results.json").read_text(encoding="utf-8"))
     reflectors: dict[str, Any] = results["effects"]["reflect"]["reflectors"]
     for name, r in reflectors.items():
