@@ -29,10 +29,15 @@ def enable_compilation_cache() -> str:
     """Keep XLA's compiled executables under ``xla/`` of shadefit's cache folder
     (data.cache), every one of them (JAX's defaults skip compilations under a second,
     which is all of shadefit's), so a later process compiles nothing it compiled before.
-    Called by the command line; library users opt in. Returns the folder.
+    Called by the command line; library users opt in. Returns the folder in use.
 
-    Before JAX is imported this sets its environment variables (which JAX reads as it
-    starts), so the command line validates its input without importing JAX."""
+    A folder the caller already gave JAX is kept (``jax_compilation_cache_dir`` set, or
+    ``JAX_COMPILATION_CACHE_DIR`` in the environment): JAX opens its cache once, at its
+    first compilation, and the folder's path is part of every executable's key (XLA's
+    own caches under it are among the compile options), so moving it afterwards would
+    only make every later compilation miss. Before JAX is imported this sets its
+    environment variables (which JAX reads as it starts), so the command line validates
+    its input without importing JAX."""
     folder = str(cache_directory("xla"))
     options: dict[str, str | float | int] = {
         "jax_compilation_cache_dir": folder,
@@ -42,8 +47,13 @@ def enable_compilation_cache() -> str:
     if "jax" in sys.modules:
         import jax
 
+        chosen = getattr(jax.config, "jax_compilation_cache_dir", None)
+        if chosen:
+            return str(chosen)
         for name, value in options.items():
             jax.config.update(name, value)
-    else:
-        os.environ.update({name.upper(): str(value) for name, value in options.items()})
-    return folder
+        return folder
+    chosen = os.environ.get("JAX_COMPILATION_CACHE_DIR")
+    for name, value in options.items():
+        os.environ.setdefault(name.upper(), str(value))
+    return chosen or folder

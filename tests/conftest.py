@@ -27,16 +27,22 @@ USER_CACHE = cache_directory()
 #: bound (``SHADEFIT_CACHE_MAX_MB`` 4096; 1.6 GB were copied in 4.5 s here). At 1 GiB a
 #: user's grown memo was not seeded, and the wheel's run computed the scene again (313 s).
 MAX_SEED_BYTES = 1 << 32
-#: XLA's executables of the suite's own processes, kept from one session to the next in
-#: an area of the user's cache folder (``xla-tests``, listed and cleared by ``shadefit
-#: cache``): the tests run float64 throughout, so the command's executables (``xla``) are
-#: not theirs, and compiling them again cost each session about a third of a small
-#: scene's run (34 s -> 17 s for the memo rule's first run). JAX keys each executable by
-#: its program, so a kept one is never a stale result. A folder per pytest-xdist worker:
-#: JAX writes its entries in place, and without its size bound (whose file lock and
-#: directory scan on every read made a test 15 times slower) a reader could meet another
-#: process's half-written entry.
-TEST_XLA = USER_CACHE / "xla-tests" / os.environ.get("PYTEST_XDIST_WORKER", "main")
+#: XLA's executables of the suite, kept from one session to the next in an area of the
+#: user's cache folder (``xla-tests``, listed and cleared by ``shadefit cache``): JAX keys
+#: each by its program, so a kept one is never a stale result, and compiling them again
+#: cost each session about a third of a small scene's run (34 s -> 17 s for the memo
+#: rule's first run). Each key holds the cache folder's path too (XLA's caches under it
+#: are compile options), so the folders must stay where they are: a temporary folder, or
+#: the command's ``xla`` copied into one, never hits. A folder for this process's
+#: executables (float64 throughout: not the command's) and one for the commands that its
+#: tests start, per pytest-xdist worker: JAX writes entries in place, and without its size
+#: bound (whose file lock and directory scan on every read made a test 15 times slower)
+#: a reader could meet another process's half-written entry.
+_WORKER = os.environ.get("PYTEST_XDIST_WORKER", "main")
+TEST_XLA = USER_CACHE / "xla-tests" / _WORKER
+#: The folder of the commands started by this process's tests (``JAX_COMPILATION_CACHE_DIR``,
+#: which :func:`shadefit.fresnel.enable_compilation_cache` keeps).
+COMMAND_XLA = USER_CACHE / "xla-tests" / f"{_WORKER}-command"
 #: A worker's folder above this is trimmed, oldest entries first, to half of it when the
 #: session starts (a whole session's executables take about 40 MB).
 TEST_XLA_MAX_BYTES = 1 << 29
@@ -61,11 +67,12 @@ def _trim(folder: Path, bound: int) -> None:
 # (tests that need the worker pool set the variable themselves).
 if "PYTEST_XDIST_WORKER" in os.environ:
     os.environ.setdefault("SHADEFIT_FIGURE_WORKERS", "0")
-if TEST_XLA.is_dir():
-    _trim(TEST_XLA, TEST_XLA_MAX_BYTES)
+for _folder in (TEST_XLA, COMMAND_XLA):
+    if _folder.is_dir():
+        _trim(_folder, TEST_XLA_MAX_BYTES)
+os.environ["JAX_COMPILATION_CACHE_DIR"] = str(COMMAND_XLA)  # read by the commands' JAX
 # JAX opens its persistent cache at its first compilation, once for the process: compile
-# now, so that no test module and no in-process command (which names the tests'
-# temporary folder) chooses another.
+# now, so that no test module chooses another (an in-process command keeps it).
 jax.config.update("jax_compilation_cache_dir", str(TEST_XLA))
 jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
 jax.config.update("jax_persistent_cache_min_entry_size_bytes", -1)
@@ -73,7 +80,7 @@ jax.jit(lambda x: x + 1.0)(0.0)
 
 
 def _copy_area(name: str, folder: Path) -> None:
-    """Copy the user's cache area ``name`` (``memo``, ``xla``, ``spirv``, or the files of
+    """Copy the user's cache area ``name`` (``memo``, ``spirv``, or the files of
     a pattern such as ``refidx-*.json``) into ``folder`` when it is at most
     :data:`MAX_SEED_BYTES` (the user's folder is only read)."""
     if "*" in name:
@@ -96,7 +103,7 @@ def seeded_cache(folder: Path) -> Path:
     tests) reads its results instead of computing them again. Only the test that runs
     the installed wheel uses it: every other test computes what it checks."""
     folder.mkdir(parents=True)
-    for area in ("memo", "xla", "spirv", "refidx-*.json"):
+    for area in ("memo", "spirv", "refidx-*.json"):
         _copy_area(area, folder)
     return folder
 
@@ -105,12 +112,9 @@ def seeded_cache(folder: Path) -> Path:
 def _isolated_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
     """The tests' cache in a temporary folder, so tests never touch the user's run
     results; XLA's executables are the exception, as compiling is not what the tests
-    check and JAX keys each by its program: this process keeps its own in
-    :data:`TEST_XLA` (set above, when this module is imported), and the command's
-    processes that tests start read a copy of the user's."""
+    check (:data:`TEST_XLA`, :data:`COMMAND_XLA`, set when this module is imported)."""
     folder = tmp_path_factory.mktemp("cache")
     os.environ["SHADEFIT_CACHE_DIR"] = str(folder)
-    _copy_area("xla", folder)
 
 
 def require_tool(command: str, package: str, required_by: str = "SHADEFIT_REQUIRE_GL") -> str:
