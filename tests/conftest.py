@@ -45,7 +45,7 @@ TEST_XLA = USER_CACHE / "xla-tests" / _WORKER
 COMMAND_XLA = USER_CACHE / "xla-tests" / f"{_WORKER}-command"
 #: A worker's folder above this is trimmed, oldest entries first, to half of it when the
 #: session starts (a whole session's executables take about 40 MB).
-TEST_XLA_MAX_BYTES = 1 << 29
+TEST_XLA_MAX_BYTES = 1 << 28
 
 
 def _trim(folder: Path, bound: int) -> None:

@@ -1,0 +1,30 @@
+"""The suite's kept XLA folders (tests/conftest.py): trimmed oldest first when over their
+bound, and never shared between processes that run at once."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from tests import conftest
+
+
+def test_a_folder_over_its_bound_loses_its_oldest_entries_first(tmp_path: Path) -> None:
+    for age in range(10):  # entry-0 is the newest, entry-9 the oldest
+        path = tmp_path / f"entry-{age}"
+        path.write_bytes(b"x" * 100)
+        os.utime(path, (1e9 - age, 1e9 - age))
+    conftest._trim(tmp_path, 1000)  # at the bound: kept
+    assert len(list(tmp_path.iterdir())) == 10
+    conftest._trim(tmp_path, 900)  # over it: down to half the bound, oldest first
+    assert sorted(p.name for p in tmp_path.iterdir()) == [f"entry-{a}" for a in range(4)]
+
+
+def test_each_worker_and_its_commands_have_a_folder_of_their_own() -> None:
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "main")
+    assert conftest.TEST_XLA.name == worker
+    assert conftest.COMMAND_XLA.name == f"{worker}-command"
+    assert os.environ["JAX_COMPILATION_CACHE_DIR"] == str(conftest.COMMAND_XLA)
+    import jax
+
+    assert jax.config.jax_compilation_cache_dir == str(conftest.TEST_XLA)
