@@ -37,12 +37,38 @@ MAX_SEED_BYTES = 1 << 32
 #: executables (float64 throughout: not the command's) and one for the commands that its
 #: tests start, per pytest-xdist worker: JAX writes entries in place, and without its size
 #: bound (whose file lock and directory scan on every read made a test 15 times slower)
-#: a reader could meet another process's half-written entry.
+#: a reader could meet another process's half-written entry; a second session running at
+#: once gets temporary folders instead (:func:`_owned`).
 _WORKER = os.environ.get("PYTEST_XDIST_WORKER", "main")
-TEST_XLA = USER_CACHE / "xla-tests" / _WORKER
+#: Open lock files: a worker holds its folders' lock for its life.
+_HELD: list[Any] = []
+
+
+def _owned(folder: Path) -> Path:
+    """``folder``, locked for this process (its commands run one at a time, inside its
+    tests), or where another session's worker of the same name holds it, a temporary
+    folder (nothing kept, nothing shared)."""
+    import atexit
+    import fcntl
+    import tempfile
+
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    handle = open(folder.parent / f"{folder.name}.lock", "w")
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        handle.close()
+        spare = Path(tempfile.mkdtemp(prefix="shadefit-xla-"))
+        atexit.register(shutil.rmtree, spare, True)
+        return spare
+    _HELD.append(handle)
+    return folder
+
+
+TEST_XLA = _owned(USER_CACHE / "xla-tests" / _WORKER)
 #: The folder of the commands started by this process's tests (``JAX_COMPILATION_CACHE_DIR``,
 #: which :func:`shadefit.fresnel.enable_compilation_cache` keeps).
-COMMAND_XLA = USER_CACHE / "xla-tests" / f"{_WORKER}-command"
+COMMAND_XLA = _owned(USER_CACHE / "xla-tests" / f"{_WORKER}-command")
 #: A worker's folder above this is trimmed, oldest entries first, to half of it when the
 #: session starts (a whole session's executables take about 40 MB).
 TEST_XLA_MAX_BYTES = 1 << 28
