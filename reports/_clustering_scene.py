@@ -65,11 +65,9 @@ class ClusteringSetup:
 
     def preflight(self) -> None:
         """Refuse a receiver the camera does not see, before any effect measures."""
-        from ._coverage import camera_pixels, require_seen
+        from ._coverage import require_shapes_seen
 
-        pixels = camera_pixels(self.scene)
-        for spec in self.receivers:
-            require_seen(spec.node, f"receiver {spec.shape!r}", pixels[spec.shape])
+        require_shapes_seen(self.scene, self.receivers, "receiver")
 
 
 def _budget(node: Node) -> dict[str, float]:

@@ -9,22 +9,41 @@ read it back when they measure.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import Protocol
+
 import numpy as np
 
 from shadefit import geometry
 
 from ._schema import Node
 
-__all__ = ["camera_pixels", "require_seen"]
+__all__ = ["camera_image", "require_seen", "require_shapes_seen"]
 
 
-def camera_pixels(scene: geometry.SceneGeometry) -> dict[str, int]:
-    """The camera pixels whose first hit is each shape (the room's faces included), by
-    the shape's name."""
-    compiled = scene.compile()
-    ids = geometry.traced_set(geometry.view_set(scene, compiled, "camera"))[0].shape
-    counts = np.bincount(ids[ids >= 0].reshape(-1), minlength=len(compiled.shape_names))
-    return {name: int(counts[i]) for i, name in enumerate(compiled.shape_names)}
+class _Placed(Protocol):
+    """A scene table that names one shape (a reflector, a receiver)."""
+
+    @property
+    def shape(self) -> str: ...
+
+    @property
+    def node(self) -> Node | None: ...
+
+
+def camera_image(scene: geometry.SceneGeometry) -> geometry.Images:
+    """The camera's traced view of the whole scene (memoised: the effects read it back)."""
+    return geometry.traced_set(geometry.view_set(scene, scene.compile(), "camera"))[0]
+
+
+def require_shapes_seen(scene: geometry.SceneGeometry, specs: Iterable[_Placed], what: str) -> None:
+    """Refuse the first of ``specs`` (``what``: ``reflector``) whose shape is the first
+    hit of no camera pixel."""
+    ids = camera_image(scene).shape
+    names = scene.compile().shape_names
+    counts = np.bincount(ids[ids >= 0].reshape(-1), minlength=len(names))
+    for spec in specs:
+        require_seen(spec.node, f"{what} {spec.shape!r}", int(counts[names.index(spec.shape)]))
 
 
 def require_seen(node: Node | None, what: str, count: int, remedy: str = "the shape") -> None:

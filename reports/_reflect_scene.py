@@ -90,11 +90,9 @@ class ReflectSetup:
 
     def preflight(self) -> None:
         """Refuse a reflector the camera does not see, before any effect measures."""
-        from ._coverage import camera_pixels, require_seen
+        from ._coverage import require_shapes_seen
 
-        pixels = camera_pixels(self.scene)
-        for spec in self.reflectors:
-            require_seen(spec.node, f"reflector {spec.shape!r}", pixels[spec.shape])
+        require_shapes_seen(self.scene, self.reflectors, "reflector")
 
 
 class ReflectEffect:

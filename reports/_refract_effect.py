@@ -38,7 +38,7 @@ from shadefit.fits import (
 )
 from shadefit.fresnel import channel_wavelengths, float64, load_glass
 
-from ._coverage import require_seen
+from ._coverage import camera_image, require_seen
 from ._effect import CheckRow, ChoiceRow, Figure, RunContext, Section, table_section
 from ._frame import FramePart, Shading, default_shader
 from ._images import pixels_png
@@ -688,8 +688,7 @@ class RefractMeasured:
 def preflight_refract(setup: RefractSetup) -> None:
     """Refuse, before any effect measures, a glass the camera does not see (the
     camera's trace is memoised: the measurement reads it back)."""
-    compiled = setup.scene.compile()
-    image = geometry.traced_set(geometry.view_set(setup.scene, compiled, "camera"))[0]
+    image = camera_image(setup.scene)
     assert setup.scene.camera is not None
     rays = geometry.view_rays(geometry.camera_view(setup.scene.camera))
     for spec in setup.glasses:
