@@ -2,13 +2,18 @@
 then every CPU batch) against the parallel one (each batch's shadow rays traced on a
 worker while the GPU marks the next), at two VPL counts and three settings, interleaved so
 that load drifts hit both alike (median of repeats, ratio measured in the same run);
-and the cost of one GPU pair evaluation against one Embree shadow ray with its NumPy
-set-up, whose ratio is the run's ``PAIRS_PER_RAY``.
+the cost of one GPU pair evaluation against one Embree shadow ray with its NumPy
+set-up (render's CPU batches at τ = 0, every pair traced), whose ratio is the run's
+``PAIRS_PER_RAY``; and the shipped box's candidates of each count (3 τ × 4 modes, as
+``shadefit run`` measures them) rendered one by one against one :func:`vpl.sweep` that
+reads full visibility's shadow rays (the run's way; the images are the same).
 
 llvmpipe's "GPU" runs on the same cores as Embree. Each setting is measured twice, in a
 process of its own: with every core shared (llvmpipe and Embree each take them all),
 and with one core each (``LP_NUM_THREADS=1``, one Embree thread), where the two sides
-can overlap as a GPU and a CPU would. Writes benchmarks/results_vpl.json.
+can overlap as a GPU and a CPU would. The run results' cache is off
+(``SHADEFIT_CACHE=off``: it would hand the GPU passes of a repeat back). Writes
+benchmarks/results_vpl.json.
 
     PYTHONPATH=. .venv/bin/python benchmarks/bench_vpl.py [--repeats 5]
 """
@@ -28,6 +33,7 @@ from pathlib import Path
 from shadefit import vpl
 from shadefit.reports._geometry_scene import read_geometry
 from shadefit.reports._schema import read_toml
+from shadefit.reports._vpl_scene import parse_mode
 
 SIZE = (64, 64)
 COUNTS = (1024, 4096)
@@ -48,7 +54,6 @@ def measure(repeats: int, workers: int | None) -> list[dict[str, object]]:
     for count in COUNTS:
         vpls = shot.first(count)
         pairs = vpl.nonzero_pairs(gbuffer, vpls, EPSILON)
-        full = vpl.full_visibility(scene, gbuffer, vpls, EPSILON, (len(vpls),))[len(vpls)]
         vpl.render(scene, gbuffer, vpls, vpl.Settings(0.01, EPSILON), pairs=pairs)  # warm
         for tau, mode, stride in SETTINGS:
             settings = vpl.Settings(tau, EPSILON, mode, stride=stride)
@@ -78,9 +83,56 @@ def measure(repeats: int, workers: int | None) -> list[dict[str, object]]:
                 "gpu_s": median["gpu"],
                 "cpu_s": median["cpu"],
                 "gpu_ns_per_pair": 1e9 * median["gpu"] / gpu_pairs,
-                "full_visibility_ns_per_ray": 1e9 * full.wall_seconds / max(full.rays, 1),
+                "cpu_ns_per_ray": 1e9 * median["cpu"] / max(rays, 1),
             }
             rows.append(row)
+    return rows
+
+
+def measure_sweep(repeats: int) -> list[dict[str, object]]:
+    """Each count's candidates of the shipped box: one render each against one sweep
+    (interleaved, medians), the sweep reading the rays full visibility kept."""
+    table = read_toml(None, "cornell.toml")
+    geometry = read_geometry(table, ())
+    assert geometry is not None and geometry.camera is not None
+    scene = vpl.VplScene.from_compiled(geometry.compile(), geometry.lights)
+    shot = vpl.shoot(scene, max(COUNTS), 1)
+    gbuffer = vpl.camera_gbuffer(scene, geometry.camera, SIZE)
+    modes = [parse_mode(m) for m in table.value["vpl"]["modes"]]
+    candidates = [
+        vpl.Settings(tau, EPSILON, m.mode, m.p, m.stride)
+        for tau in table.value["vpl"]["taus"]
+        for m in (modes if tau > 0 else modes[:1])
+    ]
+    rows = []
+    for count in COUNTS:
+        vpls = shot.first(count)
+        visibility = vpl.Visibility.of(gbuffer, vpls)
+        full = vpl.full_visibility(scene, gbuffer, vpls, EPSILON, (len(vpls),), visibility)
+        pairs = full[len(vpls)].pairs
+        times: dict[str, list[float]] = {"renders": [], "sweep": []}
+        for _ in range(repeats):
+            times["renders"].append(
+                sum(
+                    vpl.render(scene, gbuffer, vpls, c, seed=1, pairs=pairs).wall_seconds
+                    for c in candidates
+                )
+            )
+            swept = vpl.sweep(
+                scene, gbuffer, vpls, candidates, seed=1, pairs=pairs, visibility=visibility
+            )
+            times["sweep"].append(swept.wall_seconds)
+        median = {k: statistics.median(v) for k, v in times.items()}
+        rows.append(
+            {
+                "vpls": len(vpls),
+                "candidates": len(candidates),
+                "full_visibility_s": full[len(vpls)].wall_seconds,
+                "renders_s": median["renders"],
+                "sweep_s": median["sweep"],
+                "renders_over_sweep": median["renders"] / median["sweep"],
+            }
+        )
     return rows
 
 
@@ -90,10 +142,14 @@ def main() -> None:
     parser.add_argument("--one-core-each", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    os.environ["SHADEFIT_CACHE"] = "off"  # every GPU pass runs (glrun.on_device keeps them)
     if args.child:  # one configuration, its rows on stdout
         rows = measure(args.repeats, 1 if args.one_core_each else None)
         print(json.dumps(rows))
         return
+    sweeps = measure_sweep(max(1, min(args.repeats, 3)))
+    for row in sweeps:
+        print("sweep", json.dumps(row))
     configurations = {}
     for name, flag, env in (
         ("shared cores", [], {}),
@@ -108,13 +164,16 @@ def main() -> None:
             print(name, json.dumps(row))
     rows = configurations["shared cores"]
     per_pair = statistics.median(r["gpu_ns_per_pair"] for r in rows)
-    per_ray = statistics.median(r["full_visibility_ns_per_ray"] for r in rows)
+    per_ray = statistics.median(
+        r["cpu_ns_per_ray"] for r in rows if r["settings"].startswith("τ=0 ")
+    )
     out = {
         "machine": f"{platform.machine()}, {len(os.sched_getaffinity(0))} cores, llvmpipe",
         "repeats": args.repeats,
         "rows": rows,
         "one_core_each": configurations["one core each"],
         "pairs_per_ray": per_ray / per_pair,
+        "sweeps": sweeps,
     }
     path = Path(__file__).with_name("results_vpl.json")
     path.write_text(json.dumps(out, indent=2) + "\n", encoding="utf-8")

@@ -1,21 +1,27 @@
 """Thesis IV in ``shadefit run`` (the ``vpl`` effect; its tables: :mod:`._vpl_scene`):
 light paths shot once, every VPL count × τ × mode rendered through the GPU's marks and
-Embree's shadow rays at the camera's G-buffer, measured against the image with every
-shadow ray (the threshold's bias) and against a path-traced reference (the total error),
-the cheapest setting within the budget emitted (:func:`fits.vpl_part`), run again with
-the emitted functions on the GPU, gated and reported.
+Embree's shadow rays at the camera's G-buffer (each count's candidates in one
+:func:`vpl.sweep`, which reads the shadow rays full visibility traced), measured against
+the image with every shadow ray (the threshold's bias) and against a path-traced
+reference (the total error), the cheapest setting within the budget emitted
+(:func:`fits.vpl_part`), run again with the emitted functions on the GPU through
+:func:`vpl.render` (its own marks and shadow rays: the image must be the sweep's), gated
+and reported.
 
 Cost is deterministic, so a choice repeats: the shadow rays traced plus the GPU's pair
 evaluations (two a pair: the total pass and the mark pass) divided by
 :data:`PAIRS_PER_RAY`, the ratio of their measured costs (``benchmarks/bench_vpl.py``).
-Wall times (parallel and serial) are measured and reported, never used to choose.
+Wall times (the chosen mode's renders, parallel and serial; each sweep's) are measured and
+reported, never used to choose.
 """
 
 from __future__ import annotations
 
 import io
 import math
+import time
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -53,11 +59,12 @@ from ._vpl_scene import VplSetup, knob, parse_knob, parse_mode
 
 __all__ = ["VplMeasured", "measure_vpl"]
 
-#: GPU pair evaluations that cost one Embree shadow ray (with its NumPy set-up): 29.3
+#: GPU pair evaluations that cost one Embree shadow ray (with its NumPy set-up): 21.2
 #: measured on the shipped box at 64² pixels, llvmpipe and 2 cores by
-#: benchmarks/bench_vpl.py (22 ns a pair, 650 ns a ray; medians of 5,
-#: benchmarks/results_vpl.json).
-PAIRS_PER_RAY = 30.0
+#: benchmarks/bench_vpl.py (21 ns a pair, 446 ns a ray in render's CPU batches at τ = 0;
+#: medians of 3 with the GPU passes not cached, benchmarks/results_vpl.json; 29.3 in an
+#: earlier run, 22 ns and 650 ns).
+PAIRS_PER_RAY = 21.0
 #: The emitted functions run again on the GPU must give the measured image to this
 #: (relative to the image's largest value; the same float32 code, bound by constants).
 MIRROR_LIMIT = 1e-6
@@ -109,9 +116,6 @@ def _metrics(
         "pairs": float(image.pairs),
         "vpls": float(count),
         "cost": rays + 2.0 * pixels * count / PAIRS_PER_RAY,
-        "wall_s": image.wall_seconds,
-        "gpu_s": image.gpu_seconds,
-        "cpu_s": image.cpu_seconds,
     }
 
 
@@ -127,6 +131,7 @@ class VplMeasured:
     measured: dict[str, dict[str, float]]
     choice: Choice
     timings: dict[str, dict[str, float]]
+    computed: dict[str, Any]
     effect: str = "vpl"
     gpu: dict[str, Any] = field(default_factory=dict)
     figures: list[Figure] = field(default_factory=list)
@@ -346,7 +351,7 @@ class VplMeasured:
         totals["full"] = [
             self.measured[knob(c, 0.0, modes[0])]["relative_rmse"] for c in self.setup.counts
         ]
-        points = [(k, m["wall_s"], m["relative_rmse"]) for k, m in self.measured.items()]
+        points = [(k, m["cost"], m["relative_rmse"]) for k, m in self.measured.items()]
         timed = [t for t in taus if f"{t:g}" in self.timings]
         times = {
             "serial": [self.timings[f"{t:g}"]["serial_s"] for t in timed],
@@ -425,15 +430,17 @@ class VplMeasured:
                     points,
                     self.emitted,
                     rmse_budget or 1.0,
-                    "wall time, parallel path (s)",
+                    f"cost (shadow rays + GPU pair evaluations / {PAIRS_PER_RAY:g})",
                     "relative RMSE against the reference",
                     {},
                     1e-4,
                     True,
                 ),
-                "Every candidate's wall time (GPU and CPU in parallel) and total error; the "
-                "choice (by the deterministic cost, rays + GPU pairs) ringed.",
-                "Time against error for every VPL candidate",
+                "Every candidate's cost (the shadow rays it traces plus its GPU pair "
+                f"evaluations over {PAIRS_PER_RAY:g}, the measured ratio of their costs) and "
+                "total error; the choice, the cheapest within the budget, ringed. Wall times "
+                "of the chosen mode's renders: the serial-against-parallel figure.",
+                "Cost against error for every VPL candidate",
             ),
         ]
         if timed:
@@ -512,6 +519,7 @@ class VplMeasured:
             },
             "candidates": self.measured,
             "timings": self.timings,
+            "computed": self.computed,
             "gpu": {k: v for k, v in self.gpu.items() if k not in ("radiance", "traced")},
             "targets": target_results(self.agreements, self.setup.targets),
             "samples_file": "vpl.npz",
@@ -648,7 +656,7 @@ def measure_vpl(setup: VplSetup, context: RunContext) -> VplMeasured:
         setup.seed,
         setup.drop,
     )
-    reference, full, images, measured = memoised(
+    reference, full, images, measured, computed = memoised(
         "reports.vpl_candidates",
         key,
         lambda: _candidates(setup, scene, gbuffer, sets, progress),
@@ -684,7 +692,7 @@ def measure_vpl(setup: VplSetup, context: RunContext) -> VplMeasured:
             "cpu_s": runs["parallel"].cpu_seconds,
         }
     return VplMeasured(
-        setup, scene, gbuffer, reference, sets, full, images, measured, choice, timings
+        setup, scene, gbuffer, reference, sets, full, images, measured, choice, timings, computed
     )
 
 
@@ -695,17 +703,59 @@ def _candidates(
     sets: dict[int, vpl.Vpls],
     progress: Any,
 ) -> tuple[
-    vpl.Reference, dict[int, vpl.VplImage], dict[str, vpl.VplImage], dict[str, dict[str, float]]
+    vpl.Reference,
+    dict[int, vpl.VplImage],
+    dict[str, vpl.VplImage],
+    dict[str, dict[str, float]],
+    dict[str, Any],
 ]:
-    """The path-traced reference, full visibility at each count and every candidate's
-    image and metrics."""
+    """The path-traced reference (on a worker thread: Embree and NumPy release the
+    GIL), full visibility at each count, every candidate's image and metrics (each
+    count's candidates in one :func:`vpl.sweep`, reading the shadow rays full visibility
+    kept), and the seconds each step took."""
     valid = gbuffer.valid
-    reference = vpl.path_traced(scene, gbuffer, setup.samples, setup.seed + 1)
+    computed: dict[str, Any] = {}
+    with ThreadPoolExecutor(1) as pool:  # the reference traces while the candidates do
+        traced = pool.submit(_timed, vpl.path_traced, scene, gbuffer, setup.samples, setup.seed + 1)
+        full, images = _sweeps(setup, scene, gbuffer, sets, progress, computed)
+        reference, computed["reference_s"] = traced.result()
+    measured = {}
+    for k, image in images.items():
+        n = int(parse_knob(k)[0])
+        measured[k] = _metrics(image, full[n], reference, valid, len(sets[n]))
+    return reference, full, images, measured, computed
+
+
+def _timed(function: Any, *args: Any) -> tuple[Any, float]:
+    """``function(*args)`` and the seconds it took."""
+    started = time.perf_counter()
+    return function(*args), time.perf_counter() - started
+
+
+def _sweeps(
+    setup: VplSetup,
+    scene: vpl.VplScene,
+    gbuffer: vpl.GBuffer,
+    sets: dict[int, vpl.Vpls],
+    progress: Any,
+    computed: dict[str, Any],
+) -> tuple[dict[int, vpl.VplImage], dict[str, vpl.VplImage]]:
+    """Full visibility at each count and every candidate's image, each count's
+    candidates in one :func:`vpl.sweep`; their seconds into ``computed``."""
     progress(f"vpl: full visibility at {len(setup.counts)} VPL counts")
     largest = sets[max(setup.counts)]
+    visibility = vpl.Visibility.of(gbuffer, largest)
+    started = time.perf_counter()
     prefixes = vpl.full_visibility(
-        scene, gbuffer, largest, setup.epsilon, tuple(len(sets[n]) for n in setup.counts)
+        scene,
+        gbuffer,
+        largest,
+        setup.epsilon,
+        tuple(len(sets[n]) for n in setup.counts),
+        visibility,
     )
+    computed["full_visibility_s"] = time.perf_counter() - started
+    kept = visibility.traced
     full = {}
     for n in setup.counts:
         image = prefixes[len(sets[n])]
@@ -713,17 +763,32 @@ def _candidates(
         full[n] = vpl.VplImage(
             image.radiance * scale, image.traced, image.unmarked, image.pairs, 0, 0, 0
         )
-    measured: dict[str, dict[str, float]] = {}
     images: dict[str, vpl.VplImage] = {}
+    sweeps: dict[str, dict[str, float]] = {}
     for n in setup.counts:
         progress(f"vpl: {len(sets[n])} VPLs, {len(setup.taus)} τ × {len(setup.modes)} modes")
-        for tau in setup.taus:
-            for mode in setup.modes if tau > 0 else (setup.modes[0],):
-                k = knob(n, tau, mode)
-                settings = _settings(tau, setup.epsilon, mode)
-                image = vpl.render(
-                    scene, gbuffer, sets[n], settings, seed=setup.seed, pairs=full[n].pairs
-                )
-                images[k] = image
-                measured[k] = _metrics(image, full[n], reference, valid, len(sets[n]))
-    return reference, full, images, measured
+        knobs = [
+            (knob(n, tau, mode), _settings(tau, setup.epsilon, mode))
+            for tau in setup.taus
+            for mode in (setup.modes if tau > 0 else setup.modes[:1])
+        ]
+        swept = vpl.sweep(
+            scene,
+            gbuffer,
+            sets[n],
+            [settings for _, settings in knobs],
+            seed=setup.seed,
+            pairs=full[n].pairs,
+            visibility=visibility,
+        )
+        for (k, _), image in zip(knobs, swept.images, strict=True):
+            images[k] = image
+        sweeps[str(n)] = {
+            "candidates": len(knobs),
+            "wall_s": swept.wall_seconds,
+            "gpu_s": swept.gpu_seconds,
+            "cpu_s": swept.cpu_seconds,
+        }
+    computed["sweeps"] = sweeps
+    computed["sweep_rays_traced"] = visibility.traced - kept  # 0: every ray was kept
+    return full, images

@@ -2,9 +2,11 @@
 visibility. Light paths from the scene's lights leave VPLs (:func:`shoot`); the GPU
 computes every VPL's unoccluded contribution to every pixel of the camera's G-buffer
 and marks the pairs above τ of the pixel's total; the CPU traces Embree shadow rays for
-the marked pairs only, in parallel with the GPU's next batch (:func:`render`). The
-references: full visibility (:func:`full_visibility`), a path tracer
-(:func:`path_traced`) and the furnace's closed forms. Above ``geometry`` and ``glrun``.
+the marked pairs only, in parallel with the GPU's next batch (:func:`render`); a run's
+candidates of one VPL set share that work (:func:`sweep`, reading full visibility's
+shadow rays from a :class:`Visibility`). The references: full visibility
+(:func:`full_visibility`), a path tracer (:func:`path_traced`) and the furnace's closed
+forms. Above ``geometry`` and ``glrun``.
 """
 
 from typing import TYPE_CHECKING
@@ -47,5 +49,10 @@ if TYPE_CHECKING:
     from ._scene import SPHERE_SEGMENTS as SPHERE_SEGMENTS
     from ._scene import Emitters as Emitters
     from ._scene import VplScene as VplScene
+    from ._sweep import Sweep as Sweep
+    from ._sweep import sweep as sweep
+    from ._visibility import MAX_VISIBILITY_PAIRS as MAX_VISIBILITY_PAIRS
+    from ._visibility import Visibility as Visibility
+    from ._visibility import shadow_rays as shadow_rays
 
 __getattr__, __dir__, __all__ = attach(__name__, __file__)

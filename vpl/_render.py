@@ -37,8 +37,10 @@ from numpy.typing import NDArray
 
 from ._gather import GBuffer, pair_contributions, pixel_blocks
 from ._gpu import BATCH, LIBRARY, GpuFunctions, mark_pass, total_pass, vpl_texture
-from ._paths import RAY_OFFSET, Vpls
+from ._pairs import PairBlock
+from ._paths import Vpls
 from ._scene import VplScene
+from ._visibility import Visibility, shadow_rays
 
 __all__ = [
     "KINDS",
@@ -128,13 +130,11 @@ def _traced_sum(
     weight: float = 1.0,
 ) -> tuple[F64, F64, NDArray[np.int64]]:
     """Per pixel over the pairs ``(pixel[j], vpl[j])``: ``Σ c·V·weight``, ``Σ c·weight``
-    (unoccluded) and the shadow rays traced (Embree; a ray stops :data:`RAY_OFFSET` of
-    the scene's size short of each end)."""
+    (unoccluded) and the shadow rays traced (:func:`shadow_rays`)."""
     count = len(gbuffer.position)
     visible = np.zeros((count, 3))
     unoccluded = np.zeros((count, 3))
     traced = np.zeros(count, np.int64)
-    offset = RAY_OFFSET * scene.scale
     for start in range(0, len(pixel), PAIR_CHUNK):
         p, v = pixel[start : start + PAIR_CHUNK], vpl[start : start + PAIR_CHUNK]
         x, y = gbuffer.position[p], vpls.position[v]
@@ -143,9 +143,7 @@ def _traced_sum(
         )
         live = c.max(axis=1) > 0
         p, c, x, y = p[live], c[live] * weight, x[live], y[live]
-        w = y - x
-        d = np.linalg.norm(w, axis=1)
-        seen = ~scene.tracer.occluded(x, w / d[:, None], d - offset, t_min=offset)
+        seen = shadow_rays(scene, x, y)
         for channel in range(3):  # in pair order, as np.add.at would, and faster
             visible[:, channel] += np.bincount(p[seen], c[seen, channel], minlength=count)
             unoccluded[:, channel] += np.bincount(p, c[:, channel], minlength=count)
@@ -341,11 +339,20 @@ def nonzero_pairs(gbuffer: GBuffer, vpls: Vpls, epsilon: float) -> int:
 
 
 def full_visibility(
-    scene: VplScene, gbuffer: GBuffer, vpls: Vpls, epsilon: float, prefixes: tuple[int, ...]
+    scene: VplScene,
+    gbuffer: GBuffer,
+    vpls: Vpls,
+    epsilon: float,
+    prefixes: tuple[int, ...],
+    visibility: Visibility | None = None,
 ) -> dict[int, VplImage]:
     """Every non-zero pair traced, for each prefix of ``prefixes`` (VPL counts, each a
     ``len(vpls.first(n))``), in one pass over the VPLs: the image of the first ``m``
-    VPLs with their powers as ``vpls`` has them (rescale by the prefix's paths)."""
+    VPLs with their powers as ``vpls`` has them (rescale by the prefix's paths).
+    ``visibility`` (:meth:`Visibility.of` ``gbuffer`` and ``vpls``) keeps every ray's
+    answer, for :func:`sweep` to read."""
+    if visibility is not None:
+        visibility.check(gbuffer, vpls)
     valid = np.flatnonzero(gbuffer.valid)
     count = len(gbuffer.position)
     step = max(1, PAIR_CHUNK // max(len(valid), 1))
@@ -360,11 +367,14 @@ def full_visibility(
     for end in marks:
         for start in range(done, end, step):
             stop = min(start + step, end)
-            pixel = np.repeat(valid, stop - start)
-            vpl = np.tile(np.arange(start, stop), len(valid))
-            part, _, rays = _traced_sum(scene, gbuffer, vpls, pixel, vpl, epsilon)
-            radiance += part
-            traced += rays
+            block = PairBlock.of(
+                scene, gbuffer, vpls, np.arange(start, stop), valid, epsilon, visibility
+            )
+            part = np.zeros((len(valid), 3))
+            rays = np.zeros(len(valid), np.int64)
+            block.add(part, np.zeros_like(part), rays, block.live)
+            radiance[valid] += part
+            traced[valid] += rays
         done = end
         seconds = time.perf_counter() - started
         out[end] = VplImage(
