@@ -107,13 +107,16 @@ def memo_folder() -> Path:
 
 
 def max_bytes() -> int:
-    """The memo folder's bound in bytes (``SHADEFIT_CACHE_MAX_MB``, whole MiB ≥ 1)."""
-    text = os.environ.get("SHADEFIT_CACHE_MAX_MB", "")
-    try:
-        megabytes = int(text) if text else DEFAULT_MAX_MB
-    except ValueError:
-        megabytes = DEFAULT_MAX_MB
-    return max(1, megabytes) << 20
+    """The memo folder's bound in bytes (``SHADEFIT_CACHE_MAX_MB``, whole MiB ≥ 1; a
+    :class:`~shadefit.fresnel.UserError` names any other value)."""
+    text = os.environ.get("SHADEFIT_CACHE_MAX_MB", "").strip()
+    if not text:
+        return DEFAULT_MAX_MB << 20
+    if not (text.isdigit() and int(text) >= 1):
+        from shadefit.fresnel import UserError
+
+        raise UserError(f"SHADEFIT_CACHE_MAX_MB={text!r}: expected a whole number of MiB ≥ 1")
+    return int(text) << 20
 
 
 # -- fingerprints --------------------------------------------------------------------

@@ -402,9 +402,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from shadefit import glrun, reports
+    from shadefit.data.memo import max_bytes
 
     scene = reports.load_scene(args.scene)
     folder = Path(args.out) if args.out else Path("out") / scene.name
+    workers = reports.figure_workers()  # the environment's settings, before any work
+    max_bytes()
     if args.no_cache:  # for this process and the figure workers it starts
         import os
 
@@ -416,7 +419,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
             args.command_line,
             __version__,
             args.say,
-            workers=reports.figure_workers(),
+            workers=workers,
             replace=args.replace,
             studies=not args.no_studies,
         )
@@ -779,10 +782,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     args.command_line = shlex.join(["shadefit", *argv])
+    from shadefit.data.cache import XLA_MAX_BYTES, cache_directory, trim_folder
     from shadefit.fresnel import UserError, enable_compilation_cache
     from shadefit.glrun import GLUnavailableError, ToolMissingError
 
-    enable_compilation_cache()
+    xla = Path(enable_compilation_cache())
+    if xla == cache_directory("xla") and xla.is_dir() and not xla.is_symlink():
+        trim_folder(xla, XLA_MAX_BYTES)  # the command's own folder only
     _PENDING.clear()
     previous = signal.signal(signal.SIGTERM, _terminated)
     try:

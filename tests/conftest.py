@@ -11,7 +11,7 @@ from typing import Any
 import jax
 import pytest
 
-from shadefit.data.cache import cache_directory
+from shadefit.data.cache import cache_directory, trim_folder
 
 # Tests compare against float64 references; float32 paths pass float32 inputs explicitly.
 jax.config.update("jax_enable_x64", True)
@@ -74,20 +74,6 @@ COMMAND_XLA = _owned(USER_CACHE / "xla-tests" / f"{_WORKER}-command")
 TEST_XLA_MAX_BYTES = 1 << 28
 
 
-def _trim(folder: Path, bound: int) -> None:
-    """Remove the oldest files of ``folder`` until it holds at most ``bound / 2`` bytes,
-    when it holds more than ``bound``."""
-    files = sorted((p.stat().st_mtime, p.stat().st_size, p) for p in folder.glob("*"))
-    total = sum(size for _, size, _ in files)
-    if total <= bound:
-        return
-    for _, size, path in files:
-        path.unlink(missing_ok=True)
-        total -= size
-        if total <= bound // 2:
-            return
-
-
 # The suite's workers take every core: a run's figures are drawn in its own process, not
 # by further processes that would each import matplotlib and compete for the same cores
 # (tests that need the worker pool set the variable themselves).
@@ -95,7 +81,7 @@ if "PYTEST_XDIST_WORKER" in os.environ:
     os.environ.setdefault("SHADEFIT_FIGURE_WORKERS", "0")
 for _folder in (TEST_XLA, COMMAND_XLA):
     if _folder.is_dir():
-        _trim(_folder, TEST_XLA_MAX_BYTES)
+        trim_folder(_folder, TEST_XLA_MAX_BYTES)
 os.environ["JAX_COMPILATION_CACHE_DIR"] = str(COMMAND_XLA)  # read by the commands' JAX
 # JAX opens its persistent cache at its first compilation, once for the process: compile
 # now, so that no test module chooses another (an in-process command keeps it).

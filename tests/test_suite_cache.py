@@ -1,6 +1,6 @@
-"""The suite's kept XLA folders (tests/conftest.py): trimmed oldest first when over their
-bound, and never shared between processes that run at once (a second session's worker
-of the same name gets a temporary folder)."""
+"""The suite's kept XLA folders (tests/conftest.py): never shared between processes that
+run at once (a second session's worker of the same name gets a temporary folder); their
+trimming is tests/data/test_cache.py's."""
 
 from __future__ import annotations
 
@@ -8,17 +8,6 @@ import os
 from pathlib import Path
 
 from tests import conftest
-
-
-def test_a_folder_over_its_bound_loses_its_oldest_entries_first(tmp_path: Path) -> None:
-    for age in range(10):  # entry-0 is the newest, entry-9 the oldest
-        path = tmp_path / f"entry-{age}"
-        path.write_bytes(b"x" * 100)
-        os.utime(path, (1e9 - age, 1e9 - age))
-    conftest._trim(tmp_path, 1000)  # at the bound: kept
-    assert len(list(tmp_path.iterdir())) == 10
-    conftest._trim(tmp_path, 900)  # over it: down to half the bound, oldest first
-    assert sorted(p.name for p in tmp_path.iterdir()) == [f"entry-{a}" for a in range(4)]
 
 
 def test_a_folder_another_process_holds_is_not_shared(tmp_path: Path) -> None:

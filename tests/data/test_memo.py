@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import re
 import subprocess
 import sys
 from collections.abc import Callable
@@ -18,6 +19,7 @@ import pytest
 from shadefit.cli import main
 from shadefit.data import memo
 from shadefit.data.cache import cache_usage
+from shadefit.fresnel import UserError
 
 
 @pytest.fixture
@@ -211,9 +213,30 @@ def test_a_damaged_entry_is_recomputed_never_trusted(cache: Path) -> None:
     assert compute.calls == 5
 
 
+@pytest.mark.parametrize("value", ["0", "-5", "1.5", "lots", "1e3"])
+def test_a_bad_bound_is_refused_by_name(monkeypatch: pytest.MonkeyPatch, value: str) -> None:
+    monkeypatch.setenv("SHADEFIT_CACHE_MAX_MB", value)
+    with pytest.raises(UserError, match=rf"SHADEFIT_CACHE_MAX_MB='{re.escape(value)}': expected"):
+        memo.max_bytes()
+
+
+def test_a_run_with_a_bad_bound_is_refused_before_any_work(
+    cache: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setenv("SHADEFIT_CACHE_MAX_MB", "4 GB")
+    out = tmp_path / "out"
+    assert main(["run", "--out", str(out), "--quiet"]) == 2
+    assert "SHADEFIT_CACHE_MAX_MB='4 GB': expected a whole number" in capsys.readouterr().err
+    assert not out.exists() and not cache.exists()
+    assert main(["cache"]) == 2
+
+
 def test_the_folder_keeps_its_bound(cache: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("SHADEFIT_CACHE_MAX_MB", "1")
     assert memo.max_bytes() == 1 << 20
+    monkeypatch.setenv("SHADEFIT_CACHE_MAX_MB", " 2 ")
+    assert memo.max_bytes() == 2 << 20
+    monkeypatch.setenv("SHADEFIT_CACHE_MAX_MB", "1")
     for index in range(5):
         memo.memoised("test.bound", index, lambda: bytes(300_000), code=CODE)
         os.utime(memo.entries()[-1].path, (index, index))  # distinct ages
