@@ -300,25 +300,36 @@ def render(
     marked: list[tuple[int, int, int, NDArray[np.float32], NDArray[np.int64]]] = []
     futures: list[Future[_Sums]] = []
     with ThreadPoolExecutor(1) as pool:
-        for kind, start, end in ranges:
-            for first in range(start, end, BATCH):
-                gpu = time.perf_counter()
-                unmarked, marks = mark_pass(
-                    functions, gbuffer, texture, total, first, end, settings.epsilon, settings.tau
-                )
-                gpu_seconds += time.perf_counter() - gpu
-                batch = (first, end, kind, unmarked, marks)
-                if parallel:
-                    futures.append(
-                        pool.submit(
-                            _cpu_batch, scene, gbuffer, vpls, *batch, settings, offsets, seed
-                        )
+        try:
+            for kind, start, end in ranges:
+                for first in range(start, end, BATCH):
+                    gpu = time.perf_counter()
+                    unmarked, marks = mark_pass(
+                        functions,
+                        gbuffer,
+                        texture,
+                        total,
+                        first,
+                        end,
+                        settings.epsilon,
+                        settings.tau,
                     )
-                else:
-                    marked.append(batch)
-        sums: dict[int, _Sums] = {}
-        for future in futures:  # in batch order, as the serial path: the same sums
-            _accumulate(sums, future.result())
+                    gpu_seconds += time.perf_counter() - gpu
+                    batch = (first, end, kind, unmarked, marks)
+                    if parallel:
+                        futures.append(
+                            pool.submit(
+                                _cpu_batch, scene, gbuffer, vpls, *batch, settings, offsets, seed
+                            )
+                        )
+                    else:
+                        marked.append(batch)
+            sums: dict[int, _Sums] = {}
+            for future in futures:  # in batch order, as the serial path: the same sums
+                _accumulate(sums, future.result())
+        except BaseException:  # Ctrl-C, SIGTERM: the queued batches are not run
+            pool.shutdown(cancel_futures=True)
+            raise
     for batch in marked:
         _accumulate(sums, _cpu_batch(scene, gbuffer, vpls, *batch, settings, offsets, seed))
     parts = [sums[kind] for kind in sorted(sums)]

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 from collections.abc import Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
@@ -47,6 +48,9 @@ from ._visibility import Visibility
 __all__ = ["Sweep", "sweep"]
 
 F64 = NDArray[np.float64]
+#: Batches marked ahead of the CPU at most (each holds its marks and, once summed, every
+#: setting's sums: the bound on the sweep's memory).
+MAX_PENDING = 4
 
 
 @dataclass(frozen=True)
@@ -98,33 +102,36 @@ def sweep(
     total = total_pass(functions, gbuffer, texture, epsilon)
     gpu_seconds = time.perf_counter() - gpu
     taus = sorted({s.tau for s in settings if s.tau > 0})
-    futures: list[Future[tuple[list[_Sums], float]]] = []
+    pending: deque[Future[tuple[list[_Sums], float]]] = deque()
     sums: list[dict[int, _Sums]] = [{} for _ in settings]
     cpu_seconds = 0.0
+
+    def take_oldest() -> None:  # in batch order, as render adds them
+        nonlocal cpu_seconds
+        parts, seconds = pending.popleft().result()
+        cpu_seconds += seconds
+        for into, part in zip(sums, parts, strict=True):
+            _accumulate(into, part)
+
     with ThreadPoolExecutor(1) as pool:
-        for kind, start, end in ranges:
-            for first in range(start, end, BATCH):
-                gpu = time.perf_counter()
-                marks = {
-                    tau: mark_pass(functions, gbuffer, texture, total, first, end, epsilon, tau)
-                    for tau in taus
-                }
-                gpu_seconds += time.perf_counter() - gpu
-                futures.append(
-                    pool.submit(
-                        _batch,
-                        _Batch(scene, gbuffer, ordered, order, first, end, kind, visibility),
-                        marks,
-                        settings,
-                        offsets,
-                        seed,
-                    )
-                )
-        for future in futures:  # in batch order, as render adds them
-            parts, seconds = future.result()
-            cpu_seconds += seconds
-            for into, part in zip(sums, parts, strict=True):
-                _accumulate(into, part)
+        try:
+            for kind, start, end in ranges:
+                for first in range(start, end, BATCH):
+                    gpu = time.perf_counter()
+                    marks = {
+                        tau: mark_pass(functions, gbuffer, texture, total, first, end, epsilon, tau)
+                        for tau in taus
+                    }
+                    gpu_seconds += time.perf_counter() - gpu
+                    batch = _Batch(scene, gbuffer, ordered, order, first, end, kind, visibility)
+                    pending.append(pool.submit(_batch, batch, marks, settings, offsets, seed))
+                    while pending and (pending[0].done() or len(pending) > MAX_PENDING):
+                        take_oldest()
+            while pending:
+                take_oldest()
+        except BaseException:  # Ctrl-C, SIGTERM: the queued batches are not run
+            pool.shutdown(cancel_futures=True)
+            raise
     if pairs is None:
         pairs = nonzero_pairs(gbuffer, vpls, epsilon)
     images = []

@@ -6,6 +6,8 @@ batch under PAIR_CHUNK pairs), with the same rays counted."""
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -115,3 +117,31 @@ def test_settings_share_one_epsilon_and_the_table_is_bounded(setup: tuple) -> No
     big = vpl.GBuffer(np.zeros((size, 3)), np.zeros((size, 3)), np.zeros((size, 3)), (size, 1))
     with pytest.raises(ValueError, match="pairs: fewer pixels or VPLs"):
         vpl.Visibility.of(big, vpls)
+
+
+@pytest.mark.gl
+def test_an_interrupt_runs_no_queued_batch(setup: tuple, monkeypatch: pytest.MonkeyPatch) -> None:
+    from shadefit.vpl import _sweep
+
+    scene, gbuffer, vpls = setup
+    marked, summed = [], []
+    real_mark, real_batch = _sweep.mark_pass, _sweep._batch
+
+    def mark(*args: object) -> object:
+        if len(marked) == 3:
+            raise KeyboardInterrupt
+        marked.append(1)
+        return real_mark(*args)  # type: ignore[arg-type]
+
+    def batch(*args: object) -> object:  # slower than the GPU: batches queue up
+        summed.append(1)
+        time.sleep(1.0)
+        return real_batch(*args)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(_sweep, "mark_pass", mark)
+    monkeypatch.setattr(_sweep, "_batch", batch)
+    with pytest.raises(KeyboardInterrupt):
+        vpl.sweep(scene, gbuffer, vpls, SETTINGS[1:2], seed=SEED)
+    # Three were queued when it came; the one being summed ends, the others never start.
+    assert len(summed) == 1
+    assert len(vpls) > 5 * vpl.BATCH
