@@ -35,6 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from shadefit._progress import fraction
+
 from ._gather import GBuffer, pair_contributions, pixel_blocks
 from ._gpu import BATCH, LIBRARY, GpuFunctions, mark_pass, total_pass, vpl_texture
 from ._pairs import PairBlock
@@ -386,6 +388,7 @@ def full_visibility(
             block.add(part, np.zeros_like(part), rays, block.live)
             radiance[valid] += part
             traced[valid] += rays
+            fraction(stop, marks[-1])
         done = end
         seconds = time.perf_counter() - started
         out[end] = VplImage(

@@ -28,6 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from shadefit._progress import fraction
+
 from ._gather import GBuffer
 from ._gpu import BATCH, LIBRARY, GpuFunctions, mark_pass, total_pass, vpl_texture
 from ._pairs import PairBlock
@@ -125,6 +127,7 @@ def sweep(
                     gpu_seconds += time.perf_counter() - gpu
                     batch = _Batch(scene, gbuffer, ordered, order, first, end, kind, visibility)
                     pending.append(pool.submit(_batch, batch, marks, settings, offsets, seed))
+                    fraction(min(first + BATCH, end), len(vpls))  # VPLs marked
                     while pending and (pending[0].done() or len(pending) > MAX_PENDING):
                         take_oldest()
             while pending:

@@ -145,3 +145,20 @@ def test_an_interrupt_runs_no_queued_batch(setup: tuple, monkeypatch: pytest.Mon
     # Three were queued when it came; the one being summed ends, the others never start.
     assert len(summed) == 1
     assert len(vpls) > 5 * vpl.BATCH
+
+
+@pytest.mark.gl
+def test_full_visibility_and_the_sweep_report_their_fraction_done(setup: tuple) -> None:
+    from shadefit._progress import fractions
+
+    scene, gbuffer, vpls = setup
+    small = vpls.first(80)
+    for run in (
+        lambda: vpl.full_visibility(scene, gbuffer, small, EPSILON, (len(small),)),
+        lambda: vpl.sweep(scene, gbuffer, small, SETTINGS[:2], seed=SEED),
+    ):
+        shares: list[float] = []
+        with fractions(shares.append):
+            run()
+        assert shares and shares[-1] == 1.0
+        assert all(0 < a <= b for a, b in zip(shares, shares[1:], strict=False))
