@@ -6,6 +6,7 @@ batch under PAIR_CHUNK pairs), with the same rays counted."""
 
 from __future__ import annotations
 
+import itertools
 import time
 
 import numpy as np
@@ -161,4 +162,4 @@ def test_full_visibility_and_the_sweep_report_their_fraction_done(setup: tuple) 
         with fractions(shares.append):
             run()
         assert shares and shares[-1] == 1.0
-        assert all(0 < a <= b for a, b in zip(shares, shares[1:], strict=False))
+        assert all(0 < a <= b for a, b in itertools.pairwise(shares))
