@@ -89,32 +89,48 @@ def spread(side: int) -> float:
     return float(np.max(texel_solid_angles(side)))
 
 
+#: A three-vector as an ``(..., 3)`` array or as its three components (each broadcast).
+Vector = Array | tuple[Array, Array, Array]
+
+
+def _parts(a: Vector) -> tuple[Array, Array, Array]:
+    return a if isinstance(a, tuple) else (a[..., 0], a[..., 1], a[..., 2])
+
+
+def _cdot(a: tuple[Array, Array, Array], b: tuple[Array, Array, Array]) -> Array:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
 def kind_weights(
     kind: str,
     parameter: Array,
     normal: Array,
     view: Array,
-    omega: Array,
+    omega: Vector,
     solid_angle: Array,
     spread: float | Array = 0.0,
 ) -> tuple[Array, Array]:
     """:func:`lobe_weights` with the lobe's parameter an array (traced under ``jit``:
-    one compilation serves every exponent or α)."""
-    n, v = normal[:, None, :], view[:, None, :]
-    cos_light = jnp.maximum(_dot(n, omega), 0.0)
+    one compilation serves every exponent or α). ``omega`` may be given as its three
+    components: the arithmetic is written one component at a time, so that XLA fuses
+    it with the components' producers instead of materialising an ``(N, K, 3)`` array."""
+    n, v, o = _parts(normal[:, None, :]), _parts(view[:, None, :]), _parts(omega)
+    cos_light = jnp.maximum(_cdot(n, o), 0.0)
     if kind == "diffuse":
         return cos_light * solid_angle, jnp.ones_like(solid_angle)
-    cos_view = jnp.maximum(_dot(n, v), COS_VIEW_FLOOR)
+    cos_view = jnp.maximum(_cdot(n, v), COS_VIEW_FLOOR)
     if kind == "phong":
-        mirror = 2.0 * _dot(n, v)[..., None] * n - v
+        nv = _cdot(n, v)
+        mirror = (2.0 * nv * n[0] - v[0], 2.0 * nv * n[1] - v[1], 2.0 * nv * n[2] - v[2])
         inverse = 1.0 / jnp.maximum(parameter, 1e-300) + PHONG_SPREAD * spread
         e = 1.0 / inverse
-        lobe_value = (e + 2.0) / (2.0 * math.pi) * jnp.maximum(_dot(mirror, omega), 0.0) ** e
+        lobe_value = (e + 2.0) / (2.0 * math.pi) * jnp.maximum(_cdot(mirror, o), 0.0) ** e
         return lobe_value * cos_light * solid_angle, jnp.broadcast_to(cos_view, solid_angle.shape)
     alpha2 = jnp.maximum(parameter**2 + GGX_SPREAD * spread, ALPHA_FLOOR**2)
-    half = omega + v
-    half = half / jnp.maximum(jnp.sqrt(_dot(half, half)), 1e-30)[..., None]
-    cos_half = jnp.clip(_dot(n, half), 0.0, 1.0)
+    half = (o[0] + v[0], o[1] + v[1], o[2] + v[2])
+    length = jnp.maximum(jnp.sqrt(_cdot(half, half)), 1e-30)
+    half = (half[0] / length, half[1] / length, half[2] / length)
+    cos_half = jnp.clip(_cdot(n, half), 0.0, 1.0)
     d = alpha2 / (math.pi * (cos_half**2 * (alpha2 - 1.0) + 1.0) ** 2)
 
     def smith_lambda(cos: Array) -> Array:
@@ -123,4 +139,4 @@ def kind_weights(
 
     g2 = 1.0 / (1.0 + smith_lambda(jnp.maximum(cos_light, 1e-6)) + smith_lambda(cos_view))
     value = jnp.where(cos_light > 0, d * g2 / (4.0 * cos_view), 0.0)
-    return value * solid_angle, jnp.clip(_dot(v, half), 0.0, 1.0)
+    return value * solid_angle, jnp.clip(_cdot(v, half), 0.0, 1.0)

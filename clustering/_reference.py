@@ -34,7 +34,7 @@ from shadefit.fresnel import float64
 from ._cube import CLUSTERING_CODE, CubeTexels, texel_solid_angles
 from ._estimates import FresnelTable
 from ._knobs import MAX_REFERENCE_SIZE
-from ._lobes import Lobe, _dot, kind_weights, spread
+from ._lobes import Lobe, kind_weights, spread
 
 __all__ = [
     "MAX_REFERENCE_SIZE",
@@ -98,6 +98,7 @@ def _texel_sum(
     parameter: Array,
     widen: Array,
     quads: Array,
+    centres: Array,
     radiance: Array,
     x: Array,
     normal: Array,
@@ -110,9 +111,12 @@ def _texel_sum(
             p, quads[None, :, 0], quads[None, :, 1], quads[None, :, 2], quads[None, :, 3]
         )
     )  # (N, K)
-    centre = jnp.mean(quads, axis=1)[None] - x[:, None, :]
-    length = jnp.sqrt(_dot(centre, centre))[..., None]
-    direction = centre / jnp.where(length > 0, length, 1.0)
+    # The direction to each texel's centre one component at a time: as an (N, K, 3)
+    # difference XLA materialised it in every batch (a tenth of the diffuse sums' time).
+    centre = [centres[None, :, i] - x[:, None, i] for i in range(3)]
+    length = jnp.sqrt(centre[0] * centre[0] + centre[1] * centre[1] + centre[2] * centre[2])
+    safe = jnp.where(length > 0, length, 1.0)
+    direction = (centre[0] / safe, centre[1] / safe, centre[2] / safe)
     weight, cos = kind_weights(kind, parameter, normal, view, direction, omega, widen)
     if fresnel is None:
         return jnp.einsum("nk,kc->nc", weight, radiance)
@@ -198,6 +202,7 @@ def quad_sums(
     ns = np.asarray(normal, np.float64).reshape(-1, 3)
     vs = ns if view is None else np.asarray(view, np.float64).reshape(-1, 3)
     table = None if fresnel is None else FresnelTable(*(jnp.asarray(a) for a in fresnel))
+    centres = jnp.mean(quad_array, axis=1)  # (K, 3), once for every batch
     for start in range(0, len(xs), chunk):
         stop = min(start + chunk, len(xs))
         index = np.minimum(np.arange(start, start + chunk), stop - 1)
@@ -206,6 +211,7 @@ def quad_sums(
             jnp.asarray(lobe.parameter),
             jnp.asarray(spread(size)),
             quad_array,
+            centres,
             radiance_array,
             jnp.asarray(xs[index]),
             jnp.asarray(ns[index]),
