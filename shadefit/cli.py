@@ -779,6 +779,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    from ._allocator import tune_allocator
+
+    tune_allocator()  # before any thread allocates (shadefit/_allocator.py)
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     args.command_line = shlex.join(["shadefit", *argv])

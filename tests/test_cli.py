@@ -379,3 +379,21 @@ def test_a_sigterm_inside_a_gc_callback_is_raised_at_the_next_step() -> None:
     with pytest.raises(cli.Terminated):  # anywhere else it raises at once
         cli._terminated(15, system._getframe())
     cli._PENDING.clear()
+
+
+def test_the_allocator_is_tuned_where_the_c_library_is_glibc() -> None:
+    import platform
+
+    code = "from shadefit._allocator import tune_allocator; print(tune_allocator())"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == str(platform.libc_ver()[0] == "glibc")
+
+
+def test_every_command_tunes_the_allocator_first(monkeypatch: pytest.MonkeyPatch) -> None:
+    import shadefit._allocator
+
+    calls: list[str] = []
+    monkeypatch.setattr(shadefit._allocator, "tune_allocator", lambda: calls.append("tuned"))
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    assert calls == ["tuned"]
