@@ -180,12 +180,9 @@ def _batch(
     width = min(BATCH, batch.end - first)
     assert 0 < width <= BATCH and len(KINDS) > batch.kind
     slots = np.arange(width)
-    # skip's draws are of the whole batch, as render draws them.
-    draws = {
-        s.p: np.random.default_rng([seed, first]).random((count, BATCH))
-        for s in settings
-        if s.mode == "skip" and s.p < 1.0
-    }
+    # skip's draws are of the whole batch, as render draws them (the same for every p).
+    skips = any(s.mode == "skip" and s.p < 1.0 for s in settings)
+    draws = np.random.default_rng([seed, first]).random((count, BATCH)) if skips else None
     out = [_empty(batch.kind, count) for _ in settings]
     for i, s in enumerate(settings):
         if s.tau > 0:
@@ -209,6 +206,7 @@ def _batch(
             tau: ((bits[None, here] >> slots[:, None]) & 1).astype(bool)
             for tau, (_, bits) in marks.items()
         }
+        rest_at = {tau: ~marked & good for tau, marked in marked_at.items()}
         marked_sums = {}
         for tau in {s.tau for s in settings}:
             sums = (
@@ -224,14 +222,15 @@ def _batch(
             into.visible[here] += visible
             into.tested[here] += tested
             into.traced[here] += traced
-            rest = ~marked_at[s.tau] & good
+            rest = rest_at[s.tau]
             if s.mode == "skip" and s.p < 1.0:
+                assert draws is not None
                 more = np.zeros((high - low, 3))
                 pairs.add(
                     more,
                     np.zeros_like(more),
                     into.traced[here],
-                    rest & (draws[s.p][here, :width].T >= s.p),
+                    rest & (draws[here, :width].T >= s.p),
                     1.0 / (1.0 - s.p),
                 )
                 into.visible[here] += more

@@ -131,6 +131,16 @@ def test_a_run_chooses_emits_gates_and_writes_recomputable_images(tmp_path: Path
         assert np.isfinite(c["relative_rmse"]) and 0.0 <= c["rays_saved"] <= 1.0
     assert candidates[chosen]["relative_rmse"] <= 0.6
     assert candidates[chosen]["rays_saved"] >= 0.3
+    # Candidates are swept together: no seconds of their own; the run's are in
+    # `computed` (docs/vpl.md), and every shadow ray was read from full visibility's.
+    assert not any(k.endswith("_s") for c in candidates.values() for k in c)
+    computed = part["computed"]
+    assert computed["sweep_rays_traced"] == 0
+    assert set(computed["sweeps"]) == {str(n) for n in (64, 128)}
+    for sweep in computed["sweeps"].values():
+        assert sweep["candidates"] == 1 + 2 * 3
+        assert sweep["wall_s"] >= sweep["cpu_s"] >= 0 and sweep["gpu_s"] >= 0
+    assert computed["reference_s"] > 0 and computed["full_visibility_s"] > 0
     # Every statistic from the NPZ alone.
     images = np.load(out / part["samples_file"])
     valid = images["valid"]
