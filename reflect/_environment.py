@@ -36,8 +36,10 @@ __all__ = [
 
 #: Directions shorter than this (metres) have no texel: the lookup answers a miss.
 ZERO_DIRECTION = 1e-12
-#: The smallest side a cube map is padded to inside a compiled lookup (:func:`bucket`).
-SMALLEST_BUCKET = 16
+#: The smallest side a cube map is padded to inside a compiled lookup (:func:`bucket`):
+#: every map up to it shares one program (the report's resolution study reads 32² to 256²
+#: maps); its arrays are 6·256²·4 float64, 12.6 MB.
+SMALLEST_BUCKET = 256
 
 
 class CubeMap(NamedTuple):
@@ -74,8 +76,8 @@ Environment = CubeMap | PaddedCube | ExactEnvironment
 
 
 def bucket(size: int) -> int:
-    """The side a map of side ``size`` is padded to: the next power of two, at least
-    :data:`SMALLEST_BUCKET` (a map is at most four times its own texels)."""
+    """The side a map of side ``size`` is padded to: :data:`SMALLEST_BUCKET`, or the next
+    power of two above it (a larger map is at most four times its own texels)."""
     side = SMALLEST_BUCKET
     while side < size:
         side *= 2
@@ -132,9 +134,9 @@ def fetch(environment: Environment, directions: Array) -> tuple[Array, Array, Ar
             environment.size if isinstance(environment, CubeMap) else jnp.asarray(environment.side)
         )
         face, row, column = _texels(directions, side)
-        texel = environment.rgba[face, row, column]
+        texel = jnp.asarray(environment.rgba)[face, row, column]
         radiance, distance = texel[:, :3], texel[:, 3]
-        shape = environment.shape[face, row, column]
+        shape = jnp.asarray(environment.shape)[face, row, column]
     else:
         unit = directions / jnp.where(zero, 1.0, length)[:, None]
         hit = geometry.trace_rays(

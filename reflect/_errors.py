@@ -37,7 +37,7 @@ from shadefit.data.memo import memoised
 from shadefit.fresnel import float64
 
 from ._environment import CubeMap, Environment, fetch, padded
-from ._methods import FALLBACKS, Lookup, Method, lookup
+from ._methods import FALLBACKS, Lookup, Method, counted_lookup
 
 __all__ = [
     "HIDDEN_TOLERANCE",
@@ -170,12 +170,27 @@ def sphere_samples(
     return reference(environment, origin, x, r, n, cos_theta, np.full(len(x), -1))
 
 
-@partial(jax.jit, static_argnames=("method",))
+@partial(jax.jit, static_argnames=("name",))
 def _lookup(
-    method: Method, environment: Environment, x: jax.Array, r: jax.Array, box: Any
+    name: str,
+    counts: tuple[jax.Array, jax.Array],
+    environment: Environment,
+    x: jax.Array,
+    r: jax.Array,
+    box: Any,
 ) -> tuple[Lookup, tuple[jax.Array, jax.Array, jax.Array]]:
-    found = lookup(method, environment, x, r, box)
+    """One method's lookup and what it reads, compiled once per method ``name``: its
+    ``counts`` (iterations, steps) are traced, so every count shares the program."""
+    found = counted_lookup(name, environment, x, r, box, *counts)
     return found, fetch(environment, found.direction)
+
+
+#: :func:`fetch` compiled (its eager steps compiled one by one for every sample count).
+_fetch = jax.jit(fetch)
+
+
+def _counts(method: Method) -> tuple[jax.Array, jax.Array]:
+    return jnp.asarray(method.iterations, jnp.int32), jnp.asarray(method.steps, jnp.int32)
 
 
 class Found(NamedTuple):
@@ -210,9 +225,14 @@ def read(
     origin = np.asarray(origin, np.float64)
 
     def compute() -> tuple[F64, F64, NDArray[np.int32]]:
+        n = len(directions)
+        size = -(-max(n, 1) // PAD) * PAD  # one compilation for every reflector
+        padded_directions = np.zeros((size, 3))
+        padded_directions[:] = directions[0] if n else (0.0, 0.0, 1.0)
+        padded_directions[:n] = directions
         with float64():
-            reads = fetch(environment, jnp.asarray(directions))
-            return _shown(origin, directions, reads, len(directions))
+            reads = _fetch(environment, jnp.asarray(padded_directions))
+            return _shown(origin, directions, reads, n)
 
     return memoised("reflect.read", (environment, origin, directions), compute, code=REFLECT_CODE)
 
@@ -254,7 +274,9 @@ def _evaluate(
         box = (jnp.asarray(room[0] - origin), jnp.asarray(room[1] - origin))
         # A cube map in its bucket's arrays: one compilation for every map of the bucket.
         compiled = padded(environment) if isinstance(environment, CubeMap) else environment
-        found, reads = _lookup(method, compiled, jnp.asarray(x), jnp.asarray(r), box)
+        found, reads = _lookup(
+            method.name, _counts(method), compiled, jnp.asarray(x), jnp.asarray(r), box
+        )
         direction = np.asarray(found.direction)[:n]
         return Found(
             direction,

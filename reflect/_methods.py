@@ -52,7 +52,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import jax.numpy as jnp
-from jax import Array
+from jax import Array, lax
 
 from ._environment import Environment, fetch
 from ._knobs import METHODS, Method, fetches
@@ -62,6 +62,7 @@ __all__ = [
     "METHODS",
     "Lookup",
     "Method",
+    "counted_lookup",
     "fetches",
     "lookup",
 ]
@@ -149,116 +150,182 @@ def lookup(
     """``method``'s lookup for shaded points ``x`` ``(N, 3)`` and unit reflection
     directions ``r`` ``(N, 3)``, both relative to the reference point; ``box`` is the
     room's ``(low, high)`` relative to it (the proxy, and the robust search's bound)."""
+    return counted_lookup(method.name, environment, x, r, box, method.iterations, method.steps)
+
+
+def counted_lookup(
+    name: str,
+    environment: Environment,
+    x: Array,
+    r: Array,
+    box: tuple[Array, Array],
+    iterations: int | Array,
+    steps: int | Array = 0,
+) -> Lookup:
+    """:func:`lookup` of the method ``name`` with its counts as values that may be traced
+    inside ``jit`` (each loop is a ``lax.fori_loop``, step for step the GLSL's ``for``): one
+    compiled program serves every count of a method (issue 27). Counts outside the
+    grammar's ranges are the caller's to refuse (:class:`Method` does)."""
     low, high = box
     n = x.shape[0]
-    if method.name == "classical":
+    if name == "classical":
         return Lookup(r, jnp.full(n, jnp.inf), jnp.zeros(n, jnp.int32))
-    if method.name == "box":
+    if name == "box":
         d, inside = box_exit(x, r, low, high)
         ok = inside & jnp.isfinite(d)
         found = _found(x, r, d, ok)
         return found._replace(code=jnp.where(ok, 0, 3).astype(jnp.int32))
-    if method.name == "robust":
-        return _robust(method, environment, x, r, low, high)
+    count = jnp.asarray(iterations, jnp.int32)
+    if name == "robust":
+        return _robust(environment, x, r, low, high, jnp.asarray(steps, jnp.int32), count)
     radius, d, ok = _start(environment, x, r)
-    if method.name == "guarded":  # the fixed point, then regula falsi in a bracket
-        return _guarded(method, environment, x, r, radius, d, ok)
-    if method.name == "fixed_point":
-        for _ in range(method.iterations):
+    if name == "guarded":  # the fixed point, then regula falsi in a bracket
+        return _guarded(environment, x, r, radius, d, ok, count)
+    if name == "fixed_point":
+
+        def step(_: Array, carry: tuple[Array, Array]) -> tuple[Array, Array]:
+            d, ok = carry
             f, usable = _residual(environment, x, r, d)
-            ok &= usable
-            d = jnp.maximum(d + radius * f, 0.0)
+            return jnp.maximum(d + radius * f, 0.0), ok & usable
+
+        d, ok = lax.fori_loop(0, count, step, (d, ok))
         return _found(x, r, d, ok)
+    if name != "secant":
+        raise ValueError(f"unknown method {name!r}")
     # secant: l = d0, p = one fixed-point step from it, then the two newest
     f_l, usable = _residual(environment, x, r, d)
     ok &= usable
     d_l, d_p = d, jnp.maximum(d + radius * f_l, 0.0)
     f_p, usable = _residual(environment, x, r, d_p)
     ok &= usable
-    for step in range(method.iterations):
+
+    def secant(i: Array, carry: tuple[Array, ...]) -> tuple[Array, ...]:
+        d_l, f_l, d_p, f_p, ok = carry
         slope = f_p - f_l
         flat = jnp.abs(slope) < FLAT_SECANT
         d_new = jnp.where(flat, d_p, d_p + (d_l - d_p) * f_p / jnp.where(flat, 1.0, slope))
         d_l, f_l, d_p = d_p, f_p, jnp.maximum(d_new, 0.0)
-        if step + 1 < method.iterations:
-            f_p, usable = _residual(environment, x, r, d_p)
-            ok &= usable
+        f_p, ok = lax.cond(
+            i + 1 < count, lambda: _read_on(environment, x, r, d_p, ok), lambda: (f_p, ok)
+        )
+        return d_l, f_l, d_p, f_p, ok
+
+    _, _, d_p, _, ok = lax.fori_loop(0, count, secant, (d_l, f_l, d_p, f_p, ok))
     return _found(x, r, d_p, ok)
 
 
+def _read_on(
+    environment: Environment, x: Array, r: Array, d: Array, ok: Array
+) -> tuple[Array, Array]:
+    """The residual at ``d`` and ``ok`` with its read's usability folded in."""
+    f, usable = _residual(environment, x, r, d)
+    return f, ok & usable
+
+
 def _guarded(
-    method: Method, environment: Environment, x: Array, r: Array, radius: Array, d: Array, ok: Array
+    environment: Environment,
+    x: Array,
+    r: Array,
+    radius: Array,
+    d: Array,
+    ok: Array,
+    count: Array,
 ) -> Lookup:
     """Fixed-point steps until two iterates' residuals change sign, then regula falsi
     inside that bracket (the GLSL's ``sf_reflect_guarded``, step for step)."""
     zero = jnp.zeros_like(d)
-    f = zero
-    if method.iterations:  # fixed_point:0 reads no residual
-        f, usable = _residual(environment, x, r, d)
-        ok &= usable
+    # fixed_point:0 reads no residual
+    f, ok = lax.cond(count > 0, lambda: _read_on(environment, x, r, d, ok), lambda: (zero, ok))
     bracketed = jnp.zeros(d.shape, bool)
-    a, f_a, b, f_b = zero, zero, zero, zero
-    for step in range(method.iterations):
+
+    def update(
+        nxt: Array, carry: tuple[Array, ...]
+    ) -> tuple[Array, ...]:  # the read at nxt, and the bracket it gives
+        d, f, ok, bracketed, a, f_a, b, f_b = carry
+        f_next, ok = _read_on(environment, x, r, nxt, ok)
+        front = f_next > 0
+        opened = ~bracketed & ((f > 0) != front)
+        inside_a = bracketed & front  # the new point replaces a
+        inside_b = bracketed & ~front  # … or b
+        first_front = opened & (f > 0)  # d in front, nxt behind
+        a = jnp.where(inside_a, nxt, jnp.where(opened, jnp.where(first_front, d, nxt), a))
+        f_a = jnp.where(inside_a, f_next, jnp.where(opened, jnp.where(first_front, f, f_next), f_a))
+        b = jnp.where(inside_b, nxt, jnp.where(opened, jnp.where(first_front, nxt, d), b))
+        f_b = jnp.where(inside_b, f_next, jnp.where(opened, jnp.where(first_front, f_next, f), f_b))
+        return d, f_next, ok, bracketed | opened, a, f_a, b, f_b
+
+    def step(i: Array, carry: tuple[Array, ...]) -> tuple[Array, ...]:
+        d, f, _, bracketed, a, f_a, b, f_b = carry
         slope = f_a - f_b
         flat = jnp.abs(slope) < FLAT_SECANT
         falsi = jnp.where(flat, b, a + (b - a) * f_a / jnp.where(flat, 1.0, slope))
         nxt = jnp.where(bracketed, falsi, jnp.maximum(d + radius * f, 0.0))
-        if step + 1 < method.iterations:
-            f_next, usable = _residual(environment, x, r, nxt)
-            ok &= usable
-            front = f_next > 0
-            opened = ~bracketed & ((f > 0) != front)
-            inside_a = bracketed & front  # the new point replaces a
-            inside_b = bracketed & ~front  # … or b
-            first_front = opened & (f > 0)  # d in front, nxt behind
-            a = jnp.where(inside_a, nxt, jnp.where(opened, jnp.where(first_front, d, nxt), a))
-            f_a = jnp.where(
-                inside_a, f_next, jnp.where(opened, jnp.where(first_front, f, f_next), f_a)
-            )
-            b = jnp.where(inside_b, nxt, jnp.where(opened, jnp.where(first_front, nxt, d), b))
-            f_b = jnp.where(
-                inside_b, f_next, jnp.where(opened, jnp.where(first_front, f_next, f), f_b)
-            )
-            bracketed |= opened
-            f = f_next
-        d = nxt
+        carry = lax.cond(i + 1 < count, update, lambda _, c: c, nxt, carry)
+        return (nxt, *carry[1:])
+
+    carry = (d, f, ok, bracketed, zero, zero, zero, zero)
+    d, _, ok, *_ = lax.fori_loop(0, count, step, carry)
     return _found(x, r, d, ok)
 
 
 def _robust(
-    method: Method, environment: Environment, x: Array, r: Array, low: Array, high: Array
+    environment: Environment,
+    x: Array,
+    r: Array,
+    low: Array,
+    high: Array,
+    steps: Array,
+    count: Array,
 ) -> Lookup:
+    """The linear search for the first sign change, then regula falsi in it (the GLSL's
+    ``sf_reflect_robust``: point ``i`` of ``steps`` at ``span·(i/steps)``)."""
     far, inside = box_exit(x, r, low, high)
     far = jnp.where(inside & jnp.isfinite(far), far, 0.0)
     span = far * SEARCH_OVERSHOOT
-    grid = span[:, None] * jnp.linspace(0.0, 1.0, method.steps + 1)[None, :]  # (N, s+1)
-    residuals, usables = [], []
-    for i in range(method.steps + 1):
-        f, ok = _residual(environment, x, r, grid[:, i])
-        residuals.append(f)
-        usables.append(ok)
-    f_all = jnp.stack(residuals, axis=1)
-    ok_all = jnp.stack(usables, axis=1)
-    crossing = (f_all[:, :-1] > 0) & (f_all[:, 1:] <= 0) & ok_all[:, :-1] & ok_all[:, 1:]
-    bracketed = jnp.any(crossing, axis=1) & inside
-    first = jnp.argmax(crossing, axis=1)
-    take = first[:, None]
-    a = jnp.take_along_axis(grid, take, axis=1)[:, 0]
-    b = jnp.take_along_axis(grid, take + 1, axis=1)[:, 0]
-    f_a = jnp.take_along_axis(f_all, take, axis=1)[:, 0]
-    f_b = jnp.take_along_axis(f_all, take + 1, axis=1)[:, 0]
-    d = b
-    ok = jnp.ones_like(bracketed)
-    for step in range(method.iterations):
+    zero = jnp.zeros_like(far)
+    f_a, ok_a = _residual(environment, x, r, zero)
+    bracketed = jnp.zeros(far.shape, bool)
+
+    def search(i: Array, carry: tuple[Array, ...]) -> tuple[Array, ...]:
+        a, f_a, ok_a, b, f_b, bracketed = carry
+        point = span * (i.astype(span.dtype) / steps.astype(span.dtype))
+        f, ok = _residual(environment, x, r, point)
+        crossing = ~bracketed & ok_a & ok & (f_a > 0) & (f <= 0)
+        going = ~bracketed & ~crossing  # still searching: the new point is the next a
+        b = jnp.where(bracketed, b, point)
+        f_b = jnp.where(bracketed, f_b, f)
+        a = jnp.where(going, point, a)
+        f_a = jnp.where(going, f, f_a)
+        ok_a = jnp.where(going, ok, ok_a)
+        return a, f_a, ok_a, b, f_b, bracketed | crossing
+
+    carry = (zero, f_a, ok_a, zero, zero, bracketed)
+    a, f_a, _, b, f_b, bracketed = lax.fori_loop(1, steps + 1, search, carry)
+    bracketed &= inside
+
+    def falsi(i: Array, carry: tuple[Array, ...]) -> tuple[Array, ...]:
+        a, f_a, b, f_b, d, ok = carry
         slope = f_a - f_b
         flat = jnp.abs(slope) < FLAT_SECANT
         d = jnp.where(flat, b, a + (b - a) * f_a / jnp.where(flat, 1.0, slope))
-        if step + 1 < method.iterations:
+
+        def narrow(c: tuple[Array, ...]) -> tuple[Array, ...]:
+            a, f_a, b, f_b, ok = c
             f_d, usable = _residual(environment, x, r, d)
-            ok &= usable | ~bracketed
             front = f_d > 0
-            a, f_a = jnp.where(front, d, a), jnp.where(front, f_d, f_a)
-            b, f_b = jnp.where(front, b, d), jnp.where(front, f_b, f_d)
+            return (
+                jnp.where(front, d, a),
+                jnp.where(front, f_d, f_a),
+                jnp.where(front, b, d),
+                jnp.where(front, f_b, f_d),
+                ok & (usable | ~bracketed),
+            )
+
+        a, f_a, b, f_b, ok = lax.cond(i + 1 < count, narrow, lambda c: c, (a, f_a, b, f_b, ok))
+        return a, f_a, b, f_b, d, ok
+
+    ok = jnp.ones_like(bracketed)
+    _, _, _, _, d, ok = lax.fori_loop(0, count, falsi, (a, f_a, b, f_b, b, ok))
     found = _found(x, r, d, ok)
     proxy = x + r * far[:, None]
     direction = jnp.where(bracketed[:, None], found.direction, jnp.where(inside[:, None], proxy, r))

@@ -12,6 +12,7 @@ import pytest
 
 from shadefit import geometry, reflect
 from shadefit.fresnel import float64
+from shadefit.reflect._methods import FLAT_SECANT
 
 LOW = np.array([-2.5, 0.0, -2.25])
 HIGH = np.array([2.5, 3.0, 2.25])
@@ -291,38 +292,94 @@ def test_the_glsl_twins_agree_with_the_jax_mirror_on_the_gpu(
         np.testing.assert_array_equal(np.rint(gpu[:, 3]).astype(int), mirror.code)
 
 
-def test_maps_of_one_bucket_share_a_compilation_and_read_as_their_own(
+def test_maps_of_one_bucket_and_counts_of_one_method_share_a_compilation(
     empty_room: geometry.CompiledScene, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """Issue 27: a lookup compiled for a 40² map serves a 60² one (both padded to the 64
-    bucket), and the padded map gives the same lookups, bit for bit, as the same compiled
-    steps on the unpadded map."""
+    """Issue 27: a lookup compiled for a 40² map serves a 200² one (both padded to the
+    256 bucket) and every count of its method (the counts are traced), and the padded
+    map gives the same lookups, bit for bit, as the same compiled steps on the unpadded
+    map."""
     from shadefit.reflect import _errors
 
     monkeypatch.setenv("SHADEFIT_CACHE", "off")  # every lookup computed, none read back
 
-    assert [reflect.bucket(n) for n in (1, 16, 17, 100, 128, 129)] == [16, 16, 32, 128, 128, 256]
+    assert [reflect.bucket(n) for n in (1, 16, 200, 256, 257, 600)] == [
+        256,
+        256,
+        256,
+        256,
+        512,
+        1024,
+    ]
     origin = np.array([0.2, 1.1, -0.3])
     samples = reflect.sphere_samples(empty_room, origin, origin, 0.5, 300, 4, ROOM)
-    method = reflect.Method.parse("fixed_point:3")
     cubes = {}
-    for size in (40, 60):
+    for size in (40, 200):
         views = geometry.ViewSet(
             "cube:o", tuple(geometry.cube_views(tuple(origin), size)), empty_room
         )
         cubes[size] = reflect.cube_map(geometry.traced_set(views))
-    before = _errors._lookup._cache_size()
-    found = {n: reflect.evaluate(method, c, samples, origin, ROOM) for n, c in cubes.items()}
-    assert _errors._lookup._cache_size() - before <= 1  # one compilation for the bucket
-    assert not np.array_equal(found[40].direction, found[60].direction)  # two maps read
+    for family in (("fixed_point:1", "fixed_point:3"), ("robust:4x1", "robust:16x3")):
+        before = _errors._lookup._cache_size()
+        found = {
+            (k, n): reflect.evaluate(reflect.Method.parse(k), c, samples, origin, ROOM)
+            for k in family
+            for n, c in cubes.items()
+        }
+        assert _errors._lookup._cache_size() - before <= 1  # one program for the family
+        assert not np.array_equal(found[family[0], 40].d, found[family[1], 40].d)
+        assert not np.array_equal(found[family[0], 40].d, found[family[0], 200].d)
+    method = reflect.Method.parse("fixed_point:3")
     pad = _errors.PAD
     x = np.repeat((samples.x - origin)[:1], pad, axis=0)
     r = np.repeat(samples.r[:1], pad, axis=0)
     x[: len(samples)], r[: len(samples)] = samples.x - origin, samples.r
-    for size, cube in cubes.items():
+    for cube in cubes.values():
         with float64():
             box = (jnp.asarray(ROOM[0] - origin), jnp.asarray(ROOM[1] - origin))
-            plain, _ = _errors._lookup(method, cube, jnp.asarray(x), jnp.asarray(r), box)
+            plain, _ = _errors._lookup(
+                method.name, _errors._counts(method), cube, jnp.asarray(x), jnp.asarray(r), box
+            )
         n = len(samples)
-        np.testing.assert_array_equal(found[size].direction, np.asarray(plain.direction)[:n])
-        np.testing.assert_array_equal(found[size].code, np.asarray(plain.code)[:n])
+        found_one = reflect.evaluate(method, cube, samples, origin, ROOM)
+        np.testing.assert_array_equal(found_one.direction, np.asarray(plain.direction)[:n])
+        np.testing.assert_array_equal(found_one.code, np.asarray(plain.code)[:n])
+
+
+def _residual_np(cube: reflect.CubeMap, x: np.ndarray, r: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """The residual ``1 − |p|/|p'|`` at ``d``, read from the map through ``fetch``."""
+    p = x + r * d[:, None]
+    with float64():
+        stored = np.asarray(reflect.fetch(cube, jnp.asarray(p))[1])
+    return 1.0 - np.linalg.norm(p, axis=1) / stored
+
+
+@pytest.mark.parametrize("name", ["fixed_point", "secant"])
+def test_each_count_is_one_more_step_of_the_one_before(
+    empty_room: geometry.CompiledScene, name: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The traced loops run exactly N steps: ``name:N+1``'s distance is one step of the
+    update, computed here in NumPy from the map's residuals, after ``name:N``'s (and
+    ``name:N−1``'s for the secant) — for every N the report's candidates use."""
+    monkeypatch.setenv("SHADEFIT_CACHE", "off")
+    samples = _samples(empty_room, 0.8, 500, 7)
+    views = geometry.ViewSet("cube:o", tuple(geometry.cube_views(tuple(ORIGIN), 48)), empty_room)
+    cube = reflect.cube_map(geometry.traced_set(views))
+    x, r = samples.x - ORIGIN, samples.r
+    d = {
+        n: reflect.evaluate(reflect.Method(name, n), cube, samples, ORIGIN, ROOM).d
+        for n in range(6)
+    }
+    with float64():
+        radius = np.asarray(reflect.fetch(cube, jnp.asarray(r))[1])
+    for n in range(1 if name == "fixed_point" else 2, 5):
+        now = d[n]
+        if name == "fixed_point":
+            expected = np.maximum(now + radius * _residual_np(cube, x, r, now), 0.0)
+        else:
+            before, f_now = d[n - 1], _residual_np(cube, x, r, now)
+            slope = f_now - _residual_np(cube, x, r, before)
+            flat = np.abs(slope) < FLAT_SECANT
+            step = now + (before - now) * f_now / np.where(flat, 1.0, slope)
+            expected = np.maximum(np.where(flat, now, step), 0.0)
+        np.testing.assert_allclose(d[n + 1], expected, rtol=1e-12, atol=1e-12, err_msg=f"{n}")
