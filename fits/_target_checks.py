@@ -12,7 +12,9 @@ over the effect's own sample points with the same cube map or cluster texture bo
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -134,6 +136,26 @@ def _at_cosines(target: str, files: Mapping[str, str], call: str, name: str) -> 
     return glrun.run_samples(language.name, files[target], four, [column], name=name)[:, :3]
 
 
+def _per_target(targets: Sequence[str], run: Callable[[str], np.ndarray]) -> dict[str, np.ndarray]:
+    """``run(target)`` for every target of ``targets``. Metal's (g++, then the compiled
+    program, on the CPU) runs on a worker thread while the others run here on the GL
+    device, so that its build overlaps their work (issue 27); an interrupt cancels it if
+    it has not started."""
+    cpu = [t for t in targets if target_language(t)[0].name == "msl"]
+    if not cpu or len(cpu) == len(targets):
+        return {t: run(t) for t in targets}
+    with ThreadPoolExecutor(1) as pool:
+        futures: dict[str, Future[np.ndarray]] = {t: pool.submit(run, t) for t in cpu}
+        try:
+            out = {t: run(t) for t in targets if t not in futures}
+        except BaseException:
+            for future in futures.values():
+                future.cancel()
+            raise
+        out.update({t: future.result() for t, future in futures.items()})
+    return {t: out[t] for t in targets}
+
+
 def check_targets(
     metals: Sequence[FittedMetal], provenance: Provenance, targets: Sequence[str]
 ) -> list[TargetAgreement]:
@@ -157,8 +179,11 @@ def check_targets(
                 reference = np.asarray(
                     MODELS[fit.model].evaluate(cosines.astype(np.float64), params)
                 )
+            per_target = _per_target(
+                targets, partial(_at_cosines, files=files, call=call, name=function)
+            )
             for target in targets:
-                values = _at_cosines(target, files, call, function)
+                values = per_target[target]
                 out.append(
                     TargetAgreement(
                         target,
@@ -194,6 +219,10 @@ def _vpl_call(name: str, language: Language) -> str:
     if language.name == "wgsl":
         return f"select({zero}, {one}, {call})"
     return f"({call} ? {one} : {zero})"
+
+
+def _vpl_at_cosines(target: str, files: Mapping[str, str], name: str) -> np.ndarray:
+    return _at_cosines(target, files, _vpl_call(name, target_language(target)[0]), name)
 
 
 def _vpl_reference(name: str, c: np.ndarray, tau: float, epsilon: float) -> np.ndarray:
@@ -239,9 +268,9 @@ def check_vpl_targets(item: EmittedVpl, targets: Sequence[str]) -> list[TargetAg
         reference = _vpl_reference(
             name, cosines.astype(np.float64), float(np.float32(item.tau)), item.epsilon
         )
+        per_target = _per_target(targets, partial(_vpl_at_cosines, files=files, name=name))
         for target in targets:
-            call = _vpl_call(name, target_language(target)[0])
-            values = _at_cosines(target, files, call, name)
+            values = per_target[target]
             scale = max(float(np.max(np.abs(glsl))), 1e-30)
             out.append(
                 TargetAgreement(
@@ -293,9 +322,10 @@ def check_sample_function(
     glsl = np.asarray(glsl_value, np.float64)
     scale = max(float(np.max(np.abs(glsl))), 1e-30)
     out = []
-    for target in targets:
+
+    def run(target: str) -> np.ndarray:
         language, _ = target_language(target)
-        values = glrun.run_samples(
+        return glrun.run_samples(
             language.name,
             files[target],
             call(language),
@@ -303,7 +333,12 @@ def check_sample_function(
             textures=textures,
             cubes=cubes,
             name=function,
-        ).astype(np.float64)[:, : glsl.shape[1]]
+        )
+
+    per_target = _per_target(targets, run)
+    for target in targets:
+        language, _ = target_language(target)
+        values = per_target[target].astype(np.float64)[:, : glsl.shape[1]]
         share = None
         if direction:
             same = np.all(values[:, :3] == glsl[:, :3], axis=1)

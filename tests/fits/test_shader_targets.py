@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -215,3 +216,43 @@ def test_the_vpl_functions_compute_the_glsls_numbers(target: str) -> None:
     for a in agreements:  # relative to the largest value
         assert a.glsl_difference <= fits.TARGET_TOLERANCE, (a.function, a.glsl_difference)
         assert a.reference_difference <= 1e-6, (a.function, a.reference_difference)
+
+
+def test_metal_runs_beside_the_other_targets_and_every_value_comes_back() -> None:
+    """Issue 27: Metal's build and run (on the CPU) go to a worker thread while the other
+    targets run in the calling thread (the GL device's); each target's own value comes
+    back under its name, in the targets' order, and an error in either reaches the
+    caller."""
+    import threading
+
+    from shadefit.fits import _target_checks
+
+    threads: dict[str, int] = {}
+
+    def run(target: str) -> np.ndarray:
+        threads[target] = threading.get_ident()
+        return np.full(2, float(len(target)))
+
+    targets = ("hlsl", "msl", "wgsl")
+    out = _target_checks._per_target(targets, run)
+    assert list(out) == list(targets)
+    assert all(np.array_equal(out[t], np.full(2, float(len(t)))) for t in targets)
+    here = threading.get_ident()
+    assert threads["hlsl"] == threads["wgsl"] == here != threads["msl"]
+    # Metal alone (or no Metal) runs here: nothing to overlap
+    threads.clear()
+    _target_checks._per_target(("msl",), run)
+    _target_checks._per_target(("hlsl",), run)
+    assert set(threads.values()) == {here}
+
+    def failing(where: str) -> Callable[[str], np.ndarray]:
+        def run(target: str) -> np.ndarray:
+            if target == where:
+                raise RuntimeError(f"{target} failed")
+            return np.zeros(1)
+
+        return run
+
+    for where in ("msl", "wgsl"):
+        with pytest.raises(RuntimeError, match=f"{where} failed"):
+            _target_checks._per_target(targets, failing(where))
