@@ -24,12 +24,18 @@ from __future__ import annotations
 import ast
 import functools
 import importlib.util
+import threading
 from pathlib import Path
 
 __all__ = ["ROOT", "module_closure", "module_file", "package_modules"]
 
 #: The distribution's top package.
 ROOT = "shadefit"
+#: Held while a module's source is parsed: CPython 3.11's ``ast.parse`` is not safe in two
+#: threads at once (its recursion counters are shared; seen as "SystemError: AST
+#: constructor recursion depth mismatch" when the memo's keys were computed from a
+#: target check's worker thread and the main thread together).
+_PARSE_LOCK = threading.Lock()
 
 
 @functools.cache
@@ -89,13 +95,20 @@ def package_modules(package: str) -> frozenset[str]:
     return frozenset(found)
 
 
+def _parse(path: Path) -> ast.Module:
+    """``path``'s syntax tree, parsed under :data:`_PARSE_LOCK`."""
+    source = path.read_text(encoding="utf-8")
+    with _PARSE_LOCK:
+        return ast.parse(source, str(path))
+
+
 @functools.cache
 def _exports(package: str) -> dict[str, str]:
     """A lazy package's ``name → providing module`` (empty for any other package)."""
     path = module_file(package)
     assert path is not None
     found: dict[str, str] = {}
-    for node in ast.parse(path.read_text(encoding="utf-8"), str(path)).body:
+    for node in _parse(path).body:
         if isinstance(node, ast.If) and ast.unparse(node.test) == "TYPE_CHECKING":
             for statement in node.body:
                 if isinstance(statement, ast.ImportFrom) and statement.level == 1:
@@ -140,7 +153,7 @@ def _direct(module: str) -> frozenset[str]:
     imports: list[ast.Import | ast.ImportFrom] = []
     names: list[ast.Name] = []
     attributes: list[ast.Attribute] = []
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), str(path))):
+    for node in ast.walk(_parse(path)):
         if isinstance(node, ast.Import | ast.ImportFrom):
             imports.append(node)
         elif isinstance(node, ast.Name):

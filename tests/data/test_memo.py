@@ -291,3 +291,61 @@ def test_the_cache_command_lists_and_clears_only_its_own(
     assert mine.read_text() == "keep me"
     assert sorted(p.name for p in cache.iterdir()) == ["notes.txt"]
     assert all(a.files == 0 for a in cache_usage())
+
+
+def test_module_sources_are_parsed_one_thread_at_a_time(monkeypatch: pytest.MonkeyPatch) -> None:
+    """CPython 3.11's ``ast.parse`` is not safe in two threads at once (a run crashed with
+    "AST constructor recursion depth mismatch" when a target check's worker thread and the
+    main thread computed memo keys together): the import closures parse under one lock.
+    Four threads compute closures from empty caches with every parse slowed down; no two
+    parses overlap, and the closures are the serial ones."""
+    import ast
+    import threading
+    import time
+
+    from shadefit.data import imports
+
+    modules = ["shadefit.fits._target_checks", "shadefit.reflect._errors", "shadefit.vpl._sweep"]
+    imports._direct.cache_clear()
+    imports._exports.cache_clear()
+    imports.module_closure.cache_clear()
+    serial = {m: imports.module_closure(m) for m in modules}
+    active, most = [0], [0]
+    parse = ast.parse
+    guard = threading.Lock()
+
+    def slow_parse(*args: object, **kwargs: object) -> ast.Module:
+        with guard:
+            active[0] += 1
+            most[0] = max(most[0], active[0])
+        time.sleep(0.002)  # widen the window another parse could enter
+        try:
+            return parse(*args, **kwargs)  # type: ignore[arg-type]
+        finally:
+            with guard:
+                active[0] -= 1
+
+    monkeypatch.setattr(ast, "parse", slow_parse)
+    found: dict[tuple[int, str], frozenset[str]] = {}
+    try:
+        imports._direct.cache_clear()
+        imports._exports.cache_clear()
+        imports.module_closure.cache_clear()
+
+        def work(index: int) -> None:
+            for m in modules[index % len(modules) :] + modules[: index % len(modules)]:
+                found[index, m] = imports.module_closure(m)
+
+        threads = [threading.Thread(target=work, args=(i,)) for i in range(4)]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+    finally:
+        monkeypatch.undo()
+        imports._direct.cache_clear()
+        imports._exports.cache_clear()
+        imports.module_closure.cache_clear()
+    assert most[0] == 1
+    assert len(found) == 4 * len(modules)
+    assert all(found[key] == serial[key[1]] for key in found)
