@@ -59,5 +59,6 @@ if TYPE_CHECKING:
     from ._refined import edge_texels as edge_texels
     from ._refined import frame_reference as frame_reference
     from ._refined import refined_reference as refined_reference
+    from ._refined import refinement_cells as refinement_cells
 
 __getattr__, __dir__, __all__ = attach(__name__, __file__)

@@ -47,10 +47,14 @@ __all__ = [
 ]
 
 F64 = NDArray[np.float64]
-#: Shaded points per jitted batch of the texel reference at most, and the (point, texel)
-#: pairs a batch may hold (its arrays stay within a few hundred MB).
+#: Shaded points per jitted batch of the texel reference.
 REFERENCE_CHUNK = 16
-REFERENCE_PAIRS = 1 << 21
+#: Texels per jitted batch at most, and at least: a batch's texels are padded to the
+#: next power of two in between, so that every sum of one lobe kind, whatever its texel
+#: count, runs one of a few compiled programs (before, each count was its own: 17
+#: compilations of 0.3–0.9 s in a cold run of the default scene).
+TEXEL_BLOCK = 1 << 15
+SMALLEST_TEXEL_BLOCK = 1 << 10
 #: A corner ray this close to parallel to its texel's plane is cut at the centre's distance.
 PARALLEL = 1e-9
 #: Shaded points one traced reference may cover (each traces 6 · size² rays).
@@ -192,34 +196,55 @@ def quad_sums(
     """``(N, 3)``: the lobe's sum at ``x`` over world quads ``(K, 4, 3)`` of constant
     ``radiance`` ``(K, 3)``, each with its exact solid angle from ``x`` (the glossy lobes
     widened for the texels of a ``size``² map). Call inside :func:`float64`."""
-    quad_array = jnp.asarray(quads, jnp.float64)
-    radiance_array = jnp.asarray(radiance, jnp.float64)
+    quad_array = np.asarray(quads, np.float64).reshape(-1, 4, 3)
+    radiance_array = np.asarray(radiance, np.float64).reshape(-1, 3)
     xs = np.asarray(x, np.float64).reshape(-1, 3)
     out = np.zeros((len(xs), 3))
-    if len(radiance_array) == 0:
+    if len(radiance_array) == 0 or len(xs) == 0:
         return out
-    chunk = max(1, min(REFERENCE_CHUNK, REFERENCE_PAIRS // len(radiance_array)))
     ns = np.asarray(normal, np.float64).reshape(-1, 3)
     vs = ns if view is None else np.asarray(view, np.float64).reshape(-1, 3)
     table = None if fresnel is None else FresnelTable(*(jnp.asarray(a) for a in fresnel))
-    centres = jnp.mean(quad_array, axis=1)  # (K, 3), once for every batch
-    for start in range(0, len(xs), chunk):
-        stop = min(start + chunk, len(xs))
-        index = np.minimum(np.arange(start, start + chunk), stop - 1)
-        values = _texel_sum(
-            lobe.kind,
-            jnp.asarray(lobe.parameter),
-            jnp.asarray(spread(size)),
-            quad_array,
-            centres,
-            radiance_array,
-            jnp.asarray(xs[index]),
-            jnp.asarray(ns[index]),
-            jnp.asarray(vs[index]),
-            table,
-        )
-        out[start:stop] = np.asarray(values)[: stop - start]
+    blocks = _texel_blocks(quad_array, radiance_array)
+    parameter, widen = jnp.asarray(lobe.parameter), jnp.asarray(spread(size))
+    for start in range(0, len(xs), REFERENCE_CHUNK):
+        stop = min(start + REFERENCE_CHUNK, len(xs))
+        index = np.minimum(np.arange(start, start + REFERENCE_CHUNK), stop - 1)
+        points = jnp.asarray(xs[index]), jnp.asarray(ns[index]), jnp.asarray(vs[index])
+        total = None
+        for block_quads, block_centres, block_radiance in blocks:
+            values = _texel_sum(
+                lobe.kind,
+                parameter,
+                widen,
+                block_quads,
+                block_centres,
+                block_radiance,
+                *points,
+                table,
+            )
+            total = values if total is None else total + values
+        out[start:stop] = np.asarray(total)[: stop - start]
     return out
+
+
+def _texel_blocks(quads: F64, radiance: F64) -> list[tuple[Array, Array, Array]]:
+    """``quads`` ``(K, 4, 3)``, their centres and ``radiance`` ``(K, 3)`` on the device
+    in batches of :data:`TEXEL_BLOCK` texels, the last padded to a power of two (at least
+    :data:`SMALLEST_TEXEL_BLOCK`) with quads of four equal corners and zero radiance,
+    which add exactly 0 (their solid angle's numerator is 0)."""
+    blocks = []
+    for start in range(0, len(quads), TEXEL_BLOCK):
+        stop = min(start + TEXEL_BLOCK, len(quads))
+        size = max(SMALLEST_TEXEL_BLOCK, 1 << (stop - start - 1).bit_length())
+        padded = np.zeros((size, 4, 3))
+        padded[: stop - start] = quads[start:stop]
+        padded[stop - start :] = quads[start, 0]  # four equal corners
+        light = np.zeros((size, 3))
+        light[: stop - start] = radiance[start:stop]
+        block = jnp.asarray(padded)
+        blocks.append((block, jnp.mean(block, axis=1), jnp.asarray(light)))
+    return blocks
 
 
 def traced_irradiance(

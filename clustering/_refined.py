@@ -10,32 +10,39 @@ an edge: it takes one wall's plane and the radiance at its centre. Its error shr
 error is not the clustering's, so a reference that shares it flatters every estimate.
 
 Here the texels whose corners see another shape, flat facet or pattern piece than their
-centre (:func:`edge_texels`, from the traced corner rays) are replaced by ``factor ×
-factor`` sub-texels, each traced at its centre and cut from its own corner rays by its
-own plane (the cube map of ``factor`` times the resolution, where it differs from the
-map's):
+centre (:func:`edge_texels`, from the traced corner rays) are refined as a quadtree: each
+such cell is split into 2 × 2 cells, each traced at its centre and cut from its own
+corner rays by its own plane (the texels of the cube map of twice the resolution); a
+cell whose corners see the piece its centre sees stays as it is, one that straddles an
+edge is split again, down to cells of ``1/factor`` of a texel:
 
-    refined = per-texel sum + Σ_edge texels (Σ_sub-texels − the texel's own term).
+    refined = per-texel sum + Σ_leaf cells − Σ_edge texels (the texel's own term).
 
-The interior texels are exact up to the radiance's variation across one texel (second
-order; none for constant and piecewise-constant patterns), so the refined sum converges
-as uniform refinement would, at the cost of the edge texels only. Its convergence is
-measured, not assumed: :func:`converged_reference` refines by 2, 4 and, where the two
-differ by more than the caller's tolerance, 8, and reports the last difference. A
-feature thinner than a texel that no corner or centre sees is missed (the grid
-pattern's lines, 4 cm, are wider than the shipped scenes' texels). In a room of constant
-walls the refined sum meets Lambert's closed form (a test checks it).
+Every cell that stays whole is exact up to the radiance's and the lobe's variation
+across it (second order; no radiance variation for constant and piecewise-constant
+patterns), as the map's interior texels are; only the cells along an edge are split, so
+the work grows with the edges' length times the factor, not with the factor squared (a
+uniform split of every edge texel into ``factor²`` cells took 780,736 cells at 8 on the
+default scene's 128² map, against about a third of that). Its convergence is measured,
+not assumed: :func:`converged_reference` refines by 2, 4 and, where the two differ by
+more than the caller's tolerance, 8, and reports the last difference. A feature thinner
+than a cell that no corner or centre sees is missed (the grid pattern's lines, 4 cm, are
+wider than the shipped scenes' texels). In a room of constant walls the refined sum
+meets Lambert's closed form (a test checks it).
 """
 
 from __future__ import annotations
 
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from shadefit import geometry
-from shadefit.data.memo import memoised
+from shadefit.data.memo import fingerprint, memoised
 from shadefit.fresnel import float64
 
 from ._cube import CLUSTERING_CODE, CubeTexels, cube_texels
@@ -53,11 +60,16 @@ __all__ = [
     "edge_texels",
     "frame_reference",
     "refined_reference",
+    "refinement_cells",
 ]
 
 F64 = NDArray[np.float64]
-#: The refinements tried in turn (sub-texels a side of an edge texel).
+#: The refinements tried in turn (the smallest cells a side of an edge texel).
 REFINEMENTS = (2, 4, 8)
+#: Refinement trees (their traced cells) kept in this process, the most recent first:
+#: the refinements of one map by 2, 4 and 8 share their levels, and so do the receivers
+#: and lobes that sum over one map.
+KEPT_TREES = 2
 
 
 def _cube_views(texels: CubeTexels) -> list[geometry.View]:
@@ -91,56 +103,171 @@ def edge_texels(environment: geometry.CompiledScene, texels: CubeTexels) -> NDAr
     return edge
 
 
-def _sub_texels(
-    environment: geometry.CompiledScene, texels: CubeTexels, edge: NDArray[np.bool_], factor: int
-) -> tuple[F64, F64]:
-    """World quads ``(M, 4, 3)`` and radiance ``(M, 3)`` of the ``factor²`` sub-texels of
-    every edge texel, each traced at its centre and cut from its corner rays by its plane."""
-    n, o = texels.size, np.asarray(texels.origin, np.float64)
-    views = _cube_views(texels)
-    offsets = (np.arange(factor) + 0.5) / factor
-    quads, radiance = [], []
-    for face in range(6):
-        rows, cols = np.nonzero(edge[face])
-        if not len(rows):
-            continue
-        inverse = np.linalg.inv(views[face].basis).T
-        # Sub-texel centres and corners in the face's plane coordinates [-1, 1]².
-        sy = (rows[:, None, None] + offsets[None, :, None]) * (2.0 / n) - 1.0
-        sx = (cols[:, None, None] + offsets[None, None, :]) * (2.0 / n) - 1.0
-        sy, sx = np.broadcast_arrays(sy, sx)
-        half = 1.0 / (n * factor)
-        centre = np.stack([sx, sy, np.ones_like(sx)], -1).reshape(-1, 3) @ inverse
-        corner = (
-            np.stack(
-                [
-                    np.stack([sx + ex * half, sy + ey * half, np.ones_like(sx)], -1).reshape(-1, 3)
-                    for ex, ey in ((-1, -1), (1, -1), (1, 1), (-1, 1))
-                ],
-                axis=1,
+class _Cells(NamedTuple):
+    """The cells of one level of the quadtree: cell ``(face, row, col)`` of a cube map of
+    ``resolution`` texels a side, its world quad ``(M, 4, 3)`` and radiance ``(M, 3)``, and
+    the (shape, facet, pattern piece) its centre ray sees ``(M, 3)``."""
+
+    resolution: int
+    face: NDArray[np.int64]
+    row: NDArray[np.int64]
+    col: NDArray[np.int64]
+    quads: F64
+    radiance: F64
+    key: NDArray[np.int64]
+
+
+def _hit_keys(environment: geometry.CompiledScene, hit: geometry.SceneHit) -> NDArray[np.int64]:
+    shape, uv = np.asarray(hit.shape), np.asarray(hit.uv)
+    piece = geometry.pattern_pieces(environment, shape, uv)
+    return np.stack([shape, np.asarray(hit.facet), piece], -1).astype(np.int64)
+
+
+def _through(inverses: F64, face: NDArray[np.int64], sx: ArrayLike, sy: ArrayLike) -> F64:
+    """World directions ``(..., 3)`` through face-plane points ``(sx, sy)`` in [−1, 1]²."""
+    x, y = np.asarray(sx, np.float64), np.asarray(sy, np.float64)
+    plane = np.stack([x, y, np.ones_like(x)], -1)
+    return np.einsum("...i,...ij->...j", plane, inverses[face])
+
+
+def _inverses(texels: CubeTexels) -> F64:
+    return np.stack([np.linalg.inv(v.basis).T for v in _cube_views(texels)])
+
+
+def _traced_cells(
+    environment: geometry.CompiledScene,
+    texels: CubeTexels,
+    resolution: int,
+    face: NDArray[np.int64],
+    row: NDArray[np.int64],
+    col: NDArray[np.int64],
+) -> _Cells:
+    """The cells ``(face, row, col)`` of the ``resolution``² map at ``texels.origin``, each
+    traced at its centre and cut from its corner rays by the plane of what it sees."""
+    o, inverses = np.asarray(texels.origin, np.float64), _inverses(texels)
+    sy = (row + 0.5) * (2.0 / resolution) - 1.0
+    sx = (col + 0.5) * (2.0 / resolution) - 1.0
+    half = 1.0 / resolution
+    centre = _through(inverses, face, sx, sy)
+    corner = np.stack(
+        [
+            _through(inverses, face, sx + ex * half, sy + ey * half)
+            for ex, ey in ((-1, -1), (1, -1), (1, 1), (-1, 1))
+        ],
+        axis=1,
+    )  # (M, 4, 3), the order texel_quads uses
+    hit = geometry.trace(environment, o, centre / np.linalg.norm(centre, axis=1, keepdims=True))
+    seen = np.asarray(hit.shape) >= 0
+    point, normal = np.asarray(hit.point), np.asarray(hit.normal)
+    along = np.sum(normal[:, None, :] * corner, axis=-1)
+    distance = np.sum(normal * (point - o), axis=-1)[:, None]
+    depth = np.where(seen, np.linalg.norm(point - o, axis=-1), 0.0)[:, None]
+    at_centre = depth / np.linalg.norm(corner, axis=-1)
+    scale = np.where(
+        np.abs(along) > PARALLEL,
+        distance / np.where(np.abs(along) > PARALLEL, along, 1.0),
+        at_centre,
+    )
+    scale = np.where(scale > 0, scale, at_centre)
+    world = np.where(seen[:, None, None], o + scale[..., None] * corner, o)
+    radiance = np.where(seen[:, None], np.asarray(hit.radiance), 0.0)
+    return _Cells(resolution, face, row, col, world, radiance, _hit_keys(environment, hit))
+
+
+def _cell_edges(
+    environment: geometry.CompiledScene, texels: CubeTexels, cells: _Cells
+) -> NDArray[np.bool_]:
+    """``(M,)``: the cells whose corner rays see another piece than their centre (each
+    corner point traced once, however many cells share it)."""
+    m = cells.resolution
+    rows = cells.row[:, None] + np.array([0, 0, 1, 1])
+    cols = cells.col[:, None] + np.array([0, 1, 0, 1])
+    code = (cells.face[:, None] * (m + 1) + rows) * (m + 1) + cols  # (M, 4)
+    unique, inverse = np.unique(code, return_inverse=True)
+    face, rest = np.divmod(unique, (m + 1) * (m + 1))
+    row, col = np.divmod(rest, m + 1)
+    directions = _through(_inverses(texels), face, col * (2.0 / m) - 1.0, row * (2.0 / m) - 1.0)
+    hit = geometry.trace(
+        environment,
+        np.asarray(texels.origin, np.float64),
+        directions / np.linalg.norm(directions, axis=1, keepdims=True),
+    )
+    keys = _hit_keys(environment, hit)[inverse.reshape(code.shape)]  # (M, 4, 3)
+    return np.any(keys != cells.key[:, None, :], axis=(1, 2))
+
+
+class _Tree:
+    """The quadtree of one traced map's edge texels, its levels traced as they are
+    first asked for: ``levels[l]`` holds the cells of ``1/2^l`` of a texel, ``splits[l]``
+    which of them are split at level ``l + 1`` (at level 0, every one: the edge texels)."""
+
+    def __init__(self, environment: geometry.CompiledScene, texels: CubeTexels) -> None:
+        self.environment, self.texels = environment, texels
+        edge = edge_texels(environment, texels)
+        face, row, col = (a.astype(np.int64) for a in np.nonzero(edge))
+        n = texels.size
+        quads = texel_quads(texels).reshape(6, n, n, 4, 3)[edge]
+        key = np.zeros((len(face), 3), np.int64)
+        self.levels = [_Cells(n, face, row, col, quads, texels.radiance[edge], key)]
+        self.splits: list[NDArray[np.bool_]] = [np.ones(len(face), bool)]
+
+    def level(self, depth: int) -> _Cells:
+        while len(self.levels) <= depth:
+            parent = self.levels[-1]
+            if len(self.splits) < len(self.levels):
+                self.splits.append(_cell_edges(self.environment, self.texels, parent))
+            split = self.splits[len(self.levels) - 1]
+            a, b = np.array([0, 0, 1, 1]), np.array([0, 1, 0, 1])
+            face = np.repeat(parent.face[split], 4)
+            row = (2 * parent.row[split][:, None] + a).reshape(-1)
+            col = (2 * parent.col[split][:, None] + b).reshape(-1)
+            self.levels.append(
+                _traced_cells(self.environment, self.texels, 2 * parent.resolution, face, row, col)
             )
-            @ inverse
-        )  # (M, 4, 3), the order texel_quads uses
-        unit = centre / np.linalg.norm(centre, axis=1, keepdims=True)
-        hit = geometry.trace(environment, o, unit)
-        seen = np.asarray(hit.shape) >= 0
-        point, normal = np.asarray(hit.point), np.asarray(hit.normal)
-        along = np.sum(normal[:, None, :] * corner, axis=-1)
-        distance = np.sum(normal * (point - o), axis=-1)[:, None]
-        depth = np.where(seen, np.linalg.norm(point - o, axis=-1), 0.0)[:, None]
-        at_centre = depth / np.linalg.norm(corner, axis=-1)
-        scale = np.where(
-            np.abs(along) > PARALLEL,
-            distance / np.where(np.abs(along) > PARALLEL, along, 1.0),
-            at_centre,
+        return self.levels[depth]
+
+    def leaves(self, depth: int) -> tuple[F64, F64]:
+        """World quads and radiance of the cells that refine the edge texels down to
+        ``1/2^depth`` of a texel: every level's unsplit cells, and all of the last's."""
+        last = self.level(depth)  # the splits of the levels before are known now
+        quads, radiance = [last.quads], [last.radiance]
+        for level in range(1, depth):
+            whole = ~self.splits[level]
+            quads.append(self.levels[level].quads[whole])
+            radiance.append(self.levels[level].radiance[whole])
+        return np.concatenate(quads), np.concatenate(radiance)
+
+
+_TREES: OrderedDict[str, _Tree] = OrderedDict()
+_TREES_LOCK = threading.Lock()
+
+
+def _tree(environment: geometry.CompiledScene, texels: CubeTexels) -> _Tree:
+    key = fingerprint((environment, texels))
+    with _TREES_LOCK:
+        tree = _TREES.pop(key, None) or _Tree(environment, texels)
+        _TREES[key] = tree
+        while len(_TREES) > KEPT_TREES:
+            _TREES.popitem(last=False)
+        return tree
+
+
+def refinement_cells(
+    environment: geometry.CompiledScene, texels: CubeTexels, factor: int
+) -> tuple[F64, F64]:
+    """World quads ``(M, 4, 3)`` and radiance ``(M, 3)`` of the cells that refine the edge
+    texels of ``texels`` down to ``1/factor`` of a texel (a power of two; see the module
+    docstring); ``(0, 4, 3)`` where no texel is an edge."""
+    if factor < 2 or factor & (factor - 1) or texels.size * factor > 8 * MAX_REFERENCE_SIZE:
+        raise ValueError(
+            f"a refinement is a power of two from 2 to {8 * MAX_REFERENCE_SIZE // texels.size}, "
+            f"got {factor}"
         )
-        scale = np.where(scale > 0, scale, at_centre)
-        world = np.where(seen[:, None, None], o + scale[..., None] * corner, o)
-        quads.append(world)
-        radiance.append(np.where(seen[:, None], np.asarray(hit.radiance), 0.0))
-    if not quads:
-        return np.zeros((0, 4, 3)), np.zeros((0, 3))
-    return np.concatenate(quads), np.concatenate(radiance)
+    tree = _tree(environment, texels)
+    with _TREES_LOCK:
+        if not len(tree.levels[0].face):
+            return np.zeros((0, 4, 3)), np.zeros((0, 3))
+        return tree.leaves(factor.bit_length() - 1)
 
 
 def refined_reference(
@@ -153,26 +280,30 @@ def refined_reference(
     view: ArrayLike | None = None,
     fresnel: FresnelTable | None = None,
 ) -> F64:
-    """``(N, 3)``: :func:`texel_reference` with every edge texel refined into ``factor²``
-    sub-texels (see the module docstring); kept by :mod:`shadefit.data.memo`."""
-    if factor < 1 or texels.size * factor > 8 * MAX_REFERENCE_SIZE:
-        raise ValueError(f"a refinement of 1 to {8 * MAX_REFERENCE_SIZE // texels.size}")
+    """``(N, 3)``: :func:`texel_reference` with the edge texels refined down to cells of
+    ``1/factor`` of a texel, a power of two (see the module docstring); kept by
+    :mod:`shadefit.data.memo`."""
+    if factor < 1 or factor & (factor - 1) or texels.size * factor > 8 * MAX_REFERENCE_SIZE:
+        raise ValueError(
+            f"a refinement is a power of two from 1 to {8 * MAX_REFERENCE_SIZE // texels.size}, "
+            f"got {factor}"
+        )
     xs, ns = np.asarray(x, np.float64), np.asarray(normal, np.float64)
     vs = None if view is None else np.asarray(view, np.float64)
 
     def compute() -> F64:
         base = texel_reference(texels, lobe, xs, ns, vs, fresnel)
-        edge = edge_texels(environment, texels)
-        if not edge.any():
+        if factor == 1:
             return base
-        quads, radiance = _sub_texels(environment, texels, edge, factor)
-        coarse_quads = texel_quads(texels).reshape(6, texels.size, texels.size, 4, 3)[edge]
-        coarse_radiance = texels.radiance[edge]
+        tree = _tree(environment, texels)
+        with _TREES_LOCK:
+            edge = tree.levels[0]
+            if not len(edge.face):
+                return base
+            quads, radiance = tree.leaves(factor.bit_length() - 1)
         with float64():
             fine = quad_sums(quads, radiance, texels.size, lobe, xs, ns, vs, fresnel)
-            coarse = quad_sums(
-                coarse_quads, coarse_radiance, texels.size, lobe, xs, ns, vs, fresnel
-            )
+            coarse = quad_sums(edge.quads, edge.radiance, texels.size, lobe, xs, ns, vs, fresnel)
         return base + fine - coarse
 
     key = (environment, texels, factor, lobe, xs, ns, vs, fresnel)

@@ -209,6 +209,38 @@ def test_the_refined_reference_meets_lamberts_closed_form() -> None:
     assert converged.factor in (4, 8) and converged.convergence <= 2e-3
 
 
+#: The leaves' solid angles from the map's centre against the edge texels' closed form.
+TILING_TOLERANCE = 1e-12
+
+
+def test_the_refinement_cells_tile_the_edge_texels_and_split_only_at_edges() -> None:
+    """The quadtree's leaves seen from the map's centre cover exactly the edge texels
+    (their solid angles sum to the texels' closed-form ones: no gap, no overlap, at
+    every depth), and a cell is split again only where it straddles an edge: far fewer
+    cells than splitting every edge texel into factor² (the uniform refinement)."""
+    from shadefit.geometry._solid_angle import quad_solid_angle
+
+    compiled, _, _ = _constant_room()
+    # Off the room's rational proportions: from (0.3, 1.1, -0.2), one 256² cell's centre
+    # ray runs exactly along the ceiling's edge, where Möller–Trumbore misses both walls.
+    origin = np.array([0.2718, 1.0314, -0.1618])
+    views = geometry.ViewSet("cube", tuple(geometry.cube_views(tuple(origin), 32)), compiled)  # type: ignore[arg-type]
+    texels = clustering.cube_texels(geometry.traced_set(views), origin)
+    edge = clustering.edge_texels(compiled, texels)
+    expected = float(edge.sum(axis=0).ravel() @ clustering.texel_solid_angles(32).ravel())
+    counts = []
+    for factor in (2, 4, 8):
+        quads, radiance = clustering.refinement_cells(compiled, texels, factor)
+        assert quads.shape == (len(radiance), 4, 3) and np.all(radiance.max(axis=1) > 0)
+        omega = np.abs(np.asarray(quad_solid_angle(origin, *(quads[:, i] for i in range(4)))))
+        assert abs(float(omega.sum()) - expected) <= TILING_TOLERANCE * expected
+        counts.append(len(quads))
+    assert counts[0] == 4 * edge.sum()  # every edge texel is split once
+    assert counts[1] < 0.75 * 16 * edge.sum() and counts[2] < 0.5 * 64 * edge.sum()
+    with pytest.raises(ValueError, match="power of two"):
+        clustering.refinement_cells(compiled, texels, 3)
+
+
 def _numpy_solid_angle(p: np.ndarray, quad: np.ndarray) -> np.ndarray:
     """Van Oosterom and Strackee in numpy, for (N, 3) points and (K, 4, 3) quads."""
 
@@ -228,14 +260,10 @@ def _numpy_solid_angle(p: np.ndarray, quad: np.ndarray) -> np.ndarray:
     return np.abs(triangle(v0, v1, v2) + triangle(v0, v2, v3))
 
 
-def test_the_quad_sum_is_numpys_own_diffuse_sum() -> None:
-    """quad_sums (JAX, batched) against a second implementation in numpy: the
-    irradiance Σ max(0, n·ω) Ω L over quads that some points see from behind."""
-    from shadefit.clustering._reference import quad_sums
-    from shadefit.fresnel import float64
-
-    rng = np.random.default_rng(SEED)
-    count = 2000
+def _scattered_quads(count: int, seed: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``count`` small square quads around the origin at 1–3 m, facing every way, and
+    their radiance (every fifth zero: texels that see nothing)."""
+    rng = np.random.default_rng(seed)
     centre = rng.normal(size=(count, 3))
     centre *= rng.uniform(1.0, 3.0, (count, 1)) / np.linalg.norm(centre, axis=1, keepdims=True)
     u = np.cross(centre, [0.3, 0.2, 1.0])
@@ -244,12 +272,61 @@ def test_the_quad_sum_is_numpys_own_diffuse_sum() -> None:
     corners = ((-1, -1), (1, -1), (1, 1), (-1, 1))
     quads = np.stack([centre + 0.04 * (a * u + b * w) for a, b in corners], 1)
     radiance = rng.uniform(0.0, 1.0, (count, 3))
-    radiance[::5] = 0.0  # texels that see nothing
-    x, n = _points(40, 0.3, SEED + 1)
-    with float64():
-        value = quad_sums(quads, radiance, 64, DIFFUSE, x, n, None, None)
+    radiance[::5] = 0.0
+    return quads, radiance
+
+
+def _numpy_diffuse_sum(
+    quads: NDArray[np.float64], radiance: NDArray[np.float64], x: np.ndarray, n: np.ndarray
+) -> NDArray[np.float64]:
     towards = quads.mean(axis=1)[None] - x[:, None]
     towards /= np.linalg.norm(towards, axis=-1, keepdims=True)
     cos = np.maximum(np.einsum("nc,nkc->nk", n, towards), 0.0)
-    direct = (cos * _numpy_solid_angle(x, quads)) @ radiance
+    return (cos * _numpy_solid_angle(x, quads)) @ radiance
+
+
+def test_the_quad_sum_is_numpys_own_diffuse_sum() -> None:
+    """quad_sums (JAX, batched) against a second implementation in numpy: the
+    irradiance Σ max(0, n·ω) Ω L over quads that some points see from behind."""
+    from shadefit.clustering._reference import quad_sums
+    from shadefit.fresnel import float64
+
+    quads, radiance = _scattered_quads(2000, SEED)
+    x, n = _points(40, 0.3, SEED + 1)
+    with float64():
+        value = quad_sums(quads, radiance, 64, DIFFUSE, x, n, None, None)
+    direct = _numpy_diffuse_sum(quads, radiance, x, n)
     np.testing.assert_allclose(value, direct, rtol=1e-10, atol=1e-13)
+
+
+def test_the_quad_sum_over_many_blocks_is_numpys_and_shares_one_program(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """With small texel blocks, 2000 quads are three full blocks and a padded one, and
+    the sum is still numpy's (the padding adds exactly nothing); two texel counts that
+    pad to the same block, and a point count that is not a multiple of the chunk, run
+    the programs compiled for the first (one per block size, not per count)."""
+    from shadefit.clustering import _reference
+    from shadefit.fresnel import float64
+
+    monkeypatch.setattr(_reference, "TEXEL_BLOCK", 512)
+    monkeypatch.setattr(_reference, "SMALLEST_TEXEL_BLOCK", 64)
+    quads, radiance = _scattered_quads(2000, SEED + 2)
+    x, n = _points(37, 0.3, SEED + 3)
+    with float64():
+        value = _reference.quad_sums(quads, radiance, 64, DIFFUSE, x, n, None, None)
+        np.testing.assert_allclose(
+            value, _numpy_diffuse_sum(quads, radiance, x, n), rtol=1e-10, atol=1e-13
+        )
+        before = _reference._texel_sum._cache_size()
+        for count in (1990, 1560, 1537):  # three full blocks and 454 (→ 512), 24 or 1 (→ 64)
+            again = _reference.quad_sums(
+                quads[:count], radiance[:count], 64, DIFFUSE, x[:20], n[:20], None, None
+            )
+            np.testing.assert_allclose(
+                again,
+                _numpy_diffuse_sum(quads[:count], radiance[:count], x[:20], n[:20]),
+                rtol=1e-10,
+                atol=1e-13,
+            )
+    assert _reference._texel_sum._cache_size() - before <= 1  # only the 64 block is new
