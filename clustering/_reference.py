@@ -28,6 +28,7 @@ from jax import Array
 from numpy.typing import ArrayLike, NDArray
 
 from shadefit import geometry
+from shadefit._progress import fraction
 from shadefit.data.memo import memoised
 from shadefit.fresnel import float64
 
@@ -225,6 +226,7 @@ def quad_sums(
             )
             total = values if total is None else total + values
         out[start:stop] = np.asarray(total)[: stop - start]
+        fraction(stop, len(xs))  # the terminal's percentage; a background job's cancel
     return out
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 import io
 import math
 from collections.abc import Mapping, Sequence
+from concurrent.futures import Future
 from dataclasses import dataclass, field, replace
 from functools import partial
 from typing import Any
@@ -505,6 +506,10 @@ class ClusteringMeasured:
     figures: list[Figure] = field(default_factory=list)
     files: list[tuple[str, bytes]] = field(default_factory=list)
     agreements: list[TargetAgreement] = field(default_factory=list)  # further targets
+    #: The receivers' frame references, computing on the run's background thread since
+    #: the receivers were measured (None: computed when the frame asks for them).
+    frame_references: Future[list[clustering.FrameReference]] | None = None
+    frame_points: list[tuple[NDArray[np.int64], tuple[Any, ...]]] | None = None
 
     @property
     def failures(self) -> list[str]:
@@ -550,19 +555,16 @@ class ClusteringMeasured:
                 schlick[fresnel] = metal_f0(r.spec.metal, context.settings)
             defaults.append(replace(item, variant="classical", fresnel=fresnel))
         default_glsl = default_shader([clustering_part(defaults, context.glsl)], schlick, context)
-        assert self.setup.scene.camera is not None  # the receivers' points are its pixels
-        eye = geometry.camera_view(self.setup.scene.camera).eye
+        points = self.frame_points or _frame_points(self, context.settings)
+        pixels = [pixel for pixel, _ in points]
+        if self.frame_references is not None:
+            context.progress(f"frame: the receivers' references at {sum(map(len, pixels))} pixels")
+            references = self.frame_references.result()
+        else:
+            references = _frame_references(self, context.progress, points)
         parts = []
-        for r in self.receivers:
+        for r, pixel, exact in zip(self.receivers, pixels, references, strict=True):
             spec = r.spec
-            shape = self.compiled.shape_names.index(spec.shape)
-            pixel, _, x, normal, view = _camera_points(self.camera, eye, shape, None)
-            context.progress(f"frame: {spec.shape}'s reference at {len(pixel)} pixels")
-            table = _fresnel_table(spec.metal, context.settings) if spec.lobe.glossy else None
-            point = self.setup.scene.point(spec.point)
-            exact = clustering.frame_reference(
-                self.environment, point.position, point.cube_size, spec.lobe, x, normal, view, table
-            )
             value = exact.value
             if not spec.lobe.glossy:  # a diffuse receiver's radiance: albedo/π × irradiance
                 value = value * np.asarray(spec.albedo) / math.pi
@@ -1118,6 +1120,54 @@ class ClusteringMeasured:
         )
 
 
+def _frame_points(
+    measured: ClusteringMeasured, settings: ColourSettings
+) -> list[tuple[NDArray[np.int64], tuple[Any, ...]]]:
+    """Each receiver's frame pixels (every camera pixel of its shape) and the arguments
+    of its :func:`clustering.frame_reference` there."""
+    assert measured.setup.scene.camera is not None  # the receivers' points are its pixels
+    eye = geometry.camera_view(measured.setup.scene.camera).eye
+    out = []
+    for r in measured.receivers:
+        spec = r.spec
+        shape = measured.compiled.shape_names.index(spec.shape)
+        pixel, _, x, normal, view = _camera_points(measured.camera, eye, shape, None)
+        table = _fresnel_table(spec.metal, settings) if spec.lobe.glossy else None
+        point = measured.setup.scene.point(spec.point)
+        arguments = (point.position, point.cube_size, spec.lobe, x, normal, view, table)
+        out.append((pixel, arguments))
+    return out
+
+
+def _frame_references(
+    measured: ClusteringMeasured,
+    progress: Any,
+    points: list[tuple[NDArray[np.int64], tuple[Any, ...]]],
+) -> list[clustering.FrameReference]:
+    """Every receiver's :func:`clustering.frame_reference` at its frame pixels
+    (:func:`_frame_points`)."""
+    out = []
+    for r, (pixel, arguments) in zip(measured.receivers, points, strict=True):
+        if progress is not None:
+            progress(f"frame: {r.spec.shape}'s reference at {len(pixel)} pixels")
+        out.append(clustering.frame_reference(measured.environment, *arguments))
+    return out
+
+
+def _start_frame_references(measured: ClusteringMeasured, context: RunContext) -> None:
+    """Start the receivers' frame references on the run's background thread (where it
+    has one): they take the longest of the frame (half a minute on the default scene)
+    and need only the traced camera and maps, so they overlap the GPU checks, which
+    keep the command's thread on the GL device, g++ and the figure workers (issue 27).
+    Their inputs are gathered here, on the command's thread."""
+    if context.background is None:
+        return
+    measured.frame_points = _frame_points(measured, context.settings)
+    measured.frame_references = context.background.submit(
+        partial(_frame_references, measured, None, measured.frame_points)
+    )
+
+
 def measure_clustering(setup: ClusteringSetup, context: RunContext) -> ClusteringMeasured:
     """Trace the camera and each reference point's cube map, then measure every
     receiver's candidates and the studies."""
@@ -1155,8 +1205,10 @@ def measure_clustering(setup: ClusteringSetup, context: RunContext) -> Clusterin
                 context.studies,
             )
         )
+    measured = ClusteringMeasured(setup, compiled, environment, image, results, {}, None)
+    _start_frame_references(measured, context)
     if not context.studies:
-        return ClusteringMeasured(setup, compiled, environment, image, results, {}, None)
+        return measured
     room = (
         np.asarray(setup.scene.room_min, np.float64),
         np.asarray(setup.scene.room_max, np.float64),
@@ -1166,4 +1218,5 @@ def measure_clustering(setup: ClusteringSetup, context: RunContext) -> Clusterin
         point: _offset_study(t, clusters[point], environment, room, setup.knobs)
         for point, t in texels.items()
     }
-    return ClusteringMeasured(setup, compiled, environment, image, results, offsets, box_study())
+    measured.offsets, measured.box = offsets, box_study()
+    return measured

@@ -24,6 +24,7 @@ from shadefit.fresnel import ColourSettings, metal_label
 from ._plotting import Plotter, _serial
 
 if TYPE_CHECKING:
+    from shadefit._background import Background
     from shadefit.geometry import SceneGeometry
 
     from ._schema import Node
@@ -84,6 +85,9 @@ class RunContext:
     #: that uses another's choice: a glass of a ``[materials]`` glass weighs by the
     #: fresnel effect's emitted function. The run measures fresnel first.
     measured: Mapping[str, Any] = field(default_factory=dict)
+    #: Where an effect may start work that a later step collects (the clustering
+    #: receivers' frame references, during the GPU checks); None computes it then.
+    background: Background | None = None
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from shadefit import glrun
+from shadefit._background import Background
 from shadefit.fits import target_language
 
 from ._effect import EFFECT_TITLES, STUDIES_LEFT_OUT, Preflighted, RunContext, shader_file
@@ -97,7 +98,9 @@ def run_scene(
                 raise glrun.ToolMissingError(
                     f"{scene.source}: `glsl` lists {target}, whose checks need it: {error}"
                 ) from None
-        with plotter(workers) as plot:  # workers start now and import while the fits run
+        # Figure workers start now and import while the fits run; the background thread
+        # is stopped and joined before the staging folder is discarded or committed.
+        with plotter(workers) as plot, Background() as background:
             context = RunContext(
                 scene.name,
                 command,
@@ -107,6 +110,7 @@ def run_scene(
                 progress or (lambda _: None),
                 plot,
                 studies=studies,
+                background=background,
             )
             return _run(scene, staging, context, gl.info.describe())
     except BaseException:

@@ -6,10 +6,12 @@ from __future__ import annotations
 
 import contextlib
 import sys
+import threading
 from collections.abc import Callable, Iterator
+from contextvars import ContextVar
 from typing import IO
 
-__all__ = ["Say", "fraction", "fractions", "progress"]
+__all__ = ["STOP", "Cancelled", "Say", "fraction", "fractions", "progress"]
 
 #: Takes one progress message (the current step).
 Say = Callable[[str], None]
@@ -19,10 +21,26 @@ Fraction = Callable[[float], None]
 _FRACTION: list[Fraction] = []
 
 
+#: In a background job (:mod:`shadefit._background`), the event that says its result is
+#: no longer wanted; None on the command's own thread.
+STOP: ContextVar[threading.Event | None] = ContextVar("shadefit_stop", default=None)
+
+
+class Cancelled(Exception):
+    """Raised by :func:`fraction` in a background job whose result is no longer wanted."""
+
+
 def fraction(done: int, total: int) -> None:
     """Report that ``done`` of ``total`` units of the current step are done. Long loops
-    (the tracer's batches) call it between units: the terminal shows the percentage, and
-    a SIGTERM recorded while a C call held the thread is raised here (shadefit/cli.py)."""
+    (the tracer's batches, the texel sums' chunks) call it between units: the terminal
+    shows the percentage, and a SIGTERM recorded while a C call held the thread is raised
+    here (shadefit/cli.py). In a background job it reports nothing (the terminal shows
+    the command's own step) and raises :class:`Cancelled` once the job is cancelled."""
+    stop = STOP.get()
+    if stop is not None:
+        if stop.is_set():
+            raise Cancelled("the background job was cancelled")
+        return
     for hook in _FRACTION:
         hook(done / total if total > 0 else 1.0)
 
