@@ -1,10 +1,13 @@
 """Rays on the CPU by Embree 4 (the ``embreex`` package): the second, independent ray
 engine that checks the JAX tracer, and the shadow-ray engine of thesis IV.
 
-Embree traces float32 triangles. Batches are split over the cores with threads (embreex
-releases the GIL while Embree runs: measured 2.0× on 2 cores for 10⁶ rays). ``t_min`` is
-applied by starting each ray ``t_min`` along its direction (Embree's own ``tnear`` is
-not exposed by embreex), and a miss is ``+inf`` with primitive ``-1``.
+Embree traces float32 triangles, in its robust mode (``RTC_SCENE_FLAG_ROBUST``), which
+still lets some rays through a vertex that float32 triangles share (measured: rays from
+inside an icosphere aimed at its vertices, geometry/_tracer.py guards against it). Batches
+are split over the cores with threads (embreex releases the GIL while Embree runs:
+measured 2.0× on 2 cores for 10⁶ rays). ``t_min`` is applied by starting each ray
+``t_min`` along its direction (Embree's own ``tnear`` is not exposed by embreex), and a
+miss is ``+inf`` with primitive ``-1``.
 """
 
 from __future__ import annotations
@@ -67,7 +70,7 @@ class EmbreeTracer:
         if not np.all(np.isfinite(soup)):
             raise ValueError("triangle vertices must be finite")
         self.triangles = soup
-        self._scene: Any = rtcore_scene.EmbreeScene()
+        self._scene: Any = rtcore_scene.EmbreeScene(robust=True)
         self._mesh = TriangleMesh(self._scene, soup)
         self.workers = workers or max(1, len(os.sched_getaffinity(0)))
 

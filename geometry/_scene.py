@@ -304,6 +304,30 @@ def _rectangle(corner: F64, edge_u: F64, edge_v: F64) -> tuple[F64, F64]:
     return tris, uvs
 
 
+def _corners(low: F64, high: F64) -> F64:
+    """The eight corners ``(8, 3)`` of the axis-aligned box ``[low, high]``."""
+    return np.array(
+        [[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1]) for z in (low[2], high[2])]
+    )
+
+
+def _on_corners(triangles: F64, corners: F64) -> F64:
+    """``triangles`` with every vertex replaced by the nearest of ``corners`` (the room's
+    or a box's, each computed once), so that faces meeting at an edge share its corners
+    to the bit, as the tracer's watertight test needs (geometry/_watertight.py): a
+    face's corner plus its edges rounds differently from face to face."""
+    distance = np.linalg.norm(triangles[..., None, :] - corners, axis=-1)  # (M, 3, 8)
+    return corners[np.argmin(distance, axis=-1)]
+
+
+def _placed(triangles: F64, transform: Transform) -> F64:
+    """A mesh's triangles in world space, each distinct vertex transformed once, so that
+    the triangles sharing it share its world position to the bit."""
+    flat = np.asarray(triangles, np.float64).reshape(-1, 3) + 0.0  # −0 as +0
+    unique, inverse = np.unique(flat, axis=0, return_inverse=True)
+    return transform.apply(unique)[inverse.reshape(-1)].reshape(np.shape(triangles))
+
+
 def room_faces(low: F64, high: F64) -> list[tuple[str, F64, F64, F64]]:
     """The room's six rectangles ``(name, corner, edge_u, edge_v)``, facing inwards."""
     faces = []
@@ -380,16 +404,21 @@ class SceneGeometry:
 
         low, high = np.asarray(self.room_min, float), np.asarray(self.room_max, float)
         faces = zip(room_faces(low, high), self.room_surfaces, strict=True)
+        room_corners = _corners(low, high)
         for (face, corner, eu, ev), surface in faces:
-            add_triangles(add(f"room.{face}", surface), *_rectangle(corner, eu, ev))
+            t, uv = _rectangle(corner, eu, ev)
+            add_triangles(add(f"room.{face}", surface), _on_corners(t, room_corners), uv)
         for shape in self.shapes:
             index = add(shape.name, shape.surface)
             tf = shape.transform
             if shape.kind == "box":
                 parts = [_rectangle(*face) for face in box_faces(shape.size, tf)]
+                half = np.asarray(shape.size, np.float64) / 2
                 add_triangles(
                     index,
-                    np.concatenate([p[0] for p in parts]),
+                    _on_corners(
+                        np.concatenate([p[0] for p in parts]), tf.apply(_corners(-half, half))
+                    ),
                     np.concatenate([p[1] for p in parts]),
                 )
             elif shape.kind == "quad":
@@ -400,7 +429,7 @@ class SceneGeometry:
             elif shape.kind == "mesh":
                 assert shape.triangles is not None  # scales are positive: winding kept
                 uv = shape.uvs if shape.uvs is not None else np.zeros((len(shape.triangles), 3, 2))
-                add_triangles(index, tf.apply(shape.triangles), uv, per_facet=1)
+                add_triangles(index, _placed(shape.triangles, tf), uv, per_facet=1)
             elif shape.kind == "sphere":
                 scale = shape.transform.scale[0]
                 rot = tf.rotation().T

@@ -8,21 +8,28 @@ Two ways to the same float64 hits:
   triangles, then over the spheres, keeping the closest so far): exact and simple, with
   memory linear in the rays and a cost of rays × primitives.
 - **accelerated** (meshes): Embree's BVH (:class:`~geometry.EmbreeTracer`, float32)
-  names each ray's closest triangle; that triangle and every triangle sharing a vertex
-  with it (at most :data:`MAX_NEIGHBOURS`) are tested again in float64 and the closest
-  is kept, so a ray that float32 put on the wrong side of a shared edge gets the
-  triangle float64 finds; the spheres are tested exactly as in the direct way; a ray
-  whose float64 test misses every candidate (float32 let it through a crack, or put it
-  just inside a silhouette) is traced the direct way. The hit, its normal, surface
-  coordinates and radiance are then the direct way's, from the same formulas. A
-  triangle float32 misses although float64 hits it, with no neighbour of Embree's
-  triangle in between, is missed here too: a silhouette ray within float32's rounding
-  (about 1e-7 of the scene's size) of an open edge.
+  names each ray's closest triangle, and that of two rays beside it (a hundred float32
+  units in the last place away: Embree lets some rays through a shared vertex, to what
+  lies behind); where the three name triangles that share a vertex, the first and every
+  triangle sharing a vertex with it (at most :data:`MAX_NEIGHBOURS`) are tested again in
+  float64 and the closest is kept, so a ray that float32 put on the wrong side of a
+  shared edge gets the triangle float64 finds; where they disagree, the neighbours of
+  all three are; the spheres are tested exactly as in the direct way; a ray whose
+  float64 test misses every candidate (or put just inside a silhouette by float32) is
+  traced the direct way. The hit, its normal, surface coordinates and radiance are then
+  the direct way's, from the same formulas. A triangle float32 misses although float64
+  hits it, with no neighbour of Embree's triangles in between, is missed here too: a
+  silhouette ray within float32's rounding (about 1e-7 of the scene's size) of an open
+  edge, or a crack in a mesh whose triangles are smaller than the shift (about 2e-5 of
+  its largest coordinate).
 
-The triangle test is Möller–Trumbore, the sphere test that of Haines et al. 2019
-(:mod:`._rays`). A ray that starts on a surface skips it with ``t_min``; a ray through a
-shared edge takes the first triangle in scene order; a ray in a triangle's plane misses
-it; a miss is ``t = +inf``, shape −1 and zero radiance: values, never NaN.
+The triangle test is watertight (:mod:`._watertight`: Woop et al.'s, with exact signs,
+so no ray slips between two triangles that share an edge or a vertex), the sphere test
+that of Haines et al. 2019 (:mod:`._rays`); the barycentric coordinates of the triangle
+hit (for its surface coordinates) are Möller–Trumbore's. A ray that starts on a surface
+skips it with ``t_min``; a ray through a shared edge takes the triangle float64 puts
+nearer, the first in scene order on a tie; a ray in a triangle's plane misses it; a miss
+is ``t = +inf``, shape −1 and zero radiance: values, never NaN.
 :func:`trace_rays` (the direct way) is safe under ``jit`` and ``vmap``. Rays go in
 batches bounded by their work (:data:`BATCH_WORK` ray–primitive tests), so no batch
 holds the thread for long: Ctrl-C and SIGTERM are honoured between batches, and each
@@ -48,6 +55,7 @@ from shadefit.fresnel import float64
 from ._patterns import pattern_radiance
 from ._rays import _moller_trumbore, intersect_sphere
 from ._scene import CompiledScene
+from ._watertight import crossing, ray_frames, triangle_planes
 
 __all__ = [
     "BATCH",
@@ -97,6 +105,9 @@ class SceneArrays(NamedTuple):
     sphere_rotation: Array  # (K, 3, 3)
     sphere_shape: Array  # (K,)
     patterns: Array  # (S, 16)
+    centre: Array  # (3,): the triangles' bounding box's centre, the origin of the next two
+    triangle_corners: Array  # (M, 3, 3): the triangles about the centre (._watertight)
+    triangle_planes: Array  # (M, 4): each triangle's plane (n, n · a)
 
 
 class SceneHit(NamedTuple):
@@ -126,6 +137,8 @@ def scene_arrays(scene: CompiledScene) -> SceneArrays:
 def _arrays(scene: CompiledScene) -> SceneArrays:
     if len(scene.triangles) == 0:
         raise ValueError("a compiled scene has triangles (its room's)")
+    corners = np.asarray(scene.triangles, np.float64).reshape(-1, 3)
+    centre = (corners.min(axis=0) + corners.max(axis=0)) / 2
     return SceneArrays(
         jnp.asarray(scene.triangles, jnp.float64),
         jnp.asarray(scene.triangle_uvs, jnp.float64),
@@ -136,6 +149,9 @@ def _arrays(scene: CompiledScene) -> SceneArrays:
         jnp.asarray(scene.sphere_rotation, jnp.float64),
         jnp.asarray(scene.sphere_shape, jnp.int32),
         jnp.asarray(scene.patterns, jnp.float64),
+        jnp.asarray(centre, jnp.float64),
+        jnp.asarray(np.asarray(scene.triangles, np.float64) - centre, jnp.float64),
+        jnp.asarray(triangle_planes(scene.triangles, centre), jnp.float64),
     )
 
 
@@ -143,18 +159,23 @@ def _closest(s: SceneArrays, o: Array, d: Array, t_min: float) -> tuple[Array, A
     """Distance and primitive index (−1: none) of the closest hit of each ray."""
     n = o.shape[0]
     count = s.triangles.shape[0]
+    frames = ray_frames(o, d, s.centre)
 
     def triangle(
-        carry: tuple[Array, Array], item: tuple[Array, Array]
+        carry: tuple[Array, Array], item: tuple[Array, Array, Array]
     ) -> tuple[tuple[Array, Array], None]:
         best, index = carry
-        tri, i = item
-        t, u, v, crosses = _moller_trumbore(o, d, tri[0], tri[1] - tri[0], tri[2] - tri[0], t_min)
-        closer = crosses & (u >= 0) & (v >= 0) & (u + v <= 1) & (t < best)
+        corners, plane, i = item
+        t, meets = crossing(frames, d, corners, plane, t_min)
+        closer = meets & (t < best)
         return (jnp.where(closer, t, best), jnp.where(closer, i, index)), None
 
     carry = (jnp.full(n, jnp.inf, o.dtype), jnp.full(n, -1, jnp.int32))
-    carry, _ = jax.lax.scan(triangle, carry, (s.triangles, jnp.arange(count, dtype=jnp.int32)))
+    carry, _ = jax.lax.scan(
+        triangle,
+        carry,
+        (s.triangle_corners, s.triangle_planes, jnp.arange(count, dtype=jnp.int32)),
+    )
     return _closer_spheres(s, o, d, t_min, carry)
 
 
@@ -253,14 +274,13 @@ def _candidates_closest(
     each row in scene order, so a tie keeps the first as the direct way does) and the
     spheres, in float64; and whether a candidate triangle was hit."""
     n = o.shape[0]
+    frames = ray_frames(o, d, s.centre)
 
     def column(carry: tuple[Array, Array], index: Array) -> tuple[tuple[Array, Array], None]:
         best, chosen = carry
-        tri = s.triangles[jnp.maximum(index, 0)]
-        t, u, v, crosses = _moller_trumbore(
-            o, d, tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0], t_min
-        )
-        closer = (index >= 0) & crosses & (u >= 0) & (v >= 0) & (u + v <= 1) & (t < best)
+        j = jnp.maximum(index, 0)
+        t, meets = crossing(frames, d, s.triangle_corners[j], s.triangle_planes[j], t_min)
+        closer = (index >= 0) & meets & (t < best)
         return (jnp.where(closer, t, best), jnp.where(closer, index, chosen)), None
 
     carry = (jnp.full(n, jnp.inf, o.dtype), jnp.full(n, -1, jnp.int32))
@@ -321,6 +341,7 @@ class _Built(NamedTuple):
     triangles: Array  # the scene's own array (kept, so its id names it)
     tracer: Any  # EmbreeTracer
     neighbours: np.ndarray  # (M, K) int32
+    shift: float  # how far beside each ray the two others go (SHIFT_ULPS)
 
 
 _BUILT: OrderedDict[int, _Built] = OrderedDict()
@@ -335,7 +356,9 @@ def _built(s: SceneArrays) -> _Built:
     from ._embree import EmbreeTracer
 
     soup = np.asarray(s.triangles)
-    entry = _Built(s.triangles, EmbreeTracer(soup), vertex_neighbours(soup))
+    largest = float(np.max(np.abs(soup)))
+    shift = SHIFT_ULPS * float(np.spacing(np.float32(max(largest, 1e-30))))
+    entry = _Built(s.triangles, EmbreeTracer(soup), vertex_neighbours(soup), shift)
     _BUILT[id(s.triangles)] = entry
     while len(_BUILT) > _BUILT_SCENES:
         _BUILT.popitem(last=False)
@@ -360,21 +383,84 @@ def batch_size(s: SceneArrays) -> int:
     return _rays_per_batch(int(s.triangles.shape[0]) + spheres)
 
 
+#: The two rays beside each ray that Embree also traces (accelerated way), this many
+#: float32 units in the last place of the scene's largest coordinate away from it: far
+#: enough that float32's cracks (a unit or two wide) do not hold all three.
+SHIFT_ULPS = 128
+#: Rays per padded batch of the second float64 test (accelerated way: the rays whose
+#: three Embree hits disagree).
+DISAGREEING_BATCH = 1 << 8
+
+
+def _beside(d: np.ndarray, shift: float) -> list[np.ndarray]:
+    """Two offsets ``(N, 3)`` of length ``shift`` across each direction of ``d``, at
+    right angles to it and to each other."""
+    axis = np.zeros_like(d)
+    axis[np.arange(len(d)), np.argmin(np.abs(d), axis=1)] = 1.0
+    first = np.cross(d, axis)
+    first /= np.maximum(np.linalg.norm(first, axis=1, keepdims=True), 1e-300)
+    second = np.cross(d, first)
+    second /= np.maximum(np.linalg.norm(second, axis=1, keepdims=True), 1e-300)
+    return [shift * first, shift * second]
+
+
+def _suggested(built: _Built, o: np.ndarray, d: np.ndarray, t_min: float) -> np.ndarray:
+    """Embree's closest triangle ``(N, 3)`` for each ray and for the two rays beside it
+    (:data:`SHIFT_ULPS`); −1 where Embree hit nothing."""
+    shifts = [np.zeros_like(o), *_beside(d, built.shift)]
+    return np.stack(
+        [built.tracer.closest(o + shift, d, t_min).primitive for shift in shifts], axis=1
+    )
+
+
 def _accelerated_closest(
     s: SceneArrays, o: Array, d: Array, valid: int, t_min: float
 ) -> tuple[Array, Array]:
     """Distance and primitive of each ray's closest hit, the accelerated way, for a
-    padded batch whose first ``valid`` rays are real."""
+    padded batch whose first ``valid`` rays are real.
+
+    Embree's float32 triangles have cracks where its own test lets a ray through a
+    shared edge or vertex (in its robust mode too: measured on an icosphere seen from
+    inside), and such a ray hits what lies behind. So Embree also traces two rays beside
+    each (:data:`SHIFT_ULPS` away): where the three hit triangles that share a vertex
+    (or all miss), the first one's neighbours are the candidates; where they disagree
+    (a crack, or a silhouette within the shift), the neighbours of all three are, in a
+    second float64 test."""
     built = _built(s)
     size = o.shape[0]
-    embree = built.tracer.closest(np.asarray(o[:valid]), np.asarray(d[:valid]), t_min)
+    suggested = _suggested(built, np.asarray(o[:valid]), np.asarray(d[:valid]), t_min)
+    main = suggested[:, 0]
+    for k in (1, 2):  # where Embree's own ray missed, the first ray beside that hit
+        main = np.where(main < 0, suggested[:, k], main)
+    hit = np.flatnonzero(main >= 0)
+    near = built.neighbours[main[hit]]  # (H, K)
+    agree = np.ones(valid, bool)
+    for k in range(3):
+        other = suggested[hit, k]
+        agree[hit] &= (other < 0) | np.any(near == other[:, None], axis=1)
     candidates = np.full((size, built.neighbours.shape[1]), -1, np.int32)
-    hit = np.flatnonzero(embree.hit)
-    candidates[hit] = built.neighbours[embree.primitive[hit]]
+    candidates[hit] = near
     t, primitive, found = _candidates_closest(s, o, d, jnp.asarray(candidates), t_min)
-    lost = np.flatnonzero(~np.asarray(found)[:valid])
+    t, primitive, found = np.array(t), np.array(primitive), np.array(found)
+    disagree = np.flatnonzero(~agree)
+    for start in range(0, len(disagree), DISAGREEING_BATCH):
+        rays = disagree[start : start + DISAGREEING_BATCH]
+        union = built.neighbours[np.maximum(suggested[rays], 0)]  # (R, 3, K)
+        union = np.where((suggested[rays] >= 0)[:, :, None], union, -1).reshape(len(rays), -1)
+        union = np.sort(np.where(union < 0, np.iinfo(np.int32).max, union), axis=1)
+        union = np.where(union == np.iinfo(np.int32).max, -1, union).astype(np.int32)
+        pad = DISAGREEING_BATCH - len(rays)
+        ut, up, uf = _candidates_closest(
+            s,
+            jnp.pad(o[rays], ((0, pad), (0, 0))),
+            jnp.pad(d[rays], ((0, pad), (0, 0))),
+            jnp.asarray(np.pad(union, ((0, pad), (0, 0)), constant_values=-1)),
+            t_min,
+        )
+        t[rays], primitive[rays] = np.asarray(ut)[: len(rays)], np.asarray(up)[: len(rays)]
+        found[rays] = np.asarray(uf)[: len(rays)]
+    lost = np.flatnonzero(~found[:valid])
     if len(lost):  # float64 hit none of Embree's candidates: every primitive, directly
-        t, primitive = np.array(t), np.array(primitive)
         direct = _rays_per_batch(int(s.triangles.shape[0] + s.sphere_radius.shape[0]))
         for start in range(0, len(lost), direct):
             rays = lost[start : start + direct]
@@ -383,8 +469,7 @@ def _accelerated_closest(
             ld = jnp.pad(d[rays], ((0, pad), (0, 0)))
             lt, lp = _closest_jit(s, lo, ld, t_min)
             t[rays], primitive[rays] = np.asarray(lt)[: len(rays)], np.asarray(lp)[: len(rays)]
-        t, primitive = jnp.asarray(t), jnp.asarray(primitive)
-    return t, primitive
+    return jnp.asarray(t), jnp.asarray(primitive)
 
 
 def _rays(origins: ArrayLike, directions: ArrayLike) -> tuple[Array, Array]:
