@@ -413,6 +413,11 @@ def _suggested(built: _Built, o: np.ndarray, d: np.ndarray, t_min: float) -> np.
     )
 
 
+def _padded(rows: np.ndarray, size: int, value: float) -> Array:
+    """``rows`` padded with ``value`` to ``size`` rows, as a JAX array."""
+    return jnp.asarray(np.pad(rows, ((0, size - len(rows)), (0, 0)), constant_values=value))
+
+
 def _accelerated_closest(
     s: SceneArrays, o: Array, d: Array, valid: int, t_min: float
 ) -> tuple[Array, Array]:
@@ -428,7 +433,8 @@ def _accelerated_closest(
     second float64 test."""
     built = _built(s)
     size = o.shape[0]
-    suggested = _suggested(built, np.asarray(o[:valid]), np.asarray(d[:valid]), t_min)
+    rays_o, rays_d = np.asarray(o), np.asarray(d)  # gathers in NumPy: no XLA op per shape
+    suggested = _suggested(built, rays_o[:valid], rays_d[:valid], t_min)
     main = suggested[:, 0]
     for k in (1, 2):  # where Embree's own ray missed, the first ray beside that hit
         main = np.where(main < 0, suggested[:, k], main)
@@ -449,12 +455,11 @@ def _accelerated_closest(
         union = np.where((suggested[rays] >= 0)[:, :, None], union, -1).reshape(len(rays), -1)
         union = np.sort(np.where(union < 0, np.iinfo(np.int32).max, union), axis=1)
         union = np.where(union == np.iinfo(np.int32).max, -1, union).astype(np.int32)
-        pad = DISAGREEING_BATCH - len(rays)
         ut, up, uf = _candidates_closest(
             s,
-            jnp.pad(o[rays], ((0, pad), (0, 0))),
-            jnp.pad(d[rays], ((0, pad), (0, 0))),
-            jnp.asarray(np.pad(union, ((0, pad), (0, 0)), constant_values=-1)),
+            _padded(rays_o[rays], DISAGREEING_BATCH, 0.0),
+            _padded(rays_d[rays], DISAGREEING_BATCH, 0.0),
+            _padded(union, DISAGREEING_BATCH, -1),
             t_min,
         )
         t[rays], primitive[rays] = np.asarray(ut)[: len(rays)], np.asarray(up)[: len(rays)]
@@ -464,9 +469,7 @@ def _accelerated_closest(
         direct = _rays_per_batch(int(s.triangles.shape[0] + s.sphere_radius.shape[0]))
         for start in range(0, len(lost), direct):
             rays = lost[start : start + direct]
-            pad = direct - len(rays)
-            lo = jnp.pad(o[rays], ((0, pad), (0, 0)))
-            ld = jnp.pad(d[rays], ((0, pad), (0, 0)))
+            lo, ld = _padded(rays_o[rays], direct, 0.0), _padded(rays_d[rays], direct, 0.0)
             lt, lp = _closest_jit(s, lo, ld, t_min)
             t[rays], primitive[rays] = np.asarray(lt)[: len(rays)], np.asarray(lp)[: len(rays)]
     return jnp.asarray(t), jnp.asarray(primitive)

@@ -27,13 +27,14 @@ Möller–Trumbore (:mod:`._rays`), which rounds ``u`` and ``v`` per triangle, l
 those rays through (a zero-radiance texel in a reference).
 
 The error terms are computed for every ray and triangle, fused with the rest (about a
-tenth of the test's time, measured; a branch to compute them only where products tie
-cost more than it saved). Each corner's and edge's numbers are separate arrays, not
-slices of one, so XLA fuses the whole test into the scan's loop: 1.45× Möller–Trumbore's
-rays/s on the default room as the tracer wrote it before. Coordinates are taken about the scene's
-centre. Exactness holds while the products neither overflow nor fall below float64's
-normal range: corners and origins within about 1e150 of the centre and apart by more
-than about 1e-150 (any scene in metres).
+tenth of the test's time, measured). Each corner's and edge's numbers are separate
+arrays, not slices of one, and nothing is reduced over an axis, so XLA fuses the whole
+test into the scan's loop: about 1.45× Möller–Trumbore's rays/s on the default room as
+the tracer wrote it before (a first version with slices, gathers, reductions and the
+error terms behind a ``lax.cond`` had half of them; docs/performance.md). Coordinates
+are taken about the scene's centre. Exactness holds while the products neither overflow
+nor fall below float64's normal range: corners and origins within about 1e150 of the
+centre and apart by more than about 1e-150 (any scene in metres).
 """
 
 from __future__ import annotations
