@@ -75,7 +75,10 @@ class EmbreeTracer:
         self.workers = workers or max(1, len(os.sched_getaffinity(0)))
 
     def _split(self, function: Any, count: int) -> list[Any]:
-        slices = [slice(i, min(i + CHUNK, count)) for i in range(0, count, CHUNK)]
+        """``function`` of each slice of ``count`` rays: as many slices as workers (at
+        most :data:`CHUNK` rays each), so that a batch keeps every core busy."""
+        step = max(1, min(CHUNK, -(-count // self.workers)))
+        slices = [slice(i, min(i + step, count)) for i in range(0, count, step)]
         if self.workers == 1 or len(slices) == 1:
             return [function(s) for s in slices]
         with ThreadPoolExecutor(self.workers) as pool:
@@ -110,6 +113,22 @@ class EmbreeTracer:
             hit[:, None] & (length > 0), normal / np.where(length > 0, length, 1), 0.0
         )
         return EmbreeHits(t, primitive, np.where(hit[:, None], uv, 0.0), normal)
+
+    def primitives(
+        self, origins: ArrayLike, directions: ArrayLike, t_min: float = 0.0
+    ) -> NDArray[np.int64]:
+        """The closest triangle of each ray at ``t ≥ t_min`` (−1 where it missed): Embree's
+        bare query, without the distances, barycentric weights and normals that
+        :meth:`closest` converts (the accelerated float64 tracer recomputes the hit)."""
+        o, d = _rays(origins, directions)
+        start = o + np.float32(t_min) * d
+
+        def run(part: slice) -> NDArray[Any]:
+            result: NDArray[Any] = self._scene.run(start[part], d[part])
+            return result
+
+        parts = self._split(run, len(o)) if len(o) else [np.zeros(0, np.int32)]
+        return np.concatenate(parts).astype(np.int64)
 
     def occluded(
         self, origins: ArrayLike, directions: ArrayLike, t_max: ArrayLike, t_min: float = 0.0

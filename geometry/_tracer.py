@@ -383,34 +383,31 @@ def batch_size(s: SceneArrays) -> int:
     return _rays_per_batch(int(s.triangles.shape[0]) + spheres)
 
 
-#: The two rays beside each ray that Embree also traces (accelerated way), this many
-#: float32 units in the last place of the scene's largest coordinate away from it: far
-#: enough that float32's cracks (a unit or two wide) do not hold all three.
+#: The two rays beside each ray that Embree also traces (accelerated way) start this many
+#: float32 units in the last place of the scene's largest coordinate from its origin
+#: (along two world axes, at least 0.7 of it across the ray): far enough that float32's
+#: cracks (a unit or two wide) do not hold all three.
 SHIFT_ULPS = 128
 #: Rays per padded batch of the second float64 test (accelerated way: the rays whose
 #: three Embree hits disagree).
 DISAGREEING_BATCH = 1 << 8
 
 
-def _beside(d: np.ndarray, shift: float) -> list[np.ndarray]:
-    """Two offsets ``(N, 3)`` of length ``shift`` across each direction of ``d``, at
-    right angles to it and to each other."""
-    axis = np.zeros_like(d)
-    axis[np.arange(len(d)), np.argmin(np.abs(d), axis=1)] = 1.0
-    first = np.cross(d, axis)
-    first /= np.maximum(np.linalg.norm(first, axis=1, keepdims=True), 1e-300)
-    second = np.cross(d, first)
-    second /= np.maximum(np.linalg.norm(second, axis=1, keepdims=True), 1e-300)
-    return [shift * first, shift * second]
-
-
 def _suggested(built: _Built, o: np.ndarray, d: np.ndarray, t_min: float) -> np.ndarray:
-    """Embree's closest triangle ``(N, 3)`` for each ray and for the two rays beside it
-    (:data:`SHIFT_ULPS`); −1 where Embree hit nothing."""
-    shifts = [np.zeros_like(o), *_beside(d, built.shift)]
-    return np.stack(
-        [built.tracer.closest(o + shift, d, t_min).primitive for shift in shifts], axis=1
-    )
+    """Embree's closest triangle ``(N, 3)`` for each ray and for the two rays beside it,
+    whose origins are moved :data:`SHIFT_ULPS` along each of the two world axes the ray
+    is least aligned with (at least 0.7 of the shift across the ray, and never along one
+    line: the ray's largest component is at least 1/√3); −1 where Embree hit nothing.
+    The three sets are one Embree call, split over the cores."""
+    n = len(o)
+    rows = np.arange(n)
+    axis = np.argmax(np.abs(d), axis=1)
+    origins = np.empty((3, n, 3))
+    origins[:] = o
+    for k in (1, 2):
+        origins[k, rows, (axis + k) % 3] += built.shift
+    directions = np.broadcast_to(d, (3, n, 3)).reshape(-1, 3)
+    return built.tracer.primitives(origins.reshape(-1, 3), directions, t_min).reshape(3, n).T
 
 
 def _padded(rows: np.ndarray, size: int, value: float) -> Array:
@@ -439,13 +436,17 @@ def _accelerated_closest(
     for k in (1, 2):  # where Embree's own ray missed, the first ray beside that hit
         main = np.where(main < 0, suggested[:, k], main)
     hit = np.flatnonzero(main >= 0)
-    near = built.neighbours[main[hit]]  # (H, K)
+    # Most rays' three hits name one triangle (or miss): only the others are searched.
+    same = np.all((suggested == main[:, None]) | (suggested < 0), axis=1)
+    check = np.flatnonzero((main >= 0) & ~same)
+    near = built.neighbours[main[check]]  # (C, K)
+    others = suggested[check]  # (C, 3)
     agree = np.ones(valid, bool)
-    for k in range(3):
-        other = suggested[hit, k]
-        agree[hit] &= (other < 0) | np.any(near == other[:, None], axis=1)
+    agree[check] = np.all(
+        (others < 0) | np.any(near[:, None, :] == others[:, :, None], axis=2), axis=1
+    )
     candidates = np.full((size, built.neighbours.shape[1]), -1, np.int32)
-    candidates[hit] = near
+    candidates[hit] = built.neighbours[main[hit]]  # (H, K)
     t, primitive, found = _candidates_closest(s, o, d, jnp.asarray(candidates), t_min)
     t, primitive, found = np.array(t), np.array(primitive), np.array(found)
     disagree = np.flatnonzero(~agree)

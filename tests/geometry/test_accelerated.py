@@ -199,11 +199,8 @@ def test_a_ray_embree_misses_is_traced_directly(
     built = _tracer._built(meshes)
 
     class Blind:
-        def closest(self, origins: np.ndarray, directions: np.ndarray, t_min: float) -> object:
-            hits = built.tracer.closest(origins, directions, t_min)
-            return type(hits)(
-                np.full_like(hits.t, np.inf), np.full_like(hits.primitive, -1), hits.uv, hits.normal
-            )
+        def primitives(self, origins: np.ndarray, directions: np.ndarray, t_min: float) -> object:
+            return np.full_like(built.tracer.primitives(origins, directions, t_min), -1)
 
     monkeypatch.setitem(_tracer._BUILT, id(meshes.triangles), built._replace(tracer=Blind()))
     blind = geometry.trace(meshes, o, d)

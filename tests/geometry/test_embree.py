@@ -108,3 +108,23 @@ def test_batches_split_over_the_cores_give_the_same_hits() -> None:
     one = geometry.EmbreeTracer(triangles, workers=1).closest(origins, directions)
     many = geometry.EmbreeTracer(triangles, workers=4).closest(origins, directions)
     assert np.array_equal(one.t, many.t) and np.array_equal(one.primitive, many.primitive)
+
+
+def test_the_bare_query_names_the_closest_hits_triangles() -> None:
+    """``primitives`` (the accelerated tracer's query) gives ``closest``'s triangles, −1
+    for a miss and behind ``t_min``, split over any number of workers."""
+    triangles = _scene()
+    rng = np.random.default_rng(SEED + 2)
+    origins = rng.uniform(-1, 1, size=(2 * 65_536 + 5, 3))
+    directions = rng.normal(size=origins.shape)
+    origins[:3] = [[5.0, 5.0, 5.0], [5.0, 5.0, 5.0], [5.0, 5.0, 5.0]]  # away from the scene
+    directions[:3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 1.0]]
+    closest = geometry.EmbreeTracer(triangles).closest(origins, directions, t_min=1e-3)
+    for workers in (1, 3):
+        bare = geometry.EmbreeTracer(triangles, workers=workers).primitives(
+            origins, directions, t_min=1e-3
+        )
+        assert bare.dtype == np.int64 and np.array_equal(bare, closest.primitive)
+    assert np.all(closest.primitive[:3] == -1) and np.count_nonzero(closest.hit) > len(origins) // 2
+    box = geometry.EmbreeTracer(_box([0, 0, 0], [1, 1, 1]))
+    assert list(box.primitives([[0.5, 0.5, 1.0]], [[0, 0, 1.0]], t_min=1e-4)) == [-1]
