@@ -11,7 +11,9 @@ maps bound (:func:`run_samples`, the twin of :func:`glrun.render_samples`):
 - Metal: no Metal compiler runs on Linux. Metal is C++14-based, so the source is
   compiled as C++17 by g++ against ``glrun/msl/metal_stdlib`` (a CPU stand-in for the
   part of the Metal library the shaders call, float32 throughout, floating constants
-  single precision) and run on the CPU;
+  single precision) and run on the CPU, the library in an unnamed namespace (internal
+  linkage: g++ compiles only the functions the call reaches, 0.9 → 0.4 s a build of the
+  default scene's file);
 - GLSL: run on the GL device as it is.
 
 The same float32 inputs reach every language: sample ``i``'s from float textures at pixel
@@ -369,7 +371,9 @@ def _msl_samples(
 ) -> str:
     lines = [
         f'#include "{PRELUDE_HEADER}"',
+        "namespace {  // the library's functions unused by the call are not compiled",
         library,
+        "}  // namespace",
         "static std::vector<float> sf_read(const std::string& path, size_t count) {",
         "    std::vector<float> v(count);",
         '    FILE* f = std::fopen(path.c_str(), "rb");',

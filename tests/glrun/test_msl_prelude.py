@@ -70,3 +70,21 @@ def test_a_cache_folder_that_cannot_hold_it_only_costs_time(
     folder = _targets._PRELUDES[glrun.target_tools("msl")[0]]
     assert (folder / _targets.PRELUDE_HEADER).is_file()
     assert not (folder / f"{_targets.PRELUDE_HEADER}.gch").exists()
+
+
+def test_the_library_is_compiled_with_internal_linkage(fresh: Path) -> None:
+    """The library goes into an unnamed namespace ahead of the wrapper (g++ then compiles
+    only what the call reaches), and its functions and constants stay the call's to use:
+    a library with an unused function and a constant gives the call's values."""
+    library = (
+        "#include <metal_stdlib>\nusing namespace metal;\n"
+        "constant float SF_SCALE = 2.0f;\n"
+        "float sf_twice(float v) { return SF_SCALE * v; }\n"
+        "float sf_unused(float v) { return v * v; }\n"
+    )
+    source = _targets._msl_samples(library, "float4(sf_twice(a.x), 0.0f, 0.0f, 1.0f)", 4, 1, {}, {})
+    start, end = source.index("namespace {"), source.index("}  // namespace")
+    assert start < source.index(library) < end < source.index("int main(")
+    x = np.linspace(0.0, 1.0, 12).reshape(4, 3)
+    out = glrun.run_samples("msl", library, "float4(sf_twice(a.x), 0.0f, 0.0f, 1.0f)", [x])
+    np.testing.assert_array_equal(out[:, 0], 2 * x[:, 0].astype(np.float32))
