@@ -36,6 +36,7 @@ from ._cube import CLUSTERING_CODE, CubeTexels, texel_solid_angles
 from ._estimates import FresnelTable
 from ._knobs import MAX_REFERENCE_SIZE
 from ._lobes import Lobe, kind_weights, spread
+from ._tiles import behind, kd_order, tiles
 
 __all__ = [
     "MAX_REFERENCE_SIZE",
@@ -50,12 +51,14 @@ __all__ = [
 F64 = NDArray[np.float64]
 #: Shaded points per jitted batch of the texel reference.
 REFERENCE_CHUNK = 16
-#: Texels per jitted batch at most, and at least: a batch's texels are padded to the
-#: next power of two in between, so that every sum of one lobe kind, whatever its texel
-#: count, runs one of a few compiled programs (before, each count was its own: 17
-#: compilations of 0.3–0.9 s in a cold run of the default scene).
-TEXEL_BLOCK = 1 << 15
-SMALLEST_TEXEL_BLOCK = 1 << 10
+#: Tiles (:data:`._tiles.TILE` quads each) per jitted batch: a point batch's tiles are
+#: split into batches of these sizes, the last padded, so that every sum of one lobe
+#: kind, whatever its count, runs one of three compiled programs (before batches of a
+#: fixed size, each count was its own: 17 compilations of 0.3–0.9 s in a cold run of the
+#: default scene).
+TILE_BATCHES = (16, 64, 256)
+#: The share of a batch that may be padding rather than split what is left in two.
+BATCH_WASTE = 0.25
 #: A corner ray this close to parallel to its texel's plane is cut at the centre's distance.
 PARALLEL = 1e-9
 #: Shaded points one traced reference may cover (each traces 6 · size² rays).
@@ -105,11 +108,13 @@ def _texel_sum(
     quads: Array,
     centres: Array,
     radiance: Array,
-    x: Array,
-    normal: Array,
-    view: Array,
+    points: Array,
     fresnel: FresnelTable | None,
+    total: Array,
 ) -> Array:
+    """``total`` plus the sum over the quads ``(K, 4, 3)`` (``centres`` ``(K, 3)``,
+    ``radiance`` ``(K, 3)``) at the ``points`` ``(N, 9)``: each point, normal and view."""
+    x, normal, view = points[:, 0:3], points[:, 3:6], points[:, 6:9]
     p = x[:, None, :]
     omega = jnp.abs(
         geometry.quad_solid_angle(
@@ -124,7 +129,7 @@ def _texel_sum(
     direction = (centre[0] / safe, centre[1] / safe, centre[2] / safe)
     weight, cos = kind_weights(kind, parameter, normal, view, direction, omega, widen)
     if fresnel is None:
-        return jnp.einsum("nk,kc->nc", weight, radiance)
+        return total + jnp.einsum("nk,kc->nc", weight, radiance)
     # fresnel_rgb per channel, each interpolated and summed in one fused loop (the
     # (N, K, 3) table lookup of fresnel_rgb materialised: 2.6 times slower, measured).
     rgb = jnp.asarray(fresnel.rgb)
@@ -132,7 +137,7 @@ def _texel_sum(
     position = jnp.clip(cos, 0.0, 1.0) * last
     index = jnp.clip(jnp.floor(position).astype(jnp.int32), 0, last - 1)
     t = position - index
-    return jnp.stack(
+    return total + jnp.stack(
         [
             jnp.sum(
                 weight * _lerp(rgb[:, c], index, t) * radiance[None, :, c],
@@ -196,57 +201,71 @@ def quad_sums(
 ) -> F64:
     """``(N, 3)``: the lobe's sum at ``x`` over world quads ``(K, 4, 3)`` of constant
     ``radiance`` ``(K, 3)``, each with its exact solid angle from ``x`` (the glossy lobes
-    widened for the texels of a ``size``² map). Call inside :func:`float64`."""
+    widened for the texels of a ``size``² map). A batch of points leaves out the tiles
+    of quads whose every term its lobe weighs by exactly 0 (:mod:`._tiles`). Call inside
+    :func:`float64`."""
     quad_array = np.asarray(quads, np.float64).reshape(-1, 4, 3)
     radiance_array = np.asarray(radiance, np.float64).reshape(-1, 3)
     xs = np.asarray(x, np.float64).reshape(-1, 3)
     out = np.zeros((len(xs), 3))
-    if len(radiance_array) == 0 or len(xs) == 0:
+    tiled = tiles(quad_array, radiance_array)
+    if tiled.occupied == 0 or len(xs) == 0:
         return out
     ns = np.asarray(normal, np.float64).reshape(-1, 3)
     vs = ns if view is None else np.asarray(view, np.float64).reshape(-1, 3)
+    # The planes each point's lobe is 0 behind: its horizon, and Phong's mirror's.
+    planes = [ns]
+    if lobe.kind == "phong":
+        planes.append(2.0 * np.sum(ns * vs, axis=1, keepdims=True) * ns - vs)
     table = None if fresnel is None else FresnelTable(*(jnp.asarray(a) for a in fresnel))
-    blocks = _texel_blocks(quad_array, radiance_array)
+    on_device = (jnp.asarray(tiled.quads), jnp.asarray(tiled.centres), jnp.asarray(tiled.radiance))
     parameter, widen = jnp.asarray(lobe.parameter), jnp.asarray(spread(size))
+    order = kd_order(ns, REFERENCE_CHUNK)
     for start in range(0, len(xs), REFERENCE_CHUNK):
-        stop = min(start + REFERENCE_CHUNK, len(xs))
-        index = np.minimum(np.arange(start, start + REFERENCE_CHUNK), stop - 1)
-        points = jnp.asarray(xs[index]), jnp.asarray(ns[index]), jnp.asarray(vs[index])
-        total = None
-        for block_quads, block_centres, block_radiance in blocks:
-            values = _texel_sum(
-                lobe.kind,
-                parameter,
-                widen,
-                block_quads,
-                block_centres,
-                block_radiance,
-                *points,
-                table,
-            )
-            total = values if total is None else total + values
-        out[start:stop] = np.asarray(total)[: stop - start]
-        fraction(stop, len(xs))  # the terminal's percentage; a background job's cancel
+        pick = order[start : start + REFERENCE_CHUNK]
+        index = np.concatenate([pick, np.full(REFERENCE_CHUNK - len(pick), pick[-1])])
+        left_out = np.zeros((len(pick), tiled.occupied), bool)
+        for plane in planes:
+            left_out |= behind(plane[pick], xs[pick], tiled.centre, tiled.radius)
+        active = np.flatnonzero(~np.all(left_out, axis=0))
+        points = jnp.asarray(np.concatenate([xs[index], ns[index], vs[index]], axis=1))
+        total = jnp.zeros((REFERENCE_CHUNK, 3))
+        for batch in _tile_batches(active, tiled.occupied):
+            block = _gather(jnp.asarray(batch), *on_device)
+            total = _texel_sum(lobe.kind, parameter, widen, *block, points, table, total)
+        out[pick] = np.asarray(total)[: len(pick)]
+        fraction(min(start + REFERENCE_CHUNK, len(xs)), len(xs))  # a background job's cancel
     return out
 
 
-def _texel_blocks(quads: F64, radiance: F64) -> list[tuple[Array, Array, Array]]:
-    """``quads`` ``(K, 4, 3)``, their centres and ``radiance`` ``(K, 3)`` on the device
-    in batches of :data:`TEXEL_BLOCK` texels, the last padded to a power of two (at least
-    :data:`SMALLEST_TEXEL_BLOCK`) with quads of four equal corners and zero radiance,
-    which add exactly 0 (their solid angle's numerator is 0)."""
-    blocks = []
-    for start in range(0, len(quads), TEXEL_BLOCK):
-        stop = min(start + TEXEL_BLOCK, len(quads))
-        size = max(SMALLEST_TEXEL_BLOCK, 1 << (stop - start - 1).bit_length())
-        padded = np.zeros((size, 4, 3))
-        padded[: stop - start] = quads[start:stop]
-        padded[stop - start :] = quads[start, 0]  # four equal corners
-        light = np.zeros((size, 3))
-        light[: stop - start] = radiance[start:stop]
-        block = jnp.asarray(padded)
-        blocks.append((block, jnp.mean(block, axis=1), jnp.asarray(light)))
-    return blocks
+def _tile_batches(active: NDArray[np.int64], padding: int) -> list[NDArray[np.int32]]:
+    """``active`` tile indices in batches of the sizes :data:`TILE_BATCHES`: the
+    smallest that holds what is left if at most :data:`BATCH_WASTE` of it is padding
+    (the all-padding tile ``padding``), else the largest that it fills."""
+    batches = []
+    start = 0
+    while start < len(active):
+        left = len(active) - start
+        fits = [s for s in TILE_BATCHES if s >= left and left >= s * (1.0 - BATCH_WASTE)]
+        size = fits[0] if fits else max([s for s in TILE_BATCHES if s <= left] or TILE_BATCHES[:1])
+        batch = np.full(size, padding, np.int32)
+        part = active[start : start + size]
+        batch[: len(part)] = part
+        batches.append(batch)
+        start += size
+    return batches
+
+
+@jax.jit
+def _gather(index: Array, quads: Array, centres: Array, radiance: Array) -> tuple[Array, ...]:
+    """The quads, centres and radiance of the tiles ``index`` of :class:`._tiles.Tiles`'
+    arrays, as :func:`_texel_sum` takes them: a small program for each tile count, so
+    that :func:`_texel_sum` compiles once for each batch size, whatever the count."""
+    return (
+        jnp.take(quads, index, axis=0).reshape(-1, 4, 3),
+        jnp.take(centres, index, axis=0).reshape(-1, 3),
+        jnp.take(radiance, index, axis=0).reshape(-1, 3),
+    )
 
 
 def traced_irradiance(

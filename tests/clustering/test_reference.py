@@ -299,27 +299,27 @@ def test_the_quad_sum_is_numpys_own_diffuse_sum() -> None:
     np.testing.assert_allclose(value, direct, rtol=1e-10, atol=1e-13)
 
 
-def test_the_quad_sum_over_many_blocks_is_numpys_and_shares_one_program(
+def test_the_quad_sum_over_many_batches_is_numpys_and_shares_three_programs(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    """With small texel blocks, 2000 quads are three full blocks and a padded one, and
-    the sum is still numpy's (the padding adds exactly nothing); two texel counts that
-    pad to the same block, and a point count that is not a multiple of the chunk, run
-    the programs compiled for the first (one per block size, not per count)."""
+    """With batches of 2, 4 and 8 tiles, 2000 quads (25 tiles of those with light) are
+    summed in several batches, the last padded, and the sum is still numpy's (the
+    padding adds exactly nothing); other quad counts, and a point count that is not a
+    multiple of the chunk, run the programs compiled for the first (one per batch size,
+    not per count)."""
     from shadefit.clustering import _reference
     from shadefit.fresnel import float64
 
-    monkeypatch.setattr(_reference, "TEXEL_BLOCK", 512)
-    monkeypatch.setattr(_reference, "SMALLEST_TEXEL_BLOCK", 64)
+    monkeypatch.setattr(_reference, "TILE_BATCHES", (2, 4, 8))
     quads, radiance = _scattered_quads(2000, SEED + 2)
     x, n = _points(37, 0.3, SEED + 3)
     with float64():
+        before = _reference._texel_sum._cache_size()
         value = _reference.quad_sums(quads, radiance, 64, DIFFUSE, x, n, None, None)
         np.testing.assert_allclose(
             value, _numpy_diffuse_sum(quads, radiance, x, n), rtol=1e-10, atol=1e-13
         )
-        before = _reference._texel_sum._cache_size()
-        for count in (1990, 1560, 1537):  # three full blocks and 454 (→ 512), 24 or 1 (→ 64)
+        for count in (1990, 1560, 1537, 70):
             again = _reference.quad_sums(
                 quads[:count], radiance[:count], 64, DIFFUSE, x[:20], n[:20], None, None
             )
@@ -329,4 +329,4 @@ def test_the_quad_sum_over_many_blocks_is_numpys_and_shares_one_program(
                 rtol=1e-10,
                 atol=1e-13,
             )
-    assert _reference._texel_sum._cache_size() - before <= 1  # only the 64 block is new
+    assert _reference._texel_sum._cache_size() - before <= 3
