@@ -19,9 +19,10 @@ only the order of the additions (the last bits), not what is added. A tile is le
 of a batch when it is behind for every point of the batch; the points are batched as
 the leaves of a k-d tree of their normals, so that a batch's horizons are alike.
 
-In the default scene's frame references this leaves out 54 % of the Phong lobe's
-terms (aluminium, 4,389 pixels against 6 × 128² texels) and 23 % of GGX's (copper);
-``benchmarks/bench_reference.py`` measures it.
+In the default scene's frame references this leaves out 38 % of the terms of the Phong
+lobe (the aluminium ball, 4,389 pixels against 6 × 128² texels; 46 % of them are 0) and
+26 % of GGX's (the copper ball; 35 % are 0), and the sums take about half the time
+(docs/performance.md, "The texel sums' tiles").
 """
 
 from __future__ import annotations
