@@ -444,7 +444,10 @@ def lookup(
     """``(True, value)`` kept for ``kind``, ``inputs`` and ``code``, else ``(False, None)``
     (counted as a miss: the caller computes it and calls :func:`store`). ``origin``: the
     module that computes it (:func:`code_modules`)."""
-    path = _path(kind, inputs, code, origin)
+    return _lookup_at(kind, _path(kind, inputs, code, origin))
+
+
+def _lookup_at(kind: str, path: Path) -> tuple[bool, Any]:
     found, value = False, None
     if enabled():
         try:
@@ -462,7 +465,11 @@ def store(
 ) -> None:
     """Keep ``value`` for ``kind``, ``inputs``, ``code`` and ``origin`` (:func:`lookup`;
     nothing when turned off)."""
-    if enabled() and not _store(_path(kind, inputs, code, origin), value):
+    _store_at(kind, _path(kind, inputs, code, origin), value)
+
+
+def _store_at(kind: str, path: Path, value: Any) -> None:
+    if enabled() and not _store(path, value):
         with _lock:
             STATS[kind, "unstored"] += 1
 
@@ -474,9 +481,12 @@ def memoised(kind: str, inputs: Any, compute: Callable[[], T], *, code: tuple[st
     :func:`code_modules`). ``inputs`` must hold every value the result depends on that
     is not in that code."""
     origin = getattr(compute, "__module__", None)
-    found, value = lookup(kind, inputs, code=code, origin=origin)
+    # One key for the lookup and the store: the inputs' fingerprint is most of a miss's
+    # overhead (1.4 ms an entry on the Cornell box), and it is taken before compute runs.
+    path = _path(kind, inputs, code, origin)
+    found, value = _lookup_at(kind, path)
     if found:
         return value
     value = compute()
-    store(kind, inputs, value, code=code, origin=origin)
+    _store_at(kind, path, value)
     return value

@@ -53,6 +53,32 @@ class Counted:
 CODE = ("fresnel",)
 
 
+def test_a_miss_fingerprints_its_inputs_once_and_before_the_compute(
+    cache: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The lookup's key is the store's: the inputs are fingerprinted once for a miss, and
+    a compute that changes its inputs is kept under the key of the inputs it was given."""
+    calls = []
+    real = memo.fingerprint
+
+    def counted(value: object, modules: set[str] | None = None) -> str:
+        calls.append(value)
+        return real(value, modules)
+
+    monkeypatch.setattr(memo, "fingerprint", counted)
+    inputs = [np.arange(3.0), "grows"]
+
+    def compute() -> str:
+        inputs.append("more")  # a caller's bug the key must not follow
+        return "kept"
+
+    assert memo.memoised("test.once", inputs, compute, code=CODE) == "kept"
+    assert len(calls) == 1
+    again = Counted("recomputed")
+    assert memo.memoised("test.once", [np.arange(3.0), "grows"], again, code=CODE) == "kept"
+    assert again.calls == 0
+
+
 def test_fingerprints_follow_values_not_identity() -> None:
     a = {"x": np.arange(4.0), "y": (1, 2.5, "t"), "z": None}
     assert memo.fingerprint(a) == memo.fingerprint(dict(reversed(list(a.items()))))
