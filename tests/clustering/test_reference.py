@@ -15,7 +15,7 @@ from shadefit import clustering, geometry
 from shadefit.reports import load_scene
 from tests.conftest import SEED
 
-from . import WALLS
+from . import WALLS, numpy_solid_angle
 
 DIFFUSE = clustering.Lobe("diffuse")
 
@@ -241,25 +241,6 @@ def test_the_refinement_cells_tile_the_edge_texels_and_split_only_at_edges() -> 
         clustering.refinement_cells(compiled, texels, 3)
 
 
-def _numpy_solid_angle(p: np.ndarray, quad: np.ndarray) -> np.ndarray:
-    """Van Oosterom and Strackee in numpy, for (N, 3) points and (K, 4, 3) quads."""
-
-    def triangle(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-        ra, rb, rc = (v[None] - p[:, None] for v in (a, b, c))
-        la, lb, lc = (np.linalg.norm(v, axis=-1) for v in (ra, rb, rc))
-        top = np.einsum("nkc,nkc->nk", ra, np.cross(rb, rc))
-        bottom = (
-            la * lb * lc
-            + np.einsum("nkc,nkc->nk", ra, rb) * lc
-            + np.einsum("nkc,nkc->nk", ra, rc) * lb
-            + np.einsum("nkc,nkc->nk", rb, rc) * la
-        )
-        return 2 * np.arctan2(top, bottom)
-
-    v0, v1, v2, v3 = (quad[:, i] for i in range(4))
-    return np.abs(triangle(v0, v1, v2) + triangle(v0, v2, v3))
-
-
 def _scattered_quads(count: int, seed: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """``count`` small square quads around the origin at 1–3 m, facing every way, and
     their radiance (every fifth zero: texels that see nothing)."""
@@ -282,7 +263,7 @@ def _numpy_diffuse_sum(
     towards = quads.mean(axis=1)[None] - x[:, None]
     towards /= np.linalg.norm(towards, axis=-1, keepdims=True)
     cos = np.maximum(np.einsum("nc,nkc->nk", n, towards), 0.0)
-    return (cos * _numpy_solid_angle(x, quads)) @ radiance
+    return (cos * numpy_solid_angle(x, quads)) @ radiance
 
 
 def test_the_quad_sum_is_numpys_own_diffuse_sum() -> None:

@@ -15,6 +15,8 @@ from shadefit.clustering import _reference, _tiles
 from shadefit.fresnel import float64
 from tests.conftest import SEED
 
+from . import numpy_solid_angle
+
 F64 = NDArray[np.float64]
 
 
@@ -98,33 +100,13 @@ def test_the_kd_order_keeps_each_octant_of_a_grid_together() -> None:
     assert np.all(reach <= 0.5 * math.hypot(8, 8) * 1.15)  # an 8 × 8 block's: 5.0
 
 
-def _solid_angle(p: F64, quad: F64) -> F64:
-    """``(N, K)``: each quad's solid angle from each point, by Oosterom and Strackee in
-    numpy (two triangles, two ``arctan2``)."""
-
-    def triangle(a: F64, b: F64, c: F64) -> F64:
-        ra, rb, rc = (v[None] - p[:, None] for v in (a, b, c))
-        la, lb, lc = (np.linalg.norm(v, axis=-1) for v in (ra, rb, rc))
-        top = np.einsum("nkc,nkc->nk", ra, np.cross(rb, rc))
-        bottom = (
-            la * lb * lc
-            + np.einsum("nkc,nkc->nk", ra, rb) * lc
-            + np.einsum("nkc,nkc->nk", ra, rc) * lb
-            + np.einsum("nkc,nkc->nk", rb, rc) * la
-        )
-        return 2 * np.arctan2(top, bottom)
-
-    v0, v1, v2, v3 = (quad[:, i] for i in range(4))
-    return np.abs(triangle(v0, v1, v2) + triangle(v0, v2, v3))
-
-
 def _numpy_sum(lobe: clustering.Lobe, quads: F64, radiance: F64, x: F64, n: F64, v: F64) -> F64:
     """Every term's sum: the lobes of clustering/_lobes.py's docstring (Lafortune and
     Willems 1994; Walter et al. 2007 eqs. 33–34 with Heitz 2014's height-correlated
     Smith), widened for a 64² map's texels, at each quad's centre."""
     towards = quads.mean(axis=1)[None] - x[:, None]
     towards /= np.linalg.norm(towards, axis=-1, keepdims=True)
-    omega = _solid_angle(x, quads)
+    omega = numpy_solid_angle(x, quads)
     cos_light = np.einsum("nc,nkc->nk", n, towards)
     widen = float(np.max(clustering.texel_solid_angles(64)))
     if lobe.kind == "phong":
